@@ -1,0 +1,4 @@
+bench_exe = executable('dva_bench', 'bench.c',
+  dependencies : libdva_dep,
+  c_args : ['-DDVA_SOURCE_ROOT="' + meson.project_source_root() + '"'])
+benchmark('dva_bench', bench_exe, workdir : meson.project_source_root(), timeout : 600)

@@ -1,0 +1,46 @@
+/* A whole design judged: natural frequencies, steady state, and every
+ * absorber's angle, beam stresses, fatigue and yield factors and life. */
+#ifndef DVA_ANALYSIS_H
+#define DVA_ANALYSIS_H
+
+#include "dva/problem.h"
+#include "dva/response.h"
+
+#define DVA_MAX_WARNINGS 4
+
+typedef struct {
+    dva_pendulum pend;
+    double frequency_hz;       /* own pendulum frequency sqrt(k/(m a^2))/2pi */
+    double angle_peak;         /* rad */
+    double angle_envmin;       /* rad */
+    double dominant_hz;        /* excitation frequency of its largest swing */
+    int has_beam;              /* the figures below are meaningful */
+    double beam_frequency_hz;  /* eq. (22), the beam alone */
+    double dunkerley_frequency_hz; /* eq. (21) */
+    double stress_max, stress_alt, stress_mean, endurance_limit; /* Pa */
+    double fatigue_sf, yield_sf; /* eq. (46), (47) */
+    double life_cycles, life_hours; /* +inf when at or below Se */
+    int n_warn;
+    char warn[DVA_MAX_WARNINGS][160];
+} dva_absorber_result;
+
+typedef struct {
+    dva_system sys;
+    dva_response resp;
+    double arm_hz[DVA_MAX_SEGMENTS];  /* natural frequencies, arm alone */
+    double ctl_hz[DVA_MAX_DOF];       /* with device and absorbers */
+    double exc_hz[DVA_MAX_FREQ];
+    dva_absorber_result abs[DVA_MAX_ABSORBERS];
+} dva_analysis;
+
+/* Strength and frequency figures of absorber i of p from its pendulum and
+ * the response r. Pure, no allocation (the optimiser's inner loop). */
+void dva_analysis_absorber(const dva_problem *p, int i, const dva_pendulum *pend,
+                           const dva_response *r, const dva_excitation *e,
+                           dva_absorber_result *out);
+
+/* Analyse problem p into *out (makes and frees its own evaluator). */
+dva_status dva_analysis_run(const dva_problem *p, dva_analysis *out,
+                            dva_ctx *ctx);
+
+#endif

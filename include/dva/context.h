@@ -1,0 +1,44 @@
+/* Error context and status codes shared by every dva module.
+ *
+ * Errors are values: a function that can fail returns a dva_status and, on
+ * failure, leaves a message on the context it was given (NLopt style). */
+#ifndef DVA_CONTEXT_H
+#define DVA_CONTEXT_H
+
+#include <stddef.h>
+
+typedef enum {
+    DVA_OK = 0,
+    DVA_EINPUT = 2,   /* bad input or usage: the CLI exits with status 2 */
+    DVA_ECOMPUTE = 1, /* a computation failed (singular system, solver error) */
+    DVA_ENOMEM = 3,
+    DVA_EIO = 4
+} dva_status;
+
+#define DVA_MSG_MAX 1024
+
+typedef struct {
+    dva_status status;
+    char msg[DVA_MSG_MAX];
+} dva_ctx;
+
+/* Reset the context to "no error". */
+void dva_ctx_init(dva_ctx *ctx);
+
+/* Record status and a printf-style message on ctx (ctx may be NULL).
+ * Returns status, so callers can write `return dva_fail(ctx, ...)`. */
+dva_status dva_fail(dva_ctx *ctx, dva_status status, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+
+/* The last message, or "" when none. */
+const char *dva_ctx_message(const dva_ctx *ctx);
+
+/* Strict real-number parsing (strtod + end pointer + isfinite): 0 on success,
+ * -1 when text is empty, has trailing junk, overflows or is not finite. Used
+ * by the CLI and the problem parser alike. */
+int dva_parse_double(const char *text, double *out);
+
+/* Strict integer parsing in [lo, hi]: 0 on success, -1 otherwise. */
+int dva_parse_int(const char *text, long lo, long hi, long *out);
+
+#endif

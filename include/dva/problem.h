@@ -1,0 +1,66 @@
+/* Problem files (libconfig): parsing, validation and the system they
+ * describe. The format is documented in README.md. Every key is validated;
+ * an error names the file, line and key path, what was expected and what
+ * was found. */
+#ifndef DVA_PROBLEM_H
+#define DVA_PROBLEM_H
+
+#include "dva/absorber.h"
+#include "dva/context.h"
+#include "dva/model.h"
+#include "dva/response.h"
+
+#define DVA_MAX_HARMONICS 32
+#define DVA_PATH_MAX 1024
+
+/* One harmonic joint moment. mode > 0 means "the mode-th natural frequency
+ * of the arm alone"; otherwise freq_hz is used. */
+typedef struct {
+    int joint;
+    double amplitude; /* N m */
+    double freq_hz;
+    int mode;
+    double phase;     /* rad */
+} dva_harmonic;
+
+typedef struct {
+    char path[DVA_PATH_MAX];
+    char name[128];
+    char description[512];
+    char formulation[DVA_NAME_MAX];
+    dva_arm arm;
+    int n_exc;
+    dva_harmonic exc[DVA_MAX_HARMONICS];
+    dva_device device;
+    int n_abs;
+    dva_absorber abs[DVA_MAX_ABSORBERS];
+    int n_mat;
+    dva_material mat[DVA_MAX_MATERIALS];
+    char fatigue_method[DVA_NAME_MAX];
+} dva_problem;
+
+/* Parse and validate the problem file at path into *out. DVA_EINPUT with
+ * "FILE:LINE: KEY: expected ..., found ..." on ctx for bad input, DVA_EIO
+ * when the file cannot be read. */
+dva_status dva_problem_load(const char *path, dva_problem *out, dva_ctx *ctx);
+
+/* Parse problem text held in memory; `path` names it in messages. */
+dva_status dva_problem_parse(const char *text, const char *path,
+                             dva_problem *out, dva_ctx *ctx);
+
+/* The system of a problem: arm, device, pendulum equivalents of the
+ * absorbers, and the excitation grouped by frequency (modeN resolved
+ * against the arm alone). DVA_ECOMPUTE if the eigen-analysis fails. */
+dva_status dva_problem_system(const dva_problem *p, dva_system *sys,
+                              dva_ctx *ctx);
+
+/* Natural frequencies of the arm alone, Hz ascending (n_segments values). */
+dva_status dva_problem_arm_frequencies(const dva_problem *p, double *freq_hz,
+                                       dva_ctx *ctx);
+
+/* Index of the joint / segment named name, or -1. */
+int dva_problem_joint(const dva_problem *p, const char *name);
+int dva_problem_segment(const dva_problem *p, const char *name);
+int dva_problem_absorber(const dva_problem *p, const char *name);
+
+#endif

@@ -1,0 +1,28 @@
+/* Reports: the readable text and the JSON document of an analysis. */
+#ifndef DVA_REPORT_H
+#define DVA_REPORT_H
+
+#include <stdio.h>
+
+#include <jansson.h>
+
+#include "dva/analysis.h"
+
+/* A JSON real, or null for a non-finite value (an infinite life). */
+json_t *dva_report_real(double v);
+
+/* The "absorbers" entry of analysis JSON for absorber i. */
+json_t *dva_report_absorber_json(const dva_problem *p,
+                                 const dva_absorber_result *r, int i);
+
+/* The analysis as the JSON document of `dva analyze --json`; NULL on OOM. */
+json_t *dva_report_analysis_json(const dva_problem *p, const dva_analysis *a);
+
+/* The readable report of `dva analyze`. */
+void dva_report_analysis_text(const dva_problem *p, const dva_analysis *a,
+                              FILE *out);
+
+/* Dump a JSON value to out with round-trip precision; DVA_EIO on failure. */
+dva_status dva_report_dump_json(json_t *doc, FILE *out, dva_ctx *ctx);
+
+#endif

@@ -1,0 +1,76 @@
+/* Steady-state harmonic response of the arm with and without absorbers.
+ *
+ * Solves (K - w^2 M + j w C) X = F (Gebai 2016 eq. 26) with GSL's complex
+ * LU at every excitation frequency. The evaluator is a workspace made once
+ * and reused: dva_eval_run touches no allocator, so an optimiser may call it
+ * millions of times. */
+#ifndef DVA_RESPONSE_H
+#define DVA_RESPONSE_H
+
+#include <complex.h>
+
+#include "dva/context.h"
+#include "dva/model.h"
+
+#define DVA_MAX_FREQ 16
+
+/* Harmonics grouped by frequency: one complex joint-moment vector each. */
+typedef struct {
+    int n_freq;
+    double omega[DVA_MAX_FREQ];                            /* rad/s */
+    double complex force[DVA_MAX_FREQ][DVA_MAX_SEGMENTS];  /* N m */
+} dva_excitation;
+
+/* Everything the evaluator needs: the arm, the device, the absorbers (their
+ * current parameters) and the excitation. Plain data owned by the caller. */
+typedef struct {
+    dva_arm arm;
+    dva_device device;
+    int n_abs;
+    dva_pendulum pend[DVA_MAX_ABSORBERS];
+    dva_excitation exc;
+} dva_system;
+
+/* Per-DOF summaries of a sum of harmonics with amplitudes A_k (rad):
+ * peak = sum A_k (the supremum over time for incommensurate frequencies),
+ * envelope minimum = max(0, 2 max A_k - sum A_k), rms = sqrt(sum A_k^2 / 2). */
+typedef struct {
+    int n_arm, n_dof, n_freq;
+    double complex X[DVA_MAX_FREQ][DVA_MAX_DOF];   /* controlled, rad */
+    double complex X0[DVA_MAX_FREQ][DVA_MAX_SEGMENTS]; /* arm alone, rad */
+    double peak[DVA_MAX_DOF], envmin[DVA_MAX_DOF], rms[DVA_MAX_DOF];
+    double peak0[DVA_MAX_SEGMENTS], envmin0[DVA_MAX_SEGMENTS],
+        rms0[DVA_MAX_SEGMENTS];
+    double reduction[DVA_MAX_SEGMENTS]; /* eq. (39) on peaks, percent */
+} dva_response;
+
+typedef struct dva_eval dva_eval; /* opaque: GSL workspaces inside */
+
+/* Make an evaluator for sys (copied) and solve the arm-alone response once.
+ * Returns NULL with a message on ctx when the system is invalid or the
+ * arm-alone system is singular. */
+dva_eval *dva_eval_create(const dva_system *sys, dva_ctx *ctx);
+
+/* Free an evaluator; accepts NULL. */
+void dva_eval_destroy(dva_eval *ev);
+
+/* The evaluator's copy of the system; change pend[] parameters in place
+ * between runs (count, hosts and the arm are fixed at creation). */
+dva_system *dva_eval_system(dva_eval *ev);
+
+/* Solve the controlled system at every excitation frequency and fill out
+ * (arm-alone figures included). No allocation. DVA_ECOMPUTE when the system
+ * is singular at an excitation frequency. */
+dva_status dva_eval_run(dva_eval *ev, dva_response *out, dva_ctx *ctx);
+
+/* Receptance at omega: X = (K - w^2 M + j w C)^-1 F for the arm alone
+ * (x0, n_arm entries) and the controlled system (x, n_dof entries); either
+ * output may be NULL. F has n_arm entries (joint moments). No allocation. */
+dva_status dva_eval_solve(dva_eval *ev, double omega, const double complex *F,
+                          double complex *x0, double complex *x, dva_ctx *ctx);
+
+/* The three summaries above for amplitudes amp[0..n-1]. Cannot fail. */
+void dva_response_summary(const double *amp, int n, double *peak,
+                          double *envmin, double *rms);
+
+#endif

@@ -1,0 +1,124 @@
+#include "dva/analysis.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "dva/strength.h"
+
+/* Beam mode below this multiple of the highest excitation frequency breaks
+ * the pendulum idealisation (the beam's own dynamics join in). */
+#define BEAM_MODE_RATIO_WARN 5.0
+
+static void warn(dva_absorber_result *r, const char *fmt, double a, double b)
+{
+    if (r->n_warn < DVA_MAX_WARNINGS)
+        snprintf(r->warn[r->n_warn++], sizeof r->warn[0], fmt, a, b);
+}
+
+/* Beam figures: eq. (22) and Dunkerley's eq. (21) with the block's own
+ * frequency sqrt(k_x / m0) = the pendulum's own frequency. */
+static void beam_frequencies(const dva_absorber *a, const dva_material *bm,
+                             dva_absorber_result *r)
+{
+    double Ib = 0, wb = 0, wd = 0;
+    double mb = bm->density * a->beam_length * a->beam_width * a->beam_thickness;
+    dva_strength_rect_inertia(a->beam_width, a->beam_thickness, &Ib);
+    dva_strength_beam_first_mode(bm->E, Ib, mb, a->beam_length, &wb);
+    dva_strength_dunkerley(wb, 2 * M_PI * r->frequency_hz, &wd);
+    r->beam_frequency_hz = wb / (2 * M_PI);
+    r->dunkerley_frequency_hz = wd / (2 * M_PI);
+}
+
+/* Stresses (eq. 43), Se (eq. 44-45), Goodman (eq. 46), yield (eq. 47), life
+ * on the Basquin line at the alternating stress. */
+static void beam_strength(const dva_problem *p, const dva_absorber *a,
+                          dva_absorber_result *r)
+{
+    const dva_material *bm = &p->mat[a->beam_material];
+    const dva_strength_method *method = NULL;
+    dva_strength_material sm = {bm->Sut, bm->Sy, bm->surface, bm->reliability,
+                                bm->temperature_c, bm->endurance_limit};
+    dva_strength_marin marin = {0};
+    dva_strength_stress_state s = {0};
+    dva_strength_sn_line sn = {0};
+    double k = r->pend.stiffness, sig_pk = 0, sig_min = 0;
+    dva_strength_root_stress(k * r->angle_peak, a->beam_width,
+                             a->beam_thickness, &sig_pk);
+    dva_strength_root_stress(k * r->angle_envmin, a->beam_width,
+                             a->beam_thickness, &sig_min);
+    dva_strength_method_find(p->fatigue_method, &method);
+    method->fn(sig_pk, sig_min, &s);
+    dva_strength_endurance_limit(&sm, a->beam_thickness, a->beam_width,
+                                 DVA_STRENGTH_LOAD_BENDING, &marin);
+    r->stress_max = s.smax_pa;
+    r->stress_alt = s.sa_pa;
+    r->stress_mean = s.sm_pa;
+    r->endurance_limit = marin.se_pa;
+    r->fatigue_sf = r->yield_sf = INFINITY;
+    dva_strength_goodman_factor(s.sa_pa, s.sm_pa, marin.se_pa, bm->Sut,
+                                &r->fatigue_sf);
+    dva_strength_yield_factor(bm->Sy, s.smax_pa, &r->yield_sf);
+    r->life_cycles = r->life_hours = INFINITY;
+    if (dva_strength_sn_line_from_sut(bm->Sut, marin.se_pa, &sn) == 0
+        && dva_strength_cycles_to_failure(&sn, s.sa_pa, &r->life_cycles) == 0)
+        dva_strength_life_hours(r->life_cycles, r->dominant_hz, &r->life_hours);
+}
+
+void dva_analysis_absorber(const dva_problem *p, int i, const dva_pendulum *pend,
+                           const dva_response *r, const dva_excitation *e,
+                           dva_absorber_result *out)
+{
+    const dva_absorber *a = &p->abs[i];
+    int dof = r->n_arm + i, kmax = 0;
+    memset(out, 0, sizeof *out);
+    out->pend = *pend;
+    out->frequency_hz = dva_pendulum_frequency_hz(pend);
+    out->angle_peak = r->peak[dof];
+    out->angle_envmin = r->envmin[dof];
+    double top = 0.0;
+    for (int k = 0; k < r->n_freq; k++) {
+        if (cabs(r->X[k][dof]) > cabs(r->X[kmax][dof]))
+            kmax = k;
+        top = fmax(top, e->omega[k] / (2 * M_PI));
+    }
+    out->dominant_hz = e->omega[kmax] / (2 * M_PI);
+    out->has_beam = a->form == DVA_ABSORBER_BEAM;
+    if (!out->has_beam)
+        return;
+    beam_frequencies(a, &p->mat[a->beam_material], out);
+    beam_strength(p, a, out);
+    if (out->beam_frequency_hz < BEAM_MODE_RATIO_WARN * top)
+        warn(out, "the beam's own mode (%.4g Hz) is below 5 times the highest "
+             "excitation frequency (%.4g Hz): the pendulum idealisation fails",
+             out->beam_frequency_hz, top);
+}
+
+dva_status dva_analysis_run(const dva_problem *p, dva_analysis *out,
+                            dva_ctx *ctx)
+{
+    double M[DVA_MAX_DOF * DVA_MAX_DOF], K[DVA_MAX_DOF * DVA_MAX_DOF],
+        C[DVA_MAX_DOF * DVA_MAX_DOF];
+    memset(out, 0, sizeof *out);
+    dva_status st = dva_problem_system(p, &out->sys, ctx);
+    if (st)
+        return st;
+    const dva_system *s = &out->sys;
+    int n = s->arm.n_segments, nd = n + s->n_abs;
+    if ((st = dva_problem_arm_frequencies(p, out->arm_hz, ctx)))
+        return st;
+    dva_model_assemble(&s->arm, &s->device, s->pend, s->n_abs, M, K, C);
+    if ((st = dva_model_natural_frequencies(M, K, nd, out->ctl_hz, NULL, ctx)))
+        return st;
+    for (int k = 0; k < s->exc.n_freq; k++)
+        out->exc_hz[k] = s->exc.omega[k] / (2 * M_PI);
+    dva_eval *ev = dva_eval_create(s, ctx);
+    if (!ev)
+        return ctx->status;
+    st = dva_eval_run(ev, &out->resp, ctx);
+    dva_eval_destroy(ev);
+    for (int i = 0; !st && i < s->n_abs; i++)
+        dva_analysis_absorber(p, i, &s->pend[i], &out->resp, &s->exc,
+                              &out->abs[i]);
+    return st;
+}

@@ -1,0 +1,48 @@
+/* The dva command: one function per subcommand, thin over libdva. */
+#ifndef DVA_CLI_H
+#define DVA_CLI_H
+
+#include <stdio.h>
+
+#include "dva/context.h"
+#include "dva/problem.h"
+
+/* Exit statuses (README): 0 success, 1 failure while computing, 2 bad usage
+ * or input. */
+enum { CLI_OK = 0, CLI_FAIL = 1, CLI_USAGE = 2 };
+
+typedef struct {
+    const char *name;
+    const char *summary;
+    int (*run)(int argc, char **argv);
+    void (*help)(FILE *out);
+} cli_command;
+
+/* All messages go through these: "dva: " prefix, stderr. cli_note is
+ * silenced by cli_quiet. */
+extern int cli_quiet;
+void cli_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+void cli_warn(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+void cli_note(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+
+/* Exit status for a library status, printing ctx's message. */
+int cli_fail(const dva_ctx *ctx);
+
+/* Status-to-exit mapping without printing. */
+int cli_exit_status(dva_status st);
+
+/* Is argv[i] "-h"/"--help"? */
+int cli_is_help(const char *arg);
+
+/* Load the problem or print the error; returns 0 or an exit status. */
+int cli_load(const char *path, dva_problem *p);
+
+/* Value of option argv[*i] (advances *i), or NULL after an error. */
+const char *cli_optarg(int argc, char **argv, int *i);
+
+int cmd_analyze(int argc, char **argv);
+void help_analyze(FILE *out);
+int cmd_frf(int argc, char **argv);
+void help_frf(FILE *out);
+
+#endif

@@ -1,0 +1,172 @@
+/* dva frf FILE [--from HZ] [--to HZ] [--points N] [--input J,...] [-o FILE] */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "dva/io.h"
+
+#define DEG (180.0 / M_PI)
+
+void help_frf(FILE *out)
+{
+    fprintf(out,
+        "usage: dva frf FILE [--from HZ] [--to HZ] [--points N]\n"
+        "               [--input JOINT,...] [-o OUT.csv]\n\n"
+        "Frequency response (the data of Gebai 2016 Figure 6): the magnitude\n"
+        "in degrees per N m of every joint of the arm alone and with the\n"
+        "absorbers, and of every absorber's angle, to unit in-phase moments at\n"
+        "the input joints, on an evenly spaced frequency grid. CSV columns:\n"
+        "frequency_hz, then <joint>_arm_deg and <joint>_controlled_deg for\n"
+        "each joint, then <absorber>_deg.\n\n"
+        "  --from HZ        first frequency (default 1)\n"
+        "  --to HZ          last frequency (default 15)\n"
+        "  --points N       number of frequencies, >= 2 (default 1401)\n"
+        "  --input J1,J2    input joints (default: every joint in excitation)\n"
+        "  -o FILE          write the CSV to FILE (atomically) instead of stdout\n");
+}
+
+typedef struct {
+    dva_eval *ev;
+    const dva_problem *p;
+    double from, to;
+    long points;
+    double complex F[DVA_MAX_SEGMENTS];
+} frf_job;
+
+static dva_status write_frf(FILE *out, void *arg, dva_ctx *ctx)
+{
+    frf_job *job = arg;
+    const dva_problem *p = job->p;
+    int n = p->arm.n_segments, na = p->n_abs;
+    fprintf(out, "frequency_hz");
+    for (int j = 0; j < n; j++)
+        fprintf(out, ",%s_arm_deg,%s_controlled_deg", p->arm.seg[j].joint,
+                p->arm.seg[j].joint);
+    for (int i = 0; i < na; i++)
+        fprintf(out, ",%s_deg", p->abs[i].name);
+    fputc('\n', out);
+    for (long k = 0; k < job->points; k++) {
+        double f = job->from + (job->to - job->from) * k / (job->points - 1);
+        double complex x0[DVA_MAX_SEGMENTS], x[DVA_MAX_DOF];
+        dva_status st = dva_eval_solve(job->ev, 2 * M_PI * f, job->F, x0, x, ctx);
+        if (st)
+            return st;
+        fprintf(out, "%.17g", f);
+        for (int j = 0; j < n; j++)
+            fprintf(out, ",%.17g,%.17g", cabs(x0[j]) * DEG, cabs(x[j]) * DEG);
+        for (int i = 0; i < na; i++)
+            fprintf(out, ",%.17g", cabs(x[n + i]) * DEG);
+        fputc('\n', out);
+    }
+    return DVA_OK;
+}
+
+/* "shoulder,elbow" -> unit moments at those joints. */
+static int parse_inputs(const dva_problem *p, const char *list,
+                        double complex *F)
+{
+    char buf[1024];
+    snprintf(buf, sizeof buf, "%s", list);
+    for (char *save, *tok = strtok_r(buf, ",", &save); tok;
+         tok = strtok_r(NULL, ",", &save)) {
+        int j = dva_problem_joint(p, tok);
+        if (j < 0) {
+            cli_error("frf: --input: no joint \"%s\" in %s", tok, p->path);
+            return -1;
+        }
+        F[j] = 1.0;
+    }
+    return 0;
+}
+
+typedef struct {
+    const char *file, *out, *inputs;
+    double from, to;
+    long points;
+} frf_args;
+
+static int parse_args(int argc, char **argv, frf_args *a)
+{
+    *a = (frf_args){NULL, NULL, NULL, 1.0, 15.0, 1401};
+    for (int i = 1; i < argc; i++) {
+        const char *v = NULL, *opt = argv[i];
+        int bad = 0;
+        if (strcmp(opt, "--from") == 0 || strcmp(opt, "--to") == 0) {
+            if (!(v = cli_optarg(argc, argv, &i)))
+                return CLI_USAGE;
+            bad = dva_parse_double(v, opt[2] == 'f' ? &a->from : &a->to) != 0;
+        } else if (strcmp(opt, "--points") == 0) {
+            if (!(v = cli_optarg(argc, argv, &i)))
+                return CLI_USAGE;
+            bad = dva_parse_int(v, 2, 10000000, &a->points) != 0;
+        } else if (strcmp(opt, "--input") == 0) {
+            if (!(a->inputs = cli_optarg(argc, argv, &i)))
+                return CLI_USAGE;
+        } else if (strcmp(opt, "-o") == 0) {
+            if (!(a->out = cli_optarg(argc, argv, &i)))
+                return CLI_USAGE;
+        } else if (opt[0] == '-' || a->file) {
+            cli_error("frf: unexpected argument \"%s\" (see dva frf --help)", opt);
+            return CLI_USAGE;
+        } else
+            a->file = opt;
+        if (bad) {
+            cli_error("frf: %s: expected %s, found \"%s\"", opt,
+                      strcmp(opt, "--points") == 0 ? "an integer >= 2"
+                                                   : "a number of Hz", v);
+            return CLI_USAGE;
+        }
+    }
+    if (!a->file) {
+        cli_error("frf: no problem file given (see dva frf --help)");
+        return CLI_USAGE;
+    }
+    if (!(a->from > 0 && a->to > a->from)) {
+        cli_error("frf: expected 0 < --from < --to, found %g and %g", a->from,
+                  a->to);
+        return CLI_USAGE;
+    }
+    return CLI_OK;
+}
+
+int cmd_frf(int argc, char **argv)
+{
+    frf_args a;
+    int rc = parse_args(argc, argv, &a);
+    if (rc)
+        return rc;
+    dva_problem *p = malloc(sizeof *p);
+    dva_system *sys = malloc(sizeof *sys);
+    frf_job job = {NULL, p, a.from, a.to, a.points, {0}};
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    if (!p || !sys) {
+        cli_error("out of memory");
+        rc = CLI_FAIL;
+        goto done;
+    }
+    if ((rc = cli_load(a.file, p)))
+        goto done;
+    if (a.inputs) {
+        if (parse_inputs(p, a.inputs, job.F)) {
+            rc = CLI_USAGE;
+            goto done;
+        }
+    } else {
+        for (int i = 0; i < p->n_exc; i++)
+            job.F[p->exc[i].joint] = 1.0;
+    }
+    if (dva_problem_system(p, sys, &ctx) || !(job.ev = dva_eval_create(sys, &ctx))) {
+        rc = cli_fail(&ctx);
+        goto done;
+    }
+    dva_status st = a.out ? dva_write_atomic(a.out, write_frf, &job, &ctx)
+                          : write_frf(stdout, &job, &ctx);
+    rc = st ? cli_fail(&ctx) : CLI_OK;
+done:
+    dva_eval_destroy(job.ev);
+    free(sys);
+    free(p);
+    return rc;
+}

@@ -1,0 +1,133 @@
+/* dva: size dynamic vibration absorbers for Parkinsonian tremor. */
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+
+#include <gsl/gsl_errno.h>
+
+#include "cli.h"
+
+#ifndef DVA_VERSION
+#define DVA_VERSION "unknown"
+#endif
+
+int cli_quiet = 0;
+
+static void vmessage(const char *kind, const char *fmt, va_list ap)
+{
+    fprintf(stderr, "dva: %s", kind);
+    vfprintf(stderr, fmt, ap);
+    fputc('\n', stderr);
+}
+
+void cli_error(const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vmessage("error: ", fmt, ap);
+    va_end(ap);
+}
+
+void cli_warn(const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vmessage("warning: ", fmt, ap);
+    va_end(ap);
+}
+
+void cli_note(const char *fmt, ...)
+{
+    if (cli_quiet)
+        return;
+    va_list ap;
+    va_start(ap, fmt);
+    vmessage("", fmt, ap);
+    va_end(ap);
+}
+
+int cli_exit_status(dva_status st)
+{
+    switch (st) {
+    case DVA_OK: return CLI_OK;
+    case DVA_EINPUT: return CLI_USAGE;
+    default: return CLI_FAIL;
+    }
+}
+
+int cli_fail(const dva_ctx *ctx)
+{
+    cli_error("%s", dva_ctx_message(ctx));
+    return cli_exit_status(ctx->status);
+}
+
+int cli_is_help(const char *arg)
+{
+    return strcmp(arg, "-h") == 0 || strcmp(arg, "--help") == 0;
+}
+
+int cli_load(const char *path, dva_problem *p)
+{
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    return dva_problem_load(path, p, &ctx) ? cli_fail(&ctx) : 0;
+}
+
+const char *cli_optarg(int argc, char **argv, int *i)
+{
+    if (*i + 1 >= argc) {
+        cli_error("option %s needs a value (see --help)", argv[*i]);
+        return NULL;
+    }
+    return argv[++*i];
+}
+
+static const cli_command commands[] = {
+    {"analyze", "evaluate a design: frequencies, tremor reduction, beam safety",
+     cmd_analyze, help_analyze},
+    {"frf", "frequency response of the arm alone and controlled, as CSV",
+     cmd_frf, help_frf},
+};
+#define N_COMMANDS (sizeof commands / sizeof *commands)
+
+static void help_main(FILE *out)
+{
+    fprintf(out,
+        "usage: dva COMMAND [OPTIONS] FILE\n"
+        "       dva --help | --version | COMMAND --help\n\n"
+        "Sizes dynamic vibration absorbers worn on the forearm against\n"
+        "Parkinsonian tremor (model of Gebai et al. 2016, Bioengineering 3:18).\n"
+        "FILE is a problem file (libconfig syntax; see README.md).\n\ncommands:\n");
+    for (size_t i = 0; i < N_COMMANDS; i++)
+        fprintf(out, "  %-10s %s\n", commands[i].name, commands[i].summary);
+    fprintf(out, "\nexit status: 0 success, 1 failure while computing, "
+            "2 bad usage or input\n");
+}
+
+int main(int argc, char **argv)
+{
+    gsl_set_error_handler_off(); /* errors are values: check every status */
+    if (argc < 2) {
+        help_main(stderr);
+        return CLI_USAGE;
+    }
+    if (cli_is_help(argv[1])) {
+        help_main(stdout);
+        return CLI_OK;
+    }
+    if (strcmp(argv[1], "--version") == 0) {
+        printf("dva %s\n", DVA_VERSION);
+        return CLI_OK;
+    }
+    for (size_t i = 0; i < N_COMMANDS; i++)
+        if (strcmp(argv[1], commands[i].name) == 0) {
+            for (int k = 2; k < argc; k++)
+                if (cli_is_help(argv[k])) {
+                    commands[i].help(stdout);
+                    return CLI_OK;
+                }
+            return commands[i].run(argc - 1, argv + 1);
+        }
+    cli_error("unknown command \"%s\" (see dva --help)", argv[1]);
+    return CLI_USAGE;
+}

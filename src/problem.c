@@ -1,0 +1,1027 @@
+#include "dva/problem.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <libconfig.h>
+
+/* ---- messages ---------------------------------------------------------- */
+
+typedef struct {
+    const char *file;
+    dva_ctx *ctx;
+    dva_problem *p;
+} parser;
+
+typedef config_setting_t node;
+
+static int line_of(const node *s)
+{
+    int line = 0;
+    for (; s && line == 0; s = config_setting_parent(s))
+        line = config_setting_source_line(s);
+    return line;
+}
+
+/* What a setting holds, in words, for "found ..." */
+static const char *describe(const node *s, char *buf, size_t n)
+{
+    if (!s)
+        return "nothing (the key is missing)";
+    switch (config_setting_type(s)) {
+    case CONFIG_TYPE_INT:
+    case CONFIG_TYPE_INT64:
+        snprintf(buf, n, "%lld", config_setting_get_int64(s));
+        return buf;
+    case CONFIG_TYPE_FLOAT:
+        snprintf(buf, n, "%.17g", config_setting_get_float(s));
+        return buf;
+    case CONFIG_TYPE_STRING:
+        snprintf(buf, n, "\"%s\"", config_setting_get_string(s));
+        return buf;
+    case CONFIG_TYPE_BOOL:
+        return config_setting_get_bool(s) ? "true" : "false";
+    case CONFIG_TYPE_GROUP:
+        return "a group { ... }";
+    case CONFIG_TYPE_ARRAY:
+        return "an array [ ... ]";
+    case CONFIG_TYPE_LIST:
+        return "a list ( ... )";
+    default:
+        return "an unknown value";
+    }
+}
+
+/* "FILE:LINE: PATH: MESSAGE" with the line of `at`. */
+__attribute__((format(printf, 4, 5)))
+static dva_status fail_at(parser *P, const node *at, const char *path,
+                          const char *fmt, ...)
+{
+    char msg[DVA_MSG_MAX / 2];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    return dva_fail(P->ctx, DVA_EINPUT, "%s:%d: %s: %s", P->file, line_of(at),
+                    path, msg);
+}
+
+/* "expected WHAT, found ..." */
+static dva_status expected(parser *P, const node *at, const node *found,
+                           const char *path, const char *what)
+{
+    char buf[128];
+    return fail_at(P, found ? found : at, path, "expected %s, found %s", what,
+                   describe(found, buf, sizeof buf));
+}
+
+/* Key paths are short; an over-long one is cut, never overrun. */
+static void join(char *out, size_t n, const char *base, const char *key)
+{
+    if (snprintf(out, n, "%s%s%s", base, *base ? "." : "", key) >= (int)n)
+        out[n - 1] = '\0';
+}
+
+static void join_index(char *out, size_t n, const char *base, int i)
+{
+    if (snprintf(out, n, "%s[%d]", base, i) >= (int)n)
+        out[n - 1] = '\0';
+}
+
+/* ---- typed getters ----------------------------------------------------- */
+
+/* A closed or open interval for a number, with its wording. */
+typedef struct {
+    double lo, hi;
+    int lo_open, hi_open;
+} range;
+
+static const range R_POSITIVE = {0, INFINITY, 1, 0};
+static const range R_NONNEG = {0, INFINITY, 0, 0};
+static const range R_FINITE = {-INFINITY, INFINITY, 0, 0};
+
+static void range_words(range r, char *buf, size_t n)
+{
+    if (isinf(r.lo) && isinf(r.hi))
+        snprintf(buf, n, "a finite number");
+    else if (isinf(r.hi))
+        snprintf(buf, n, "a number %s %.17g", r.lo_open ? ">" : ">=", r.lo);
+    else
+        snprintf(buf, n, "a number in %s%.17g, %.17g%s", r.lo_open ? "(" : "[",
+                 r.lo, r.hi, r.hi_open ? ")" : "]");
+}
+
+static int in_range(double v, range r)
+{
+    return isfinite(v) && (r.lo_open ? v > r.lo : v >= r.lo)
+        && (r.hi_open ? v < r.hi : v <= r.hi);
+}
+
+static int is_number(const node *s)
+{
+    int t = config_setting_type(s);
+    return t == CONFIG_TYPE_INT || t == CONFIG_TYPE_INT64
+        || t == CONFIG_TYPE_FLOAT;
+}
+
+static double number_of(const node *s)
+{
+    return config_setting_type(s) == CONFIG_TYPE_FLOAT
+        ? config_setting_get_float(s) : (double)config_setting_get_int64(s);
+}
+
+/* A number in r from a setting (integers accepted). */
+static dva_status num_value(parser *P, const node *s, const char *path,
+                            range r, double *out)
+{
+    char words[160];
+    range_words(r, words, sizeof words);
+    if (!is_number(s) || !in_range(number_of(s), r))
+        return expected(P, s, s, path, words);
+    *out = number_of(s);
+    return DVA_OK;
+}
+
+/* Member `key` of group g as a number in r. Optional keys: *present = 0
+ * when absent (present NULL means required). */
+static dva_status get_num(parser *P, const node *g, const char *base,
+                          const char *key, range r, double *out, int *present)
+{
+    char path[256];
+    join(path, sizeof path, base, key);
+    node *s = config_setting_get_member(g, key);
+    if (present)
+        *present = s != NULL;
+    if (!s) {
+        if (present)
+            return DVA_OK;
+        char words[160];
+        range_words(r, words, sizeof words);
+        return expected(P, g, NULL, path, words);
+    }
+    return num_value(P, s, path, r, out);
+}
+
+static dva_status get_str(parser *P, const node *g, const char *base,
+                          const char *key, char *out, size_t n, int *present)
+{
+    char path[256];
+    join(path, sizeof path, base, key);
+    node *s = config_setting_get_member(g, key);
+    if (present)
+        *present = s != NULL;
+    if (!s && present)
+        return DVA_OK;
+    if (!s || config_setting_type(s) != CONFIG_TYPE_STRING)
+        return expected(P, g, s, path, "a string");
+    const char *v = config_setting_get_string(s);
+    if (strlen(v) == 0 || strlen(v) >= n)
+        return fail_at(P, s, path, "expected a non-empty string of at most "
+                       "%zu characters, found \"%s\"", n - 1, v);
+    strcpy(out, v);
+    return DVA_OK;
+}
+
+/* Member `key` of g that must be of type `type` ("a group", "a list"). */
+static dva_status get_node(parser *P, const node *g, const char *base,
+                           const char *key, int type, const char *what,
+                           node **out, int required)
+{
+    char path[256];
+    join(path, sizeof path, base, key);
+    node *s = config_setting_get_member(g, key);
+    *out = NULL;
+    if (!s && !required)
+        return DVA_OK;
+    if (!s || config_setting_type(s) != type)
+        return expected(P, g, s, path, what);
+    *out = s;
+    return DVA_OK;
+}
+
+/* Every member of group g must be named in allowed (NULL-terminated). */
+static dva_status check_keys(parser *P, const node *g, const char *base,
+                             const char *const *allowed)
+{
+    for (int i = 0; i < config_setting_length(g); i++) {
+        const node *s = config_setting_get_elem(g, i);
+        const char *name = config_setting_name(s);
+        int ok = 0;
+        for (const char *const *a = allowed; *a && !ok; a++)
+            ok = strcmp(*a, name) == 0;
+        if (!ok) {
+            char path[256], list[512] = "";
+            join(path, sizeof path, base, name);
+            for (const char *const *a = allowed; *a; a++) {
+                strncat(list, *a, sizeof list - strlen(list) - 3);
+                if (a[1])
+                    strcat(list, ", ");
+            }
+            return fail_at(P, s, path, "unknown key (expected one of: %s)",
+                           list);
+        }
+    }
+    return DVA_OK;
+}
+
+/* Element i of list l must be a group; its path is base[i]. */
+static dva_status list_group(parser *P, const node *l, const char *base, int i,
+                             node **out, char *path, size_t n)
+{
+    join_index(path, n, base, i);
+    *out = config_setting_get_elem(l, i);
+    if (config_setting_type(*out) != CONFIG_TYPE_GROUP)
+        return expected(P, l, *out, path, "a group { ... }");
+    return DVA_OK;
+}
+
+/* Exactly one of `damping` and `beta` in g (N m s/rad or s). */
+static dva_status get_damping(parser *P, const node *g, const char *base,
+                              int *use_beta, double *beta, double *damping)
+{
+    int has_d, has_b;
+    dva_status st = get_num(P, g, base, "damping", R_NONNEG, damping, &has_d);
+    if (!st)
+        st = get_num(P, g, base, "beta", R_NONNEG, beta, &has_b);
+    if (st)
+        return st;
+    if (has_d == has_b) {
+        char path[256];
+        join(path, sizeof path, base, has_d ? "beta" : "damping");
+        return fail_at(P, g, path, "expected exactly one of damping (N m s/rad)"
+                       " and beta (s), found %s", has_d ? "both" : "neither");
+    }
+    *use_beta = has_b;
+    return DVA_OK;
+}
+
+/* ---- name lookups ------------------------------------------------------ */
+
+int dva_problem_joint(const dva_problem *p, const char *name)
+{
+    for (int i = 0; i < p->arm.n_segments; i++)
+        if (strcmp(p->arm.seg[i].joint, name) == 0)
+            return i;
+    return -1;
+}
+
+int dva_problem_segment(const dva_problem *p, const char *name)
+{
+    for (int i = 0; i < p->arm.n_segments; i++)
+        if (strcmp(p->arm.seg[i].name, name) == 0)
+            return i;
+    return -1;
+}
+
+int dva_problem_absorber(const dva_problem *p, const char *name)
+{
+    for (int i = 0; i < p->n_abs; i++)
+        if (strcmp(p->abs[i].name, name) == 0)
+            return i;
+    return -1;
+}
+
+static int material_index(const dva_problem *p, const char *name)
+{
+    for (int i = 0; i < p->n_mat; i++)
+        if (strcmp(p->mat[i].name, name) == 0)
+            return i;
+    return -1;
+}
+
+/* A string member naming an existing thing, resolved by lookup(). */
+static dva_status get_ref(parser *P, const node *g, const char *base,
+                          const char *key, const char *kind,
+                          int (*lookup)(const dva_problem *, const char *),
+                          int *out)
+{
+    char name[DVA_NAME_MAX], path[256];
+    dva_status st = get_str(P, g, base, key, name, sizeof name, NULL);
+    if (st)
+        return st;
+    *out = lookup(P->p, name);
+    if (*out < 0) {
+        join(path, sizeof path, base, key);
+        return fail_at(P, config_setting_get_member(g, key), path,
+                       "expected the name of a %s, found \"%s\" (no such %s)",
+                       kind, name, kind);
+    }
+    return DVA_OK;
+}
+
+/* ---- arm --------------------------------------------------------------- */
+
+static dva_status parse_segment(parser *P, const node *g, const char *path,
+                                dva_segment *sg)
+{
+    static const char *const keys[] = {"name", "joint", "mass", "inertia",
+                                       "length", "com", NULL};
+    dva_status st = check_keys(P, g, path, keys);
+    if (!st) st = get_str(P, g, path, "name", sg->name, sizeof sg->name, NULL);
+    if (!st) st = get_str(P, g, path, "joint", sg->joint, sizeof sg->joint, NULL);
+    if (!st) st = get_num(P, g, path, "mass", R_POSITIVE, &sg->mass, NULL);
+    if (!st) st = get_num(P, g, path, "inertia", R_POSITIVE, &sg->inertia, NULL);
+    if (!st) st = get_num(P, g, path, "length", R_POSITIVE, &sg->length, NULL);
+    if (!st) {
+        range inside = {0, sg->length, 0, 0}; /* the centre of mass lies on it */
+        st = get_num(P, g, path, "com", inside, &sg->com, NULL);
+    }
+    return st;
+}
+
+static dva_status parse_segments(parser *P, const node *l, const char *base)
+{
+    dva_arm *arm = &P->p->arm;
+    int n = config_setting_length(l);
+    if (n < 1 || n > DVA_MAX_SEGMENTS)
+        return fail_at(P, l, base, "expected 1 to %d segments, found %d",
+                       DVA_MAX_SEGMENTS, n);
+    for (int i = 0; i < n; i++) {
+        char path[256];
+        node *g;
+        dva_status st = list_group(P, l, base, i, &g, path, sizeof path);
+        if (!st)
+            st = parse_segment(P, g, path, &arm->seg[i]);
+        if (st)
+            return st;
+        for (int j = 0; j < i; j++)
+            if (strcmp(arm->seg[j].name, arm->seg[i].name) == 0
+                || strcmp(arm->seg[j].joint, arm->seg[i].joint) == 0)
+                return fail_at(P, g, path, "expected unique segment and joint "
+                               "names, found \"%s\"/\"%s\" twice",
+                               arm->seg[i].name, arm->seg[i].joint);
+        arm->n_segments = i + 1;
+    }
+    return DVA_OK;
+}
+
+/* spans: consecutive joints, proximal to distal (eq. 13: biceps spans
+ * shoulder and elbow). */
+static dva_status parse_spans(parser *P, const node *g, const char *base,
+                              dva_muscle *mu)
+{
+    char path[256];
+    join(path, sizeof path, base, "spans");
+    node *a = config_setting_get_member(g, "spans");
+    if (!a || config_setting_type(a) != CONFIG_TYPE_ARRAY
+        || config_setting_length(a) < 1)
+        return expected(P, g, a, path, "a non-empty array of joint names");
+    for (int i = 0; i < config_setting_length(a); i++) {
+        const node *e = config_setting_get_elem(a, i);
+        char epath[300];
+        join_index(epath, sizeof epath, path, i);
+        if (config_setting_type(e) != CONFIG_TYPE_STRING)
+            return expected(P, a, e, epath, "a joint name (string)");
+        int j = dva_problem_joint(P->p, config_setting_get_string(e));
+        if (j < 0)
+            return fail_at(P, e, epath, "expected the name of a joint, found "
+                           "\"%s\" (no such joint)", config_setting_get_string(e));
+        if (i == 0)
+            mu->first = j;
+        else if (j != mu->first + i)
+            return fail_at(P, e, epath, "expected consecutive joints from "
+                           "proximal to distal, found \"%s\" after \"%s\"",
+                           config_setting_get_string(e),
+                           P->p->arm.seg[mu->first + i - 1].joint);
+    }
+    mu->count = config_setting_length(a);
+    return DVA_OK;
+}
+
+static dva_status parse_muscle(parser *P, const node *g, const char *path,
+                               dva_muscle *mu)
+{
+    static const char *const keys[] = {"name", "spans", "stiffness", "damping",
+                                       "beta", NULL};
+    int use_beta;
+    double beta = 0, damping = 0;
+    dva_status st = check_keys(P, g, path, keys);
+    if (!st) st = get_str(P, g, path, "name", mu->name, sizeof mu->name, NULL);
+    if (!st) st = parse_spans(P, g, path, mu);
+    if (!st) st = get_num(P, g, path, "stiffness", R_POSITIVE, &mu->stiffness, NULL);
+    if (!st) st = get_damping(P, g, path, &use_beta, &beta, &damping);
+    if (!st) /* Table 1: c = beta k */
+        mu->damping = use_beta ? beta * mu->stiffness : damping;
+    return st;
+}
+
+static dva_status parse_muscles(parser *P, const node *l, const char *base)
+{
+    dva_arm *arm = &P->p->arm;
+    int n = config_setting_length(l);
+    if (n < 1 || n > DVA_MAX_MUSCLES)
+        return fail_at(P, l, base, "expected 1 to %d muscles, found %d",
+                       DVA_MAX_MUSCLES, n);
+    for (int i = 0; i < n; i++) {
+        char path[256];
+        node *g;
+        dva_status st = list_group(P, l, base, i, &g, path, sizeof path);
+        if (!st)
+            st = parse_muscle(P, g, path, &arm->mus[i]);
+        if (st)
+            return st;
+        arm->n_muscles = i + 1;
+    }
+    return DVA_OK;
+}
+
+static dva_status parse_posture(parser *P, const node *g, const char *base)
+{
+    dva_arm *arm = &P->p->arm;
+    char path[256];
+    join(path, sizeof path, base, "posture_deg");
+    node *a = config_setting_get_member(g, "posture_deg");
+    dva_model_default_posture(arm->n_segments, arm->posture);
+    if (!a)
+        return DVA_OK;
+    char what[96];
+    snprintf(what, sizeof what, "an array of %d angles in degrees",
+             arm->n_segments);
+    if (config_setting_type(a) != CONFIG_TYPE_ARRAY
+        || config_setting_length(a) != arm->n_segments)
+        return expected(P, g, a, path, what);
+    for (int i = 0; i < arm->n_segments; i++) {
+        char epath[300];
+        double deg = 0;
+        join_index(epath, sizeof epath, path, i);
+        if (num_value(P, config_setting_get_elem(a, i), epath, R_FINITE, &deg))
+            return P->ctx->status;
+        arm->posture[i] = deg * M_PI / 180.0;
+    }
+    return DVA_OK;
+}
+
+static dva_status parse_arm(parser *P, const node *g)
+{
+    static const char *const keys[] = {"formulation", "posture_deg",
+                                       "segments", "muscles", NULL};
+    dva_problem *p = P->p;
+    node *segs, *mus;
+    int has_form;
+    dva_status st = check_keys(P, g, "arm", keys);
+    if (!st)
+        st = get_str(P, g, "arm", "formulation", p->formulation,
+                     sizeof p->formulation, &has_form);
+    if (st)
+        return st;
+    if (!has_form)
+        strcpy(p->formulation, "rigid-body");
+    p->arm.form = dva_formulation_find(p->formulation);
+    if (!p->arm.form) {
+        char what[128];
+        snprintf(what, sizeof what, "%s", dva_formulation_names());
+        return expected(P, g, config_setting_get_member(g, "formulation"),
+                        "arm.formulation", what);
+    }
+    st = get_node(P, g, "arm", "segments", CONFIG_TYPE_LIST,
+                  "a list ( { ... }, ... ) of segments", &segs, 1);
+    if (!st) st = parse_segments(P, segs, "arm.segments");
+    if (!st) st = parse_posture(P, g, "arm");
+    if (!st) st = get_node(P, g, "arm", "muscles", CONFIG_TYPE_LIST,
+                           "a list ( { ... }, ... ) of muscles", &mus, 1);
+    if (!st) st = parse_muscles(P, mus, "arm.muscles");
+    return st;
+}
+
+/* ---- excitation and device --------------------------------------------- */
+
+/* frequency: a number of Hz, or "modeN" (N-th arm mode, 1-based). */
+static dva_status parse_frequency(parser *P, const node *g, const char *base,
+                                  dva_harmonic *h)
+{
+    char path[256];
+    join(path, sizeof path, base, "frequency");
+    node *s = config_setting_get_member(g, "frequency");
+    char what[128];
+    snprintf(what, sizeof what, "a frequency in Hz (> 0) or \"modeN\" with N "
+             "from 1 to %d", P->p->arm.n_segments);
+    h->mode = 0;
+    if (s && is_number(s) && number_of(s) > 0 && isfinite(number_of(s))) {
+        h->freq_hz = number_of(s);
+        return DVA_OK;
+    }
+    if (s && config_setting_type(s) == CONFIG_TYPE_STRING) {
+        const char *v = config_setting_get_string(s);
+        long mode;
+        if (strncmp(v, "mode", 4) == 0
+            && dva_parse_int(v + 4, 1, P->p->arm.n_segments, &mode) == 0) {
+            h->mode = (int)mode;
+            return DVA_OK;
+        }
+    }
+    return expected(P, g, s, path, what);
+}
+
+static dva_status parse_harmonic(parser *P, const node *g, const char *path,
+                                 dva_harmonic *h)
+{
+    static const char *const keys[] = {"joint", "amplitude", "frequency",
+                                       "phase_deg", NULL};
+    int has_phase;
+    double phase_deg = 0;
+    dva_status st = check_keys(P, g, path, keys);
+    if (!st) st = get_ref(P, g, path, "joint", "joint", dva_problem_joint, &h->joint);
+    if (!st) st = get_num(P, g, path, "amplitude", R_NONNEG, &h->amplitude, NULL);
+    if (!st) st = parse_frequency(P, g, path, h);
+    if (!st) st = get_num(P, g, path, "phase_deg", R_FINITE, &phase_deg, &has_phase);
+    h->phase = phase_deg * M_PI / 180.0;
+    return st;
+}
+
+static dva_status parse_excitation(parser *P, const node *l)
+{
+    int n = config_setting_length(l);
+    if (n < 1 || n > DVA_MAX_HARMONICS)
+        return fail_at(P, l, "excitation", "expected 1 to %d harmonics, found %d",
+                       DVA_MAX_HARMONICS, n);
+    for (int i = 0; i < n; i++) {
+        char path[256];
+        node *g;
+        dva_status st = list_group(P, l, "excitation", i, &g, path, sizeof path);
+        if (!st)
+            st = parse_harmonic(P, g, path, &P->p->exc[i]);
+        if (st)
+            return st;
+        P->p->n_exc = i + 1;
+    }
+    return DVA_OK;
+}
+
+/* position along segment seg: inside it, [0, length]. */
+static dva_status get_position(parser *P, const node *g, const char *base,
+                               int seg, double *out)
+{
+    range inside = {0, P->p->arm.seg[seg].length, 0, 0};
+    return get_num(P, g, base, "position", inside, out, NULL);
+}
+
+static dva_status parse_device(parser *P, const node *g)
+{
+    static const char *const keys[] = {"segment", "position", "mass", NULL};
+    dva_device *d = &P->p->device;
+    dva_status st = check_keys(P, g, "device", keys);
+    if (!st) st = get_ref(P, g, "device", "segment", "segment",
+                          dva_problem_segment, &d->segment);
+    if (!st) st = get_position(P, g, "device", d->segment, &d->position);
+    if (!st) st = get_num(P, g, "device", "mass", R_POSITIVE, &d->mass, NULL);
+    d->present = st == DVA_OK;
+    return st;
+}
+
+/* ---- materials and fatigue --------------------------------------------- */
+
+static dva_status parse_surface(parser *P, const node *g, const char *path,
+                                dva_material *m)
+{
+    int has;
+    dva_status st = get_str(P, g, path, "surface", m->surface,
+                            sizeof m->surface, &has);
+    if (st)
+        return st;
+    if (!has)
+        strcpy(m->surface, "machined");
+    const dva_strength_surface *sf;
+    if (dva_strength_surface_find(m->surface, &sf) != DVA_STRENGTH_OK) {
+        char names[256], what[300], spath[256];
+        dva_strength_surface_names(names, sizeof names);
+        snprintf(what, sizeof what, "one of %s", names);
+        join(spath, sizeof spath, path, "surface");
+        return expected(P, g, config_setting_get_member(g, "surface"), spath,
+                        what);
+    }
+    return DVA_OK;
+}
+
+static dva_status parse_material(parser *P, const node *g, const char *path,
+                                 dva_material *m)
+{
+    static const char *const keys[] = {"name", "E", "density", "Sut", "Sy",
+        "surface", "reliability", "temperature_c", "endurance_limit", NULL};
+    static const range R_RELIABILITY = {0.5, 1.0, 0, 1};
+    static const range R_TEMPERATURE = {-50, 537, 0, 0};
+    int has_sut, has_sy, has, has_rel, has_t;
+    dva_status st = check_keys(P, g, path, keys);
+    if (!st) st = get_str(P, g, path, "name", m->name, sizeof m->name, NULL);
+    if (!st) st = get_num(P, g, path, "E", R_POSITIVE, &m->E, &m->has_E);
+    if (!st) st = get_num(P, g, path, "density", R_POSITIVE, &m->density,
+                          &m->has_density);
+    if (!st) st = get_num(P, g, path, "Sut", R_POSITIVE, &m->Sut, &has_sut);
+    if (!st) st = get_num(P, g, path, "Sy", R_POSITIVE, &m->Sy, &has_sy);
+    if (!st) st = parse_surface(P, g, path, m);
+    if (!st) st = get_num(P, g, path, "reliability", R_RELIABILITY,
+                          &m->reliability, &has_rel);
+    if (!st) st = get_num(P, g, path, "temperature_c", R_TEMPERATURE,
+                          &m->temperature_c, &has_t);
+    if (!st) st = get_num(P, g, path, "endurance_limit", R_POSITIVE,
+                          &m->endurance_limit, &has);
+    if (st)
+        return st;
+    if (!has_rel)
+        m->reliability = 0.5;
+    if (!has_t)
+        m->temperature_c = 20.0;
+    if (has_sut != has_sy) {
+        char kpath[256];
+        join(kpath, sizeof kpath, path, has_sut ? "Sy" : "Sut");
+        return expected(P, g, NULL, kpath, "Sut and Sy together (Pa)");
+    }
+    m->has_strength = has_sut;
+    if (m->has_strength && m->Sy > m->Sut) {
+        char kpath[256];
+        join(kpath, sizeof kpath, path, "Sy");
+        return fail_at(P, config_setting_get_member(g, "Sy"), kpath,
+                       "expected Sy <= Sut (%.6g Pa), found %.6g Pa", m->Sut,
+                       m->Sy);
+    }
+    return DVA_OK;
+}
+
+static dva_status parse_materials(parser *P, const node *l)
+{
+    int n = config_setting_length(l);
+    if (n > DVA_MAX_MATERIALS)
+        return fail_at(P, l, "materials", "expected at most %d materials, "
+                       "found %d", DVA_MAX_MATERIALS, n);
+    for (int i = 0; i < n; i++) {
+        char path[256];
+        node *g;
+        dva_status st = list_group(P, l, "materials", i, &g, path, sizeof path);
+        if (!st)
+            st = parse_material(P, g, path, &P->p->mat[i]);
+        if (st)
+            return st;
+        if (material_index(P->p, P->p->mat[i].name) >= 0)
+            return fail_at(P, g, path, "expected unique material names, found "
+                           "\"%s\" twice", P->p->mat[i].name);
+        P->p->n_mat = i + 1;
+    }
+    return DVA_OK;
+}
+
+static dva_status parse_fatigue(parser *P, const node *g)
+{
+    static const char *const keys[] = {"method", NULL};
+    dva_problem *p = P->p;
+    int has;
+    dva_status st = check_keys(P, g, "fatigue", keys);
+    if (!st) st = get_str(P, g, "fatigue", "method", p->fatigue_method,
+                          sizeof p->fatigue_method, &has);
+    if (st)
+        return st;
+    if (!has)
+        strcpy(p->fatigue_method, "fully-reversed");
+    const dva_strength_method *m;
+    if (dva_strength_method_find(p->fatigue_method, &m) != DVA_STRENGTH_OK) {
+        char names[256], what[300];
+        dva_strength_method_names(names, sizeof names);
+        snprintf(what, sizeof what, "one of %s", names);
+        return expected(P, g, config_setting_get_member(g, "method"),
+                        "fatigue.method", what);
+    }
+    return DVA_OK;
+}
+
+/* ---- absorbers --------------------------------------------------------- */
+
+static dva_status parse_pendulum(parser *P, const node *g, const char *path,
+                                 dva_absorber *a)
+{
+    static const char *const keys[] = {"mass", "arm", "stiffness", "inertia",
+                                       "damping", "beta", NULL};
+    int has_inertia;
+    dva_status st = check_keys(P, g, path, keys);
+    if (!st) st = get_num(P, g, path, "mass", R_POSITIVE, &a->mass, NULL);
+    if (!st) st = get_num(P, g, path, "arm", R_POSITIVE, &a->arm, NULL);
+    if (!st) st = get_num(P, g, path, "stiffness", R_POSITIVE, &a->stiffness, NULL);
+    if (!st) st = get_num(P, g, path, "inertia", R_NONNEG, &a->inertia, &has_inertia);
+    if (!st) st = get_damping(P, g, path, &a->use_beta, &a->beta, &a->damping);
+    if (st)
+        return st;
+    if (a->inertia != 0.0 && P->p->arm.form == &dva_formulation_gebai2016) {
+        char ipath[256];
+        join(ipath, sizeof ipath, path, "inertia");
+        return fail_at(P, config_setting_get_member(g, "inertia"), ipath,
+                       "expected 0 with formulation \"gebai2016\" (eq. 12 has "
+                       "no absorber inertia; use \"rigid-body\"), found %.17g",
+                       a->inertia);
+    }
+    a->form = DVA_ABSORBER_PENDULUM;
+    return DVA_OK;
+}
+
+/* A material reference that has what `need` says (E, density, strength). */
+static dva_status get_material(parser *P, const node *g, const char *base,
+                               int need_beam, int *out)
+{
+    char path[256];
+    join(path, sizeof path, base, "material");
+    dva_status st = get_ref(P, g, base, "material", "material", material_index,
+                            out);
+    if (st)
+        return st;
+    const dva_material *m = &P->p->mat[*out];
+    int ok = need_beam ? m->has_E && m->has_density && m->has_strength
+                       : m->has_density;
+    if (!ok)
+        return fail_at(P, config_setting_get_member(g, "material"), path,
+                       "expected a material with %s, found \"%s\" without",
+                       need_beam ? "E, density, Sut and Sy" : "density",
+                       m->name);
+    return DVA_OK;
+}
+
+static dva_status parse_beam(parser *P, const node *g, const char *path,
+                             dva_absorber *a)
+{
+    static const char *const keys[] = {"material", "length", "width",
+                                       "thickness", NULL};
+    dva_status st = check_keys(P, g, path, keys);
+    if (!st) st = get_material(P, g, path, 1, &a->beam_material);
+    if (!st) st = get_num(P, g, path, "length", R_POSITIVE, &a->beam_length, NULL);
+    if (!st) st = get_num(P, g, path, "width", R_POSITIVE, &a->beam_width, NULL);
+    if (!st) st = get_num(P, g, path, "thickness", R_POSITIVE, &a->beam_thickness,
+                          NULL);
+    return st;
+}
+
+/* tip = { material; length; width; height; } or { mass; length; } */
+static dva_status parse_tip(parser *P, const node *g, const char *path,
+                            dva_absorber *a)
+{
+    int by_mass = config_setting_get_member(g, "mass") != NULL;
+    static const char *const keys_mat[] = {"material", "length", "width",
+                                           "height", NULL};
+    static const char *const keys_mass[] = {"mass", "length", NULL};
+    dva_status st = check_keys(P, g, path, by_mass ? keys_mass : keys_mat);
+    if (!st) st = get_num(P, g, path, "length", R_POSITIVE, &a->tip_length, NULL);
+    if (st)
+        return st;
+    a->tip_material = -1;
+    if (by_mass)
+        return get_num(P, g, path, "mass", R_POSITIVE, &a->tip_mass, NULL);
+    st = get_material(P, g, path, 0, &a->tip_material);
+    if (!st) st = get_num(P, g, path, "width", R_POSITIVE, &a->tip_width, NULL);
+    if (!st) st = get_num(P, g, path, "height", R_POSITIVE, &a->tip_height, NULL);
+    return st;
+}
+
+/* The block lies on the beam and the beam on its host (issue 3 sec. 1). */
+static dva_status check_beam_geometry(parser *P, const node *g,
+                                      const char *path, const dva_absorber *a)
+{
+    char kpath[256];
+    double half = a->tip_length / 2, host = P->p->arm.seg[a->segment].length;
+    join(kpath, sizeof kpath, path, "mass_position");
+    if (a->mass_position - half < 0 || a->mass_position + half > a->beam_length)
+        return fail_at(P, config_setting_get_member(g, "mass_position"), kpath,
+                       "expected the block on the beam, a number in [%.17g, "
+                       "%.17g] (tip.length/2 to beam.length - tip.length/2), "
+                       "found %.17g", half, a->beam_length - half,
+                       a->mass_position);
+    join(kpath, sizeof kpath, path, "beam.length");
+    if (a->position + a->beam_length > host)
+        return fail_at(P, config_setting_get_member(g, "beam"), kpath,
+                       "expected the beam to fit on its host (position + "
+                       "beam.length <= %.17g m), found %.17g + %.17g", host,
+                       a->position, a->beam_length);
+    return DVA_OK;
+}
+
+static dva_status parse_beam_form(parser *P, const node *g, const char *path,
+                                  dva_absorber *a)
+{
+    node *beam = NULL, *tip = NULL;
+    char sub[256];
+    int has_model;
+    char model[DVA_NAME_MAX];
+    dva_status st = get_node(P, g, path, "beam", CONFIG_TYPE_GROUP,
+                             "a group { ... }", &beam, 1);
+    join(sub, sizeof sub, path, "beam");
+    if (!st) st = parse_beam(P, beam, sub, a);
+    if (!st) st = get_node(P, g, path, "tip", CONFIG_TYPE_GROUP,
+                           "a group { ... }", &tip, 1);
+    join(sub, sizeof sub, path, "tip");
+    if (!st) st = parse_tip(P, tip, sub, a);
+    if (!st) st = get_num(P, g, path, "mass_position", R_POSITIVE,
+                          &a->mass_position, NULL);
+    if (!st) st = get_damping(P, g, path, &a->use_beta, &a->beta, &a->damping);
+    if (!st) st = get_str(P, g, path, "stiffness_model", model, sizeof model,
+                          &has_model);
+    if (st)
+        return st;
+    if (!has_model)
+        strcpy(model, "euler-bernoulli");
+    if (dva_strength_stiffness_find(model, &a->stiffness_model)) {
+        char names[256], what[300];
+        dva_strength_stiffness_names(names, sizeof names);
+        snprintf(what, sizeof what, "one of %s", names);
+        join(sub, sizeof sub, path, "stiffness_model");
+        return expected(P, g, config_setting_get_member(g, "stiffness_model"),
+                        sub, what);
+    }
+    a->form = DVA_ABSORBER_BEAM;
+    return check_beam_geometry(P, g, path, a);
+}
+
+static dva_status parse_absorber(parser *P, const node *g, const char *path,
+                                 dva_absorber *a)
+{
+    static const char *const keys_pend[] = {"name", "segment", "position",
+                                            "pendulum", NULL};
+    static const char *const keys_beam[] = {"name", "segment", "position",
+        "beam", "tip", "mass_position", "beta", "damping", "stiffness_model",
+        NULL};
+    node *pend = config_setting_get_member(g, "pendulum");
+    int physical = config_setting_get_member(g, "beam") != NULL;
+    if (pend && physical) {
+        char bpath[256];
+        join(bpath, sizeof bpath, path, "beam");
+        return fail_at(P, config_setting_get_member(g, "beam"), bpath,
+                       "expected either pendulum = { ... } or beam + tip + "
+                       "mass_position, found both");
+    }
+    dva_status st = check_keys(P, g, path, pend || !physical ? keys_pend
+                                                             : keys_beam);
+    if (!st) st = get_str(P, g, path, "name", a->name, sizeof a->name, NULL);
+    if (!st) st = get_ref(P, g, path, "segment", "segment", dva_problem_segment,
+                          &a->segment);
+    if (!st) st = get_position(P, g, path, a->segment, &a->position);
+    if (st)
+        return st;
+    if (!physical) {
+        char ppath[256];
+        st = get_node(P, g, path, "pendulum", CONFIG_TYPE_GROUP,
+                      "a group { ... } (or beam + tip + mass_position)", &pend, 1);
+        join(ppath, sizeof ppath, path, "pendulum");
+        return st ? st : parse_pendulum(P, pend, ppath, a);
+    }
+    return parse_beam_form(P, g, path, a);
+}
+
+static dva_status parse_absorbers(parser *P, const node *l)
+{
+    int n = config_setting_length(l);
+    if (n > DVA_MAX_ABSORBERS)
+        return fail_at(P, l, "absorbers", "expected at most %d absorbers, "
+                       "found %d", DVA_MAX_ABSORBERS, n);
+    for (int i = 0; i < n; i++) {
+        char path[256];
+        node *g;
+        dva_status st = list_group(P, l, "absorbers", i, &g, path, sizeof path);
+        if (!st)
+            st = parse_absorber(P, g, path, &P->p->abs[i]);
+        if (st)
+            return st;
+        if (dva_problem_absorber(P->p, P->p->abs[i].name) >= 0)
+            return fail_at(P, g, path, "expected unique absorber names, found "
+                           "\"%s\" twice", P->p->abs[i].name);
+        P->p->n_abs = i + 1;
+    }
+    return DVA_OK;
+}
+
+/* ---- the whole file ---------------------------------------------------- */
+
+/* The formulation's topology rules, reported at arm.formulation. */
+static dva_status check_topology(parser *P, const node *root)
+{
+    dva_problem *p = P->p;
+    dva_pendulum pend[DVA_MAX_ABSORBERS];
+    dva_ctx inner;
+    dva_ctx_init(&inner);
+    for (int i = 0; i < p->n_abs; i++)
+        dva_absorber_pendulum(&p->abs[i], p->mat, &pend[i]);
+    if (dva_model_check(&p->arm, &p->device, pend, p->n_abs, &inner) == DVA_OK)
+        return DVA_OK;
+    node *arm = config_setting_get_member(root, "arm");
+    node *form = config_setting_get_member(arm, "formulation");
+    return fail_at(P, form ? form : arm, "arm.formulation", "%s", inner.msg);
+}
+
+static dva_status parse_root(parser *P, const node *root)
+{
+    static const char *const keys[] = {"name", "description", "arm",
+        "excitation", "device", "absorbers", "materials", "fatigue", NULL};
+    dva_problem *p = P->p;
+    node *arm, *exc, *dev, *abs, *mats, *fat;
+    int has;
+    dva_status st = check_keys(P, root, "", keys);
+    if (!st) st = get_str(P, root, "", "name", p->name, sizeof p->name, NULL);
+    if (!st) st = get_str(P, root, "", "description", p->description,
+                          sizeof p->description, &has);
+    if (!st) st = get_node(P, root, "", "arm", CONFIG_TYPE_GROUP,
+                           "a group { ... }", &arm, 1);
+    if (!st) st = parse_arm(P, arm);
+    if (!st) st = get_node(P, root, "", "excitation", CONFIG_TYPE_LIST,
+                           "a list ( { ... }, ... ) of harmonics", &exc, 1);
+    if (!st) st = parse_excitation(P, exc);
+    if (!st) st = get_node(P, root, "", "device", CONFIG_TYPE_GROUP,
+                           "a group { ... }", &dev, 0);
+    if (!st && dev) st = parse_device(P, dev);
+    if (!st) st = get_node(P, root, "", "materials", CONFIG_TYPE_LIST,
+                           "a list ( { ... }, ... ) of materials", &mats, 0);
+    if (!st && mats) st = parse_materials(P, mats);
+    strcpy(p->fatigue_method, "fully-reversed");
+    if (!st) st = get_node(P, root, "", "fatigue", CONFIG_TYPE_GROUP,
+                           "a group { ... }", &fat, 0);
+    if (!st && fat) st = parse_fatigue(P, fat);
+    if (!st) st = get_node(P, root, "", "absorbers", CONFIG_TYPE_LIST,
+                           "a list ( { ... }, ... ) of absorbers", &abs, 0);
+    if (!st && abs) st = parse_absorbers(P, abs);
+    if (!st) st = check_topology(P, root);
+    return st;
+}
+
+static dva_status parse_config(config_t *cfg, const char *path,
+                               dva_problem *out, dva_ctx *ctx)
+{
+    parser P = {path, ctx, out};
+    memset(out, 0, sizeof *out);
+    snprintf(out->path, sizeof out->path, "%s", path);
+    return parse_root(&P, config_root_setting(cfg));
+}
+
+static dva_status syntax_error(const config_t *cfg, const char *path,
+                               dva_ctx *ctx)
+{
+    if (config_error_type(cfg) == CONFIG_ERR_FILE_IO)
+        return dva_fail(ctx, DVA_EINPUT, "%s: cannot read the file", path);
+    return dva_fail(ctx, DVA_EINPUT, "%s:%d: syntax error: %s", path,
+                    config_error_line(cfg), config_error_text(cfg));
+}
+
+dva_status dva_problem_load(const char *path, dva_problem *out, dva_ctx *ctx)
+{
+    config_t cfg;
+    config_init(&cfg);
+    dva_status st = config_read_file(&cfg, path) == CONFIG_TRUE
+        ? parse_config(&cfg, path, out, ctx) : syntax_error(&cfg, path, ctx);
+    config_destroy(&cfg);
+    return st;
+}
+
+dva_status dva_problem_parse(const char *text, const char *path,
+                             dva_problem *out, dva_ctx *ctx)
+{
+    config_t cfg;
+    config_init(&cfg);
+    dva_status st = config_read_string(&cfg, text) == CONFIG_TRUE
+        ? parse_config(&cfg, path, out, ctx) : syntax_error(&cfg, path, ctx);
+    config_destroy(&cfg);
+    return st;
+}
+
+/* ---- the system -------------------------------------------------------- */
+
+dva_status dva_problem_arm_frequencies(const dva_problem *p, double *freq_hz,
+                                       dva_ctx *ctx)
+{
+    int n = p->arm.n_segments;
+    double M[DVA_MAX_SEGMENTS * DVA_MAX_SEGMENTS],
+        K[DVA_MAX_SEGMENTS * DVA_MAX_SEGMENTS],
+        C[DVA_MAX_SEGMENTS * DVA_MAX_SEGMENTS];
+    dva_model_arm_matrices(&p->arm, M, K, C, n);
+    return dva_model_natural_frequencies(M, K, n, freq_hz, NULL, ctx);
+}
+
+/* Group harmonics by frequency (order of first appearance): one complex
+ * moment vector F_k = sum A e^{j phase} per distinct frequency. */
+static dva_status group_excitation(const dva_problem *p, const double *arm_hz,
+                                   dva_excitation *e, dva_ctx *ctx)
+{
+    memset(e, 0, sizeof *e);
+    for (int i = 0; i < p->n_exc; i++) {
+        const dva_harmonic *h = &p->exc[i];
+        double w = 2 * M_PI * (h->mode ? arm_hz[h->mode - 1] : h->freq_hz);
+        int k = 0;
+        while (k < e->n_freq && e->omega[k] != w)
+            k++;
+        if (k == e->n_freq) {
+            if (k == DVA_MAX_FREQ)
+                return dva_fail(ctx, DVA_EINPUT, "%s: at most %d distinct "
+                                "excitation frequencies", p->path, DVA_MAX_FREQ);
+            e->omega[e->n_freq++] = w;
+        }
+        e->force[k][h->joint] += h->amplitude * cexp(I * h->phase);
+    }
+    return DVA_OK;
+}
+
+dva_status dva_problem_system(const dva_problem *p, dva_system *sys,
+                              dva_ctx *ctx)
+{
+    double arm_hz[DVA_MAX_SEGMENTS];
+    dva_status st = dva_problem_arm_frequencies(p, arm_hz, ctx);
+    if (st)
+        return st;
+    memset(sys, 0, sizeof *sys);
+    sys->arm = p->arm;
+    sys->device = p->device;
+    sys->n_abs = p->n_abs;
+    for (int i = 0; i < p->n_abs; i++)
+        dva_absorber_pendulum(&p->abs[i], p->mat, &sys->pend[i]);
+    return group_excitation(p, arm_hz, &sys->exc, ctx);
+}

@@ -1,0 +1,224 @@
+#include "dva/response.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_linalg.h>
+
+/* One dense complex system of size n with its LU workspace. */
+typedef struct {
+    int n;
+    gsl_matrix_complex *A;
+    gsl_permutation *perm;
+    gsl_vector_complex *b, *x;
+} csolver;
+
+struct dva_eval {
+    dva_system sys;
+    int n, nd;
+    double M0[DVA_MAX_DOF * DVA_MAX_DOF], K0[DVA_MAX_DOF * DVA_MAX_DOF],
+        C0[DVA_MAX_DOF * DVA_MAX_DOF];          /* arm + device, size nd */
+    double M[DVA_MAX_DOF * DVA_MAX_DOF], K[DVA_MAX_DOF * DVA_MAX_DOF],
+        C[DVA_MAX_DOF * DVA_MAX_DOF];           /* current, size nd */
+    double Ma[DVA_MAX_SEGMENTS * DVA_MAX_SEGMENTS],
+        Ka[DVA_MAX_SEGMENTS * DVA_MAX_SEGMENTS],
+        Ca[DVA_MAX_SEGMENTS * DVA_MAX_SEGMENTS]; /* arm alone, size n */
+    csolver arm, ctl;
+    dva_response base; /* arm-alone part, solved once */
+};
+
+static int csolver_init(csolver *s, int n)
+{
+    s->n = n;
+    s->A = gsl_matrix_complex_alloc(n, n);
+    s->perm = gsl_permutation_alloc(n);
+    s->b = gsl_vector_complex_alloc(n);
+    s->x = gsl_vector_complex_alloc(n);
+    return s->A && s->perm && s->b && s->x ? 0 : -1;
+}
+
+static void csolver_free(csolver *s)
+{
+    gsl_vector_complex_free(s->x);
+    gsl_vector_complex_free(s->b);
+    gsl_permutation_free(s->perm);
+    gsl_matrix_complex_free(s->A);
+}
+
+/* x = (K - w^2 M + j w C)^-1 b, eq. (26); b and x have s->n entries. */
+static dva_status csolve(csolver *s, const double *M, const double *K,
+                         const double *C, double w, const double complex *b,
+                         double complex *x, dva_ctx *ctx)
+{
+    int n = s->n, signum;
+    double w2 = w * w;
+    for (int r = 0; r < n; r++) {
+        double *row = s->A->data + 2 * r * s->A->tda;
+        for (int c = 0; c < n; c++) {
+            row[2 * c] = K[r * n + c] - w2 * M[r * n + c];
+            row[2 * c + 1] = w * C[r * n + c];
+        }
+        s->b->data[2 * r * s->b->stride] = creal(b[r]);
+        s->b->data[2 * r * s->b->stride + 1] = cimag(b[r]);
+    }
+    int gs = gsl_linalg_complex_LU_decomp(s->A, s->perm, &signum);
+    if (gs == GSL_SUCCESS)
+        gs = gsl_linalg_complex_LU_solve(s->A, s->perm, s->b, s->x);
+    if (gs != GSL_SUCCESS)
+        return dva_fail(ctx, DVA_ECOMPUTE,
+                        "the %dx%d dynamic stiffness at %.6g Hz is singular (%s)",
+                        n, n, w / (2 * M_PI), gsl_strerror(gs));
+    for (int r = 0; r < n; r++) {
+        const double *v = s->x->data + 2 * r * s->x->stride;
+        x[r] = v[0] + I * v[1];
+        if (!isfinite(v[0]) || !isfinite(v[1]))
+            return dva_fail(ctx, DVA_ECOMPUTE,
+                            "the response at %.6g Hz is not finite (singular "
+                            "system)", w / (2 * M_PI));
+    }
+    return DVA_OK;
+}
+
+void dva_response_summary(const double *amp, int n, double *peak,
+                          double *envmin, double *rms)
+{
+    double sum = 0.0, mx = 0.0, sq = 0.0;
+    for (int k = 0; k < n; k++) {
+        sum += amp[k];
+        sq += amp[k] * amp[k];
+        if (amp[k] > mx)
+            mx = amp[k];
+    }
+    *peak = sum;
+    *envmin = fmax(0.0, 2 * mx - sum);
+    *rms = sqrt(sq / 2);
+}
+
+/* Peak, envelope minimum and rms of DOF j from complex amplitudes. */
+static void summarise(const double complex *X, int stride, int n_freq,
+                      double *peak, double *envmin, double *rms)
+{
+    double amp[DVA_MAX_FREQ];
+    for (int k = 0; k < n_freq; k++)
+        amp[k] = cabs(X[k * stride]);
+    dva_response_summary(amp, n_freq, peak, envmin, rms);
+}
+
+dva_eval *dva_eval_create(const dva_system *sys, dva_ctx *ctx)
+{
+    if (dva_model_check(&sys->arm, &sys->device, sys->pend, sys->n_abs, ctx))
+        return NULL;
+    if (sys->exc.n_freq < 1 || sys->exc.n_freq > DVA_MAX_FREQ) {
+        dva_fail(ctx, DVA_EINPUT, "the excitation needs 1 to %d frequencies, "
+                 "found %d", DVA_MAX_FREQ, sys->exc.n_freq);
+        return NULL;
+    }
+    dva_eval *ev = calloc(1, sizeof *ev);
+    if (!ev) {
+        dva_fail(ctx, DVA_ENOMEM, "out of memory");
+        return NULL;
+    }
+    ev->sys = *sys;
+    ev->n = sys->arm.n_segments;
+    ev->nd = ev->n + sys->n_abs;
+    if (csolver_init(&ev->arm, ev->n) || csolver_init(&ev->ctl, ev->nd)) {
+        dva_fail(ctx, DVA_ENOMEM, "out of memory");
+        goto fail;
+    }
+    dva_model_arm_matrices(&sys->arm, ev->Ma, ev->Ka, ev->Ca, ev->n);
+    /* base of the controlled system: arm + device, absorbers added per run
+     * (the absorber rows stay zero from calloc) */
+    dva_model_arm_matrices(&sys->arm, ev->M0, ev->K0, ev->C0, ev->nd);
+    if (sys->n_abs > 0 && sys->device.present)
+        dva_model_add_point_mass(&sys->arm, sys->device.segment,
+                                 sys->device.position, sys->device.mass,
+                                 ev->M0, ev->nd);
+    dva_response *b = &ev->base;
+    b->n_arm = ev->n;
+    b->n_freq = sys->exc.n_freq;
+    for (int k = 0; k < b->n_freq; k++)
+        if (csolve(&ev->arm, ev->Ma, ev->Ka, ev->Ca, sys->exc.omega[k],
+                   sys->exc.force[k], b->X0[k], ctx))
+            goto fail;
+    for (int j = 0; j < ev->n; j++)
+        summarise(&b->X0[0][j], DVA_MAX_SEGMENTS, b->n_freq, &b->peak0[j],
+                  &b->envmin0[j], &b->rms0[j]);
+    return ev;
+fail:
+    dva_eval_destroy(ev);
+    return NULL;
+}
+
+void dva_eval_destroy(dva_eval *ev)
+{
+    if (!ev)
+        return;
+    csolver_free(&ev->ctl);
+    csolver_free(&ev->arm);
+    free(ev);
+}
+
+dva_system *dva_eval_system(dva_eval *ev)
+{
+    return &ev->sys;
+}
+
+/* Current controlled matrices: the base plus every absorber. */
+static void assemble_current(dva_eval *ev)
+{
+    size_t bytes = sizeof(double) * ev->nd * ev->nd;
+    memcpy(ev->M, ev->M0, bytes);
+    memcpy(ev->K, ev->K0, bytes);
+    memcpy(ev->C, ev->C0, bytes);
+    for (int i = 0; i < ev->sys.n_abs; i++)
+        dva_model_add_pendulum(&ev->sys.arm, &ev->sys.pend[i], ev->n + i,
+                               ev->M, ev->K, ev->C, ev->nd);
+}
+
+dva_status dva_eval_run(dva_eval *ev, dva_response *out, dva_ctx *ctx)
+{
+    const dva_excitation *e = &ev->sys.exc;
+    const dva_response *b = &ev->base;
+    int n = ev->n, nd = ev->nd;
+    assemble_current(ev);
+    out->n_arm = n;
+    out->n_dof = nd;
+    out->n_freq = e->n_freq;
+    for (int k = 0; k < e->n_freq; k++) {
+        double complex F[DVA_MAX_DOF] = {0};
+        memcpy(F, e->force[k], sizeof(double complex) * n);
+        dva_status st = csolve(&ev->ctl, ev->M, ev->K, ev->C, e->omega[k], F,
+                               out->X[k], ctx);
+        if (st)
+            return st;
+        memcpy(out->X0[k], b->X0[k], sizeof(double complex) * n);
+    }
+    for (int j = 0; j < nd; j++)
+        summarise(&out->X[0][j], DVA_MAX_DOF, e->n_freq, &out->peak[j],
+                  &out->envmin[j], &out->rms[j]);
+    for (int j = 0; j < n; j++) {
+        out->peak0[j] = b->peak0[j];
+        out->envmin0[j] = b->envmin0[j];
+        out->rms0[j] = b->rms0[j];
+        out->reduction[j] = b->peak0[j] > 0
+            ? 100.0 * (b->peak0[j] - out->peak[j]) / b->peak0[j] : 0.0;
+    }
+    return DVA_OK;
+}
+
+dva_status dva_eval_solve(dva_eval *ev, double omega, const double complex *F,
+                          double complex *x0, double complex *x, dva_ctx *ctx)
+{
+    dva_status st = DVA_OK;
+    if (x0)
+        st = csolve(&ev->arm, ev->Ma, ev->Ka, ev->Ca, omega, F, x0, ctx);
+    if (!st && x) {
+        double complex Fd[DVA_MAX_DOF] = {0};
+        memcpy(Fd, F, sizeof(double complex) * ev->n);
+        assemble_current(ev);
+        st = csolve(&ev->ctl, ev->M, ev->K, ev->C, omega, Fd, x, ctx);
+    }
+    return st;
+}
