@@ -26,6 +26,7 @@ libdva_sources = files(
   'src/report.c',
   'src/analysis.c',
   'src/io.c',
+  'src/problem_write.c',
 )
 
 libdva_deps = [m_dep, gsl_dep, nlopt_dep, config_dep, jansson_dep, omp_dep]
@@ -40,4 +41,4 @@ libdva_dep = declare_dependency(link_with : libdva, include_directories : inc,
 
 subdir('src/cli')
 subdir('tests')
-#subdir('bench')
+subdir('bench')

@@ -1,7 +1,70 @@
 #include "dva/absorber.h"
 
 #include <math.h>
+#include <stddef.h>
+
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_roots.h>
 #include <string.h>
+
+/* Numeric design keys by form (any numeric key of an absorber, by path). */
+typedef struct {
+    const char *key;
+    dva_absorber_form form;
+    size_t offset;
+} field;
+
+#define F(key, form, member) {key, form, offsetof(dva_absorber, member)}
+static const field fields[] = {
+    F("position", DVA_ABSORBER_PENDULUM, position),
+    F("pendulum.mass", DVA_ABSORBER_PENDULUM, mass),
+    F("pendulum.arm", DVA_ABSORBER_PENDULUM, arm),
+    F("pendulum.stiffness", DVA_ABSORBER_PENDULUM, stiffness),
+    F("pendulum.inertia", DVA_ABSORBER_PENDULUM, inertia),
+    F("pendulum.beta", DVA_ABSORBER_PENDULUM, beta),
+    F("pendulum.damping", DVA_ABSORBER_PENDULUM, damping),
+    F("position", DVA_ABSORBER_BEAM, position),
+    F("beam.length", DVA_ABSORBER_BEAM, beam_length),
+    F("beam.width", DVA_ABSORBER_BEAM, beam_width),
+    F("beam.thickness", DVA_ABSORBER_BEAM, beam_thickness),
+    F("tip.length", DVA_ABSORBER_BEAM, tip_length),
+    F("tip.width", DVA_ABSORBER_BEAM, tip_width),
+    F("tip.height", DVA_ABSORBER_BEAM, tip_height),
+    F("tip.mass", DVA_ABSORBER_BEAM, tip_mass),
+    F("mass_position", DVA_ABSORBER_BEAM, mass_position),
+    F("beta", DVA_ABSORBER_BEAM, beta),
+    F("damping", DVA_ABSORBER_BEAM, damping),
+};
+#undef F
+
+double *dva_absorber_field(dva_absorber *abs, const char *key)
+{
+    for (size_t i = 0; i < sizeof fields / sizeof *fields; i++) {
+        const field *f = &fields[i];
+        if (f->form != abs->form || strcmp(f->key, key) != 0)
+            continue;
+        const char *leaf = strrchr(key, '.') ? strrchr(key, '.') + 1 : key;
+        if ((strcmp(leaf, "beta") == 0 && !abs->use_beta)
+            || (strcmp(leaf, "damping") == 0 && abs->use_beta))
+            return NULL;
+        if (strcmp(key, "tip.mass") == 0 && abs->tip_material >= 0)
+            return NULL;
+        if (strncmp(key, "tip.", 4) == 0 && strcmp(key, "tip.length") != 0
+            && strcmp(key, "tip.mass") != 0 && abs->tip_material < 0)
+            return NULL;
+        return (double *)((char *)abs + f->offset);
+    }
+    return NULL;
+}
+
+const char *dva_absorber_field_names(dva_absorber_form form)
+{
+    return form == DVA_ABSORBER_PENDULUM
+        ? "position, pendulum.mass, pendulum.arm, pendulum.stiffness, "
+          "pendulum.inertia, pendulum.beta or pendulum.damping"
+        : "position, beam.length, beam.width, beam.thickness, tip.length, "
+          "tip.width, tip.height, tip.mass, mass_position, beta or damping";
+}
 
 double dva_absorber_tip_mass(const dva_absorber *abs, const dva_material *mats)
 {
@@ -38,4 +101,89 @@ void dva_absorber_pendulum(const dva_absorber *abs, const dva_material *mats,
 double dva_pendulum_frequency_hz(const dva_pendulum *p)
 {
     return sqrt(p->stiffness / (p->mass * p->arm * p->arm)) / (2 * M_PI);
+}
+
+double dva_absorber_frequency_hz(const dva_absorber *abs,
+                                 const dva_material *mats,
+                                 dva_tune_frequency kind)
+{
+    dva_pendulum p;
+    dva_absorber_pendulum(abs, mats, &p);
+    double f = dva_pendulum_frequency_hz(&p);
+    if (kind == DVA_TUNE_PENDULUM)
+        return f;
+    const dva_material *bm = &mats[abs->beam_material];
+    double t = abs->beam_thickness, Ib = abs->beam_width * t * t * t / 12.0;
+    double mb = bm->density * abs->beam_length * abs->beam_width * t, wb = 0, w = 0;
+    dva_strength_beam_first_mode(bm->E, Ib, mb, abs->beam_length, &wb);
+    dva_strength_dunkerley(wb, 2 * M_PI * f, &w); /* eq. (21) */
+    return w / (2 * M_PI);
+}
+
+typedef struct {
+    dva_absorber *abs;
+    const dva_material *mats;
+    double *x;
+    double target;
+    dva_tune_frequency kind;
+} tune_job;
+
+static double tune_residual(double x, void *arg)
+{
+    tune_job *j = arg;
+    *j->x = x;
+    return dva_absorber_frequency_hz(j->abs, j->mats, j->kind) / j->target - 1.0;
+}
+
+dva_status dva_absorber_tune(dva_absorber *abs, const dva_material *mats,
+                             const char *key, double lo, double hi,
+                             double target_hz, dva_tune_frequency kind,
+                             dva_ctx *ctx)
+{
+    static const char *const tunable[] = {"mass_position", "beam.width",
+                                          "beam.length", "beam.thickness"};
+    int ok = 0;
+    for (size_t i = 0; i < sizeof tunable / sizeof *tunable; i++)
+        ok |= strcmp(key, tunable[i]) == 0;
+    double *x = abs->form == DVA_ABSORBER_BEAM ? dva_absorber_field(abs, key)
+                                               : NULL;
+    if (!ok || !x)
+        return dva_fail(ctx, DVA_EINPUT, "%s: cannot tune \"%s\" (a beam-form "
+                        "absorber tunes mass_position, beam.width, beam.length "
+                        "or beam.thickness)", abs->name, key);
+    double saved = *x;
+    tune_job job = {abs, mats, x, target_hz, kind};
+    gsl_function F = {tune_residual, &job};
+    double flo = tune_residual(lo, &job), fhi = tune_residual(hi, &job);
+    if (!(flo * fhi <= 0)) {
+        *x = saved;
+        return dva_fail(ctx, DVA_EINPUT, "%s: %s in [%.6g, %.6g] reaches %.6g "
+                        "to %.6g Hz, not the target %.6g Hz", abs->name, key, lo,
+                        hi, (flo + 1) * target_hz, (fhi + 1) * target_hz,
+                        target_hz);
+    }
+    gsl_root_fsolver *s = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
+    if (!s) {
+        *x = saved;
+        return dva_fail(ctx, DVA_ENOMEM, "out of memory");
+    }
+    int gs = gsl_root_fsolver_set(s, &F, lo, hi), iter = 0;
+    double root = lo;
+    while (gs == GSL_SUCCESS && iter++ < 200) {
+        gs = gsl_root_fsolver_iterate(s);
+        root = gsl_root_fsolver_root(s);
+        if (gs == GSL_SUCCESS
+            && gsl_root_test_interval(gsl_root_fsolver_x_lower(s),
+                                      gsl_root_fsolver_x_upper(s), 0, 1e-15)
+                   == GSL_SUCCESS)
+            break;
+    }
+    gsl_root_fsolver_free(s);
+    if (gs != GSL_SUCCESS) {
+        *x = saved;
+        return dva_fail(ctx, DVA_ECOMPUTE, "%s: root finder failed (%s)",
+                        abs->name, gsl_strerror(gs));
+    }
+    *x = root;
+    return DVA_OK;
 }

@@ -65,33 +65,42 @@ static void beam_strength(const dva_problem *p, const dva_absorber *a,
         dva_strength_life_hours(r->life_cycles, r->dominant_hz, &r->life_hours);
 }
 
-void dva_analysis_absorber(const dva_problem *p, int i, const dva_pendulum *pend,
-                           const dva_response *r, const dva_excitation *e,
-                           dva_absorber_result *out)
+void dva_analysis_judge(const dva_problem *p, int i, const dva_pendulum *pend,
+                        double angle_peak, double angle_envmin,
+                        double dominant_hz, double top_hz,
+                        dva_absorber_result *out)
 {
     const dva_absorber *a = &p->abs[i];
-    int dof = r->n_arm + i, kmax = 0;
     memset(out, 0, sizeof *out);
     out->pend = *pend;
     out->frequency_hz = dva_pendulum_frequency_hz(pend);
-    out->angle_peak = r->peak[dof];
-    out->angle_envmin = r->envmin[dof];
-    double top = 0.0;
-    for (int k = 0; k < r->n_freq; k++) {
-        if (cabs(r->X[k][dof]) > cabs(r->X[kmax][dof]))
-            kmax = k;
-        top = fmax(top, e->omega[k] / (2 * M_PI));
-    }
-    out->dominant_hz = e->omega[kmax] / (2 * M_PI);
+    out->angle_peak = angle_peak;
+    out->angle_envmin = angle_envmin;
+    out->dominant_hz = dominant_hz;
     out->has_beam = a->form == DVA_ABSORBER_BEAM;
     if (!out->has_beam)
         return;
     beam_frequencies(a, &p->mat[a->beam_material], out);
     beam_strength(p, a, out);
-    if (out->beam_frequency_hz < BEAM_MODE_RATIO_WARN * top)
+    if (out->beam_frequency_hz < BEAM_MODE_RATIO_WARN * top_hz)
         warn(out, "the beam's own mode (%.4g Hz) is below 5 times the highest "
              "excitation frequency (%.4g Hz): the pendulum idealisation fails",
-             out->beam_frequency_hz, top);
+             out->beam_frequency_hz, top_hz);
+}
+
+void dva_analysis_absorber(const dva_problem *p, int i, const dva_pendulum *pend,
+                           const dva_response *r, const dva_excitation *e,
+                           dva_absorber_result *out)
+{
+    int dof = r->n_arm + i, kmax = 0;
+    double top = 0.0;
+    for (int k = 0; k < r->n_freq; k++) {
+        if (cabs(r->X[k][dof]) > cabs(r->X[kmax][dof]))
+            kmax = k;
+        top = fmax(top, e->omega[k]);
+    }
+    dva_analysis_judge(p, i, pend, r->peak[dof], r->envmin[dof],
+                       e->omega[kmax] / (2 * M_PI), top / (2 * M_PI), out);
 }
 
 dva_status dva_analysis_run(const dva_problem *p, dva_analysis *out,

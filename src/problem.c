@@ -396,15 +396,14 @@ static dva_status parse_muscle(parser *P, const node *g, const char *path,
 {
     static const char *const keys[] = {"name", "spans", "stiffness", "damping",
                                        "beta", NULL};
-    int use_beta;
-    double beta = 0, damping = 0;
+    double damping = 0;
     dva_status st = check_keys(P, g, path, keys);
     if (!st) st = get_str(P, g, path, "name", mu->name, sizeof mu->name, NULL);
     if (!st) st = parse_spans(P, g, path, mu);
     if (!st) st = get_num(P, g, path, "stiffness", R_POSITIVE, &mu->stiffness, NULL);
-    if (!st) st = get_damping(P, g, path, &use_beta, &beta, &damping);
+    if (!st) st = get_damping(P, g, path, &mu->use_beta, &mu->beta, &damping);
     if (!st) /* Table 1: c = beta k */
-        mu->damping = use_beta ? beta * mu->stiffness : damping;
+        mu->damping = mu->use_beta ? mu->beta * mu->stiffness : damping;
     return st;
 }
 
@@ -953,14 +952,82 @@ static dva_status syntax_error(const config_t *cfg, const char *path,
                     config_error_line(cfg), config_error_text(cfg));
 }
 
-dva_status dva_problem_load(const char *path, dva_problem *out, dva_ctx *ctx)
+/* Child of s named by one path component: a member, a list index, or the
+ * list entry whose `name` is comp. NULL when there is none. */
+static node *child(node *s, const char *comp)
+{
+    int t = config_setting_type(s);
+    if (t == CONFIG_TYPE_GROUP)
+        return config_setting_get_member(s, comp);
+    long idx;
+    if (dva_parse_int(comp, 0, config_setting_length(s) - 1, &idx) == 0)
+        return config_setting_get_elem(s, (unsigned)idx);
+    for (int i = 0; t == CONFIG_TYPE_LIST && i < config_setting_length(s); i++) {
+        node *e = config_setting_get_elem(s, i);
+        const char *name;
+        if (config_setting_lookup_string(e, "name", &name)
+            && strcmp(name, comp) == 0)
+            return e;
+    }
+    return NULL;
+}
+
+/* Replace (or add) the setting at ov->key with ov->value. */
+static dva_status apply_override(config_t *cfg, const dva_override *ov,
+                                 dva_ctx *ctx)
+{
+    char buf[512], *save, *comp, *next;
+    double v;
+    int numeric = dva_parse_double(ov->value, &v) == 0;
+    snprintf(buf, sizeof buf, "%s", ov->key);
+    node *s = config_root_setting(cfg);
+    for (comp = strtok_r(buf, ".", &save); comp; comp = next) {
+        next = strtok_r(NULL, ".", &save);
+        node *c = child(s, comp);
+        if (next && !c)
+            return dva_fail(ctx, DVA_EINPUT, "--set %s: no \"%s\" in the "
+                            "problem file", ov->key, comp);
+        if (next) {
+            s = c;
+            continue;
+        }
+        if (config_setting_type(s) == CONFIG_TYPE_ARRAY && c && numeric)
+            return config_setting_set_float(c, v) == CONFIG_TRUE ? DVA_OK
+                : dva_fail(ctx, DVA_EINPUT, "--set %s: cannot set", ov->key);
+        if (config_setting_type(s) != CONFIG_TYPE_GROUP)
+            return dva_fail(ctx, DVA_EINPUT, "--set %s: \"%s\" is not a key "
+                            "of a group", ov->key, comp);
+        if (c)
+            config_setting_remove(s, comp);
+        c = config_setting_add(s, comp, numeric ? CONFIG_TYPE_FLOAT
+                                                : CONFIG_TYPE_STRING);
+        if (!c || (numeric ? config_setting_set_float(c, v)
+                           : config_setting_set_string(c, ov->value))
+                      != CONFIG_TRUE)
+            return dva_fail(ctx, DVA_EINPUT, "--set %s: cannot set", ov->key);
+        return DVA_OK;
+    }
+    return dva_fail(ctx, DVA_EINPUT, "--set: empty key");
+}
+
+dva_status dva_problem_load_with(const char *path, const dva_override *ov,
+                                 int n_ov, dva_problem *out, dva_ctx *ctx)
 {
     config_t cfg;
     config_init(&cfg);
     dva_status st = config_read_file(&cfg, path) == CONFIG_TRUE
-        ? parse_config(&cfg, path, out, ctx) : syntax_error(&cfg, path, ctx);
+        ? DVA_OK : syntax_error(&cfg, path, ctx);
+    for (int i = 0; !st && i < n_ov; i++)
+        st = apply_override(&cfg, &ov[i], ctx);
+    if (!st)
+        st = parse_config(&cfg, path, out, ctx);
     config_destroy(&cfg);
     return st;
+}
+
+dva_status dva_problem_load(const char *path, dva_problem *out, dva_ctx *ctx)
+{
+    return dva_problem_load_with(path, NULL, 0, out, ctx);
 }
 
 dva_status dva_problem_parse(const char *text, const char *path,

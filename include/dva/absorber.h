@@ -54,8 +54,39 @@ typedef struct {
 void dva_absorber_pendulum(const dva_absorber *abs, const dva_material *mats,
                            dva_pendulum *out);
 
+/* The numeric design field of abs named by its problem-file key
+ * ("beam.length", "mass_position", "beta", "pendulum.stiffness", ...), or
+ * NULL when abs's form has no such key (or beta/damping is not the one it
+ * uses). Cannot fail otherwise. */
+double *dva_absorber_field(dva_absorber *abs, const char *key);
+
+/* The keys dva_absorber_field knows for a form, for messages. */
+const char *dva_absorber_field_names(dva_absorber_form form);
+
 /* Tip block mass, kg (given, or density x volume). */
 double dva_absorber_tip_mass(const dva_absorber *abs, const dva_material *mats);
+
+/* Which frequency tuning puts on the target: the pendulum's own
+ * sqrt(k_a/(m a^2)), or Dunkerley's combination with the beam mode
+ * (eq. 21), the paper's way. */
+typedef enum { DVA_TUNE_PENDULUM, DVA_TUNE_DUNKERLEY } dva_tune_frequency;
+
+/* The chosen frequency of a beam-form absorber, Hz. */
+double dva_absorber_frequency_hz(const dva_absorber *abs,
+                                 const dva_material *mats,
+                                 dva_tune_frequency kind);
+
+/* Solve for the value of field `key` (mass_position, beam.width,
+ * beam.length or beam.thickness) that puts the frequency `kind` of the
+ * beam-form absorber *abs on target_hz, with GSL's bracketed Brent solver
+ * over [lo, hi] (the geometry's own limits). On success abs holds the tuned
+ * value. DVA_EINPUT when the key is not tunable or the target is not
+ * bracketed (the message gives the reachable range), DVA_ECOMPUTE when the
+ * solver fails. */
+dva_status dva_absorber_tune(dva_absorber *abs, const dva_material *mats,
+                             const char *key, double lo, double hi,
+                             double target_hz, dva_tune_frequency kind,
+                             dva_ctx *ctx);
 
 /* Own frequency of the pendulum, sqrt(k_a / (m a^2)) / 2 pi, Hz. */
 double dva_pendulum_frequency_hz(const dva_pendulum *p);

@@ -39,6 +39,14 @@ void dva_analysis_absorber(const dva_problem *p, int i, const dva_pendulum *pend
                            const dva_response *r, const dva_excitation *e,
                            dva_absorber_result *out);
 
+/* The same figures at given angles (rad): the peak and the envelope
+ * minimum of the swing, the frequency it swings at most (life) and the
+ * highest excitation frequency (beam-mode warning). */
+void dva_analysis_judge(const dva_problem *p, int i, const dva_pendulum *pend,
+                        double angle_peak, double angle_envmin,
+                        double dominant_hz, double top_hz,
+                        dva_absorber_result *out);
+
 /* Analyse problem p into *out (makes and frees its own evaluator). */
 dva_status dva_analysis_run(const dva_problem *p, dva_analysis *out,
                             dva_ctx *ctx);

@@ -56,6 +56,8 @@ typedef struct {
     int first, count;
     double stiffness; /* N m / rad */
     double damping;   /* N m s / rad */
+    int use_beta;     /* damping was given as beta k (Table 1) */
+    double beta;      /* s, when use_beta */
 } dva_muscle;
 
 struct dva_arm {

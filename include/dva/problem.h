@@ -5,6 +5,8 @@
 #ifndef DVA_PROBLEM_H
 #define DVA_PROBLEM_H
 
+#include <stdio.h>
+
 #include "dva/absorber.h"
 #include "dva/context.h"
 #include "dva/model.h"
@@ -44,6 +46,20 @@ typedef struct {
  * when the file cannot be read. */
 dva_status dva_problem_load(const char *path, dva_problem *out, dva_ctx *ctx);
 
+/* A command-line override KEY=VALUE (`--set`): KEY is a dotted path into
+ * the file, list entries named by index or by their `name` (for example
+ * absorbers.absorber1.beta, arm.muscles.elbow.stiffness,
+ * excitation.0.frequency); VALUE a number or, failing that, a string. */
+typedef struct {
+    const char *key;
+    const char *value;
+} dva_override;
+
+/* dva_problem_load with overrides applied before validation, so a bad
+ * override is reported like a bad file value. */
+dva_status dva_problem_load_with(const char *path, const dva_override *ov,
+                                 int n_ov, dva_problem *out, dva_ctx *ctx);
+
 /* Parse problem text held in memory; `path` names it in messages. */
 dva_status dva_problem_parse(const char *text, const char *path,
                              dva_problem *out, dva_ctx *ctx);
@@ -57,6 +73,9 @@ dva_status dva_problem_system(const dva_problem *p, dva_system *sys,
 /* Natural frequencies of the arm alone, Hz ascending (n_segments values). */
 dva_status dva_problem_arm_frequencies(const dva_problem *p, double *freq_hz,
                                        dva_ctx *ctx);
+
+/* Write p as a problem file that loads back to the same numbers. */
+dva_status dva_problem_write(const dva_problem *p, FILE *f, dva_ctx *ctx);
 
 /* Index of the joint / segment named name, or -1. */
 int dva_problem_joint(const dva_problem *p, const char *name);

@@ -36,13 +36,23 @@ int cli_is_help(const char *arg);
 
 /* Load the problem or print the error; returns 0 or an exit status. */
 int cli_load(const char *path, dva_problem *p);
+int cli_load_with(const char *path, const dva_override *ov, int n_ov,
+                  dva_problem *p);
 
 /* Value of option argv[*i] (advances *i), or NULL after an error. */
 const char *cli_optarg(int argc, char **argv, int *i);
+
+#define CLI_MAX_SET 32
+
+/* Take "--set KEY=VALUE" at argv[*i] into ov[*n] (advances *i). Returns 1
+ * when argv[*i] was --set, 0 when it was not, -1 after an error. */
+int cli_take_set(int argc, char **argv, int *i, dva_override *ov, int *n);
 
 int cmd_analyze(int argc, char **argv);
 void help_analyze(FILE *out);
 int cmd_frf(int argc, char **argv);
 void help_frf(FILE *out);
+int cmd_tune(int argc, char **argv);
+void help_tune(FILE *out);
 
 #endif

@@ -1,4 +1,5 @@
 /* dva analyze FILE [--json] */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -9,21 +10,83 @@
 void help_analyze(FILE *out)
 {
     fprintf(out,
-        "usage: dva analyze FILE [--json]\n\n"
+        "usage: dva analyze FILE [--json] [--set KEY=VALUE]...\n"
+        "                   [--angles NAME=PEAK_DEG:MIN_DEG]...\n\n"
         "Evaluates the design in FILE: natural frequencies of the arm alone and\n"
         "with the absorbers, the steady-state tremor at every joint with and\n"
         "without them (peak = sum of harmonic amplitudes) and the reduction\n"
         "(Gebai 2016 eq. 39), and per absorber its parameters, own frequency,\n"
         "angle, beam stresses, fatigue and yield safety factors and life.\n\n"
-        "  --json   print one JSON document on stdout instead of the report\n");
+        "  --json            print one JSON document on stdout instead of the report\n"
+        "  --set KEY=VALUE   override a key of FILE (dotted path, list entries by\n"
+        "                    index or name: absorbers.absorber1.beta=0.002)\n"
+        "  --angles NAME=P:M judge absorber NAME's beam at a swing of peak P and\n"
+        "                    envelope minimum M degrees (a published or measured\n"
+        "                    swing) instead of the computed one\n");
+}
+
+typedef struct {
+    const char *name;
+    double peak_deg, min_deg;
+} given_angles;
+
+/* "absorber1=61.45:42.97" */
+static int parse_angles(const char *arg, given_angles *g)
+{
+    char buf[256];
+    snprintf(buf, sizeof buf, "%s", arg);
+    char *eq = strchr(buf, '='), *colon = eq ? strchr(eq, ':') : NULL;
+    if (!eq || !colon)
+        return -1;
+    *eq = *colon = '\0';
+    g->name = arg;
+    if (dva_parse_double(eq + 1, &g->peak_deg) || dva_parse_double(colon + 1, &g->min_deg)
+        || g->min_deg < 0 || g->peak_deg < g->min_deg)
+        return -1;
+    ((char *)arg)[eq - buf] = '\0';
+    return 0;
+}
+
+/* Re-judge the absorbers named in --angles at the given swing. */
+static int apply_angles(const dva_problem *p, dva_analysis *a,
+                        const given_angles *g, int n)
+{
+    const double rad = M_PI / 180.0;
+    double top = 0.0;
+    for (int k = 0; k < a->resp.n_freq; k++)
+        top = fmax(top, a->exc_hz[k]);
+    for (int k = 0; k < n; k++) {
+        int i = dva_problem_absorber(p, g[k].name);
+        if (i < 0) {
+            cli_error("analyze: --angles: no absorber \"%s\" in %s", g[k].name,
+                      p->path);
+            return CLI_USAGE;
+        }
+        dva_absorber_result *r = &a->abs[i];
+        dva_analysis_judge(p, i, &r->pend, g[k].peak_deg * rad,
+                           g[k].min_deg * rad, r->dominant_hz, top, r);
+    }
+    return CLI_OK;
 }
 
 int cmd_analyze(int argc, char **argv)
 {
     const char *file = NULL;
-    int json = 0, rc;
+    int json = 0, rc, n_set = 0, n_ang = 0, took;
+    dva_override set[CLI_MAX_SET];
+    given_angles ang[DVA_MAX_ABSORBERS];
     for (int i = 1; i < argc; i++) {
-        if (strcmp(argv[i], "--json") == 0)
+        if ((took = cli_take_set(argc, argv, &i, set, &n_set)) != 0) {
+            if (took < 0)
+                return CLI_USAGE;
+        } else if (strcmp(argv[i], "--angles") == 0) {
+            const char *v = cli_optarg(argc, argv, &i);
+            if (!v || n_ang >= DVA_MAX_ABSORBERS || parse_angles(v, &ang[n_ang++])) {
+                cli_error("analyze: --angles: expected NAME=PEAK_DEG:MIN_DEG with "
+                          "0 <= MIN <= PEAK, found \"%s\"", v ? v : "");
+                return CLI_USAGE;
+            }
+        } else if (strcmp(argv[i], "--json") == 0)
             json = 1;
         else if (argv[i][0] == '-' || file) {
             cli_error("analyze: unexpected argument \"%s\" (see dva analyze "
@@ -45,12 +108,14 @@ int cmd_analyze(int argc, char **argv)
         cli_error("out of memory");
         goto done;
     }
-    if ((rc = cli_load(file, p)))
+    if ((rc = cli_load_with(file, set, n_set, p)))
         goto done;
     if (dva_analysis_run(p, a, &ctx)) {
         rc = cli_fail(&ctx);
         goto done;
     }
+    if ((rc = apply_angles(p, a, ang, n_ang)))
+        goto done;
     for (int i = 0; i < a->sys.n_abs; i++)
         for (int k = 0; k < a->abs[i].n_warn; k++)
             cli_warn("%s: %s", p->abs[i].name, a->abs[i].warn[k]);

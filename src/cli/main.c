@@ -66,11 +66,17 @@ int cli_is_help(const char *arg)
     return strcmp(arg, "-h") == 0 || strcmp(arg, "--help") == 0;
 }
 
-int cli_load(const char *path, dva_problem *p)
+int cli_load_with(const char *path, const dva_override *ov, int n_ov,
+                  dva_problem *p)
 {
     dva_ctx ctx;
     dva_ctx_init(&ctx);
-    return dva_problem_load(path, p, &ctx) ? cli_fail(&ctx) : 0;
+    return dva_problem_load_with(path, ov, n_ov, p, &ctx) ? cli_fail(&ctx) : 0;
+}
+
+int cli_load(const char *path, dva_problem *p)
+{
+    return cli_load_with(path, NULL, 0, p);
 }
 
 const char *cli_optarg(int argc, char **argv, int *i)
@@ -82,11 +88,34 @@ const char *cli_optarg(int argc, char **argv, int *i)
     return argv[++*i];
 }
 
+int cli_take_set(int argc, char **argv, int *i, dva_override *ov, int *n)
+{
+    if (strcmp(argv[*i], "--set") != 0)
+        return 0;
+    const char *kv = cli_optarg(argc, argv, i);
+    if (!kv)
+        return -1;
+    const char *eq = strchr(kv, '=');
+    if (!eq || eq == kv || !eq[1] || *n >= CLI_MAX_SET) {
+        cli_error("--set: expected KEY=VALUE (at most %d), found \"%s\"",
+                  CLI_MAX_SET, kv);
+        return -1;
+    }
+    /* the key is cut off in place: argv strings are writable */
+    argv[*i][eq - kv] = '\0';
+    ov[*n].key = argv[*i];
+    ov[*n].value = eq + 1;
+    ++*n;
+    return 1;
+}
+
 static const cli_command commands[] = {
     {"analyze", "evaluate a design: frequencies, tremor reduction, beam safety",
      cmd_analyze, help_analyze},
     {"frf", "frequency response of the arm alone and controlled, as CSV",
      cmd_frf, help_frf},
+    {"tune", "solve a beam dimension that tunes an absorber to a frequency",
+     cmd_tune, help_tune},
 };
 #define N_COMMANDS (sizeof commands / sizeof *commands)
 

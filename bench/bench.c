@@ -1,0 +1,99 @@
+/* dva benchmarks: one line per metric, "name value unit".
+ *
+ * Run with `meson test -C build --benchmark -v` or build/bench/dva_bench.
+ * Figures are wall-clock medians of several repeats on one core. Heap
+ * allocations made by libdva (and this file) are counted by wrapping malloc
+ * at link time (-Wl,--wrap=malloc); GSL's LU routines allocate nothing. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include <gsl/gsl_errno.h>
+
+#include "dva/problem.h"
+#include "dva/response.h"
+
+#ifndef DVA_SOURCE_ROOT
+#define DVA_SOURCE_ROOT "."
+#endif
+
+static long n_alloc;
+void *__real_malloc(size_t n);
+void *__real_calloc(size_t n, size_t m);
+void *__real_realloc(void *p, size_t n);
+void *__wrap_malloc(size_t n) { n_alloc++; return __real_malloc(n); }
+void *__wrap_calloc(size_t n, size_t m) { n_alloc++; return __real_calloc(n, m); }
+void *__wrap_realloc(void *p, size_t n) { n_alloc++; return __real_realloc(p, n); }
+
+static double now(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static double median(double *v, int n)
+{
+    qsort(v, n, sizeof *v, cmp_double);
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+/* Full steady-state evaluations of the dual problem per second: the absorber
+ * parameters change every call, so M, K, C are reassembled, both excitation
+ * frequencies solved, peaks and reductions formed. */
+static int bench_analyze(void)
+{
+    static dva_problem p;
+    static dva_system sys;
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    if (dva_problem_load(DVA_SOURCE_ROOT "/problems/gebai2016-dual.cfg", &p, &ctx)
+        || dva_problem_system(&p, &sys, &ctx)) {
+        fprintf(stderr, "bench: %s\n", ctx.msg);
+        return 1;
+    }
+    dva_eval *ev = dva_eval_create(&sys, &ctx);
+    if (!ev) {
+        fprintf(stderr, "bench: %s\n", ctx.msg);
+        return 1;
+    }
+    dva_system *s = dva_eval_system(ev);
+    dva_response r;
+    double rates[7], sink = 0.0;
+    long allocs = 0;
+    const long n = 400000;
+    for (int rep = 0; rep < 7; rep++) {
+        long a0 = n_alloc;
+        double t0 = now();
+        for (long i = 0; i < n; i++) {
+            s->pend[0].stiffness = 0.3184 * (1.0 + 1e-7 * (i & 1023));
+            s->pend[1].arm = 0.0531 * (1.0 + 1e-7 * (i & 511));
+            if (dva_eval_run(ev, &r, &ctx)) {
+                fprintf(stderr, "bench: %s\n", ctx.msg);
+                return 1;
+            }
+            sink += r.reduction[2];
+        }
+        rates[rep] = n / (now() - t0);
+        allocs += n_alloc - a0;
+    }
+    printf("analyze_dual_evals_per_s %.0f evals/s\n", median(rates, 7));
+    printf("analyze_dual_allocs_per_eval %.3g allocs\n", (double)allocs / (7.0 * n));
+    if (sink == 0.0)
+        printf("# (unreachable)\n");
+    dva_eval_destroy(ev);
+    return 0;
+}
+
+int main(void)
+{
+    gsl_set_error_handler_off();
+    return bench_analyze();
+}
