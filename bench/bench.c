@@ -1,9 +1,9 @@
 /* dva benchmarks: one line per metric, "name value unit".
  *
  * Run with `meson test -C build --benchmark -v` or build/bench/dva_bench.
- * Figures are wall-clock medians of several repeats on one core. Heap
- * allocations made by libdva (and this file) are counted by wrapping malloc
- * at link time (-Wl,--wrap=malloc); GSL's LU routines allocate nothing. */
+ * Figures are wall-clock medians of several repeats on one core. Every heap
+ * allocation of the process (libdva, GSL, libc) is counted by interposing
+ * malloc, calloc and realloc over glibc's own entry points. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -19,12 +19,12 @@
 #endif
 
 static long n_alloc;
-void *__real_malloc(size_t n);
-void *__real_calloc(size_t n, size_t m);
-void *__real_realloc(void *p, size_t n);
-void *__wrap_malloc(size_t n) { n_alloc++; return __real_malloc(n); }
-void *__wrap_calloc(size_t n, size_t m) { n_alloc++; return __real_calloc(n, m); }
-void *__wrap_realloc(void *p, size_t n) { n_alloc++; return __real_realloc(p, n); }
+extern void *__libc_malloc(size_t n);
+extern void *__libc_calloc(size_t n, size_t m);
+extern void *__libc_realloc(void *p, size_t n);
+void *malloc(size_t n) { n_alloc++; return __libc_malloc(n); }
+void *calloc(size_t n, size_t m) { n_alloc++; return __libc_calloc(n, m); }
+void *realloc(void *p, size_t n) { n_alloc++; return __libc_realloc(p, n); }
 
 static double now(void)
 {

@@ -28,26 +28,25 @@ static dva_status check_gebai2016(const dva_arm *arm, const dva_device *dev,
 {
     if (arm->n_segments != 3)
         return dva_fail(ctx, DVA_EINPUT,
-                        "formulation \"gebai2016\" applies to the paper's "
-                        "three-segment arm only, found %d segments (use "
-                        "\"rigid-body\")", arm->n_segments);
+                        "expected the paper's three segments for formulation "
+                        "\"gebai2016\", found %d (use \"rigid-body\")",
+                        arm->n_segments);
     if (dev && dev->present && dev->segment != 1)
         return dva_fail(ctx, DVA_EINPUT,
-                        "formulation \"gebai2016\" needs the device on the "
-                        "second segment (\"%s\"), found \"%s\"",
+                        "expected the second segment (\"%s\") for formulation "
+                        "\"gebai2016\", found \"%s\"",
                         arm->seg[1].name, arm->seg[dev->segment].name);
     for (int i = 0; i < n_abs; i++) {
         if (pend[i].segment != 1)
             return dva_fail(ctx, DVA_EINPUT,
-                            "formulation \"gebai2016\" needs every absorber on "
-                            "the second segment (\"%s\"); absorber %d is on "
-                            "\"%s\"", arm->seg[1].name, i + 1,
-                            arm->seg[pend[i].segment].name);
+                            "expected the second segment (\"%s\") for "
+                            "formulation \"gebai2016\", found \"%s\"",
+                            arm->seg[1].name, arm->seg[pend[i].segment].name);
         if (pend[i].inertia != 0.0)
             return dva_fail(ctx, DVA_EINPUT,
-                            "formulation \"gebai2016\" has no absorber rotary "
-                            "inertia (eq. 12); absorber %d has %g kg m^2",
-                            i + 1, pend[i].inertia);
+                            "expected no absorber rotary inertia with "
+                            "formulation \"gebai2016\" (eq. 12), found %g "
+                            "kg m^2", pend[i].inertia);
     }
     return DVA_OK;
 }
@@ -244,10 +243,15 @@ dva_status dva_model_natural_frequencies(const double *M, const double *K,
         goto done;
     }
     for (int j = 0; j < n; j++) {
-        double lam = gsl_vector_get(eval, j);
+        double lam = gsl_vector_get(eval, j), vmv = 0.0;
         freq_hz[j] = lam > 0 ? sqrt(lam) / (2 * M_PI) : 0.0;
+        /* GSL returns unit vectors; scale to v^T M v = 1 */
         for (int r = 0; modes && r < n; r++)
-            modes[r * n + j] = gsl_matrix_get(V, r, j);
+            for (int c = 0; c < n; c++)
+                vmv += gsl_matrix_get(V, r, j) * M[r * n + c]
+                     * gsl_matrix_get(V, c, j);
+        for (int r = 0; modes && r < n; r++)
+            modes[r * n + j] = gsl_matrix_get(V, r, j) / sqrt(vmv);
     }
 done:
     gsl_eigen_gensymmv_free(w);

@@ -1,5 +1,6 @@
 #include "dva/problem.h"
 
+#include <ctype.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -7,6 +8,7 @@
 #include <string.h>
 
 #include <libconfig.h>
+#include <nlopt.h>
 
 /* ---- messages ---------------------------------------------------------- */
 
@@ -37,7 +39,7 @@ static const char *describe(const node *s, char *buf, size_t n)
         snprintf(buf, n, "%lld", config_setting_get_int64(s));
         return buf;
     case CONFIG_TYPE_FLOAT:
-        snprintf(buf, n, "%.17g", config_setting_get_float(s));
+        snprintf(buf, n, "%.10g", config_setting_get_float(s));
         return buf;
     case CONFIG_TYPE_STRING:
         snprintf(buf, n, "\"%s\"", config_setting_get_string(s));
@@ -65,8 +67,11 @@ static dva_status fail_at(parser *P, const node *at, const char *path,
     va_start(ap, fmt);
     vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
-    return dva_fail(P->ctx, DVA_EINPUT, "%s:%d: %s: %s", P->file, line_of(at),
-                    path, msg);
+    int line = line_of(at);
+    if (line == 0) /* the root group has no line of its own */
+        return dva_fail(P->ctx, DVA_EINPUT, "%s: %s: %s", P->file, path, msg);
+    return dva_fail(P->ctx, DVA_EINPUT, "%s:%d: %s: %s", P->file, line, path,
+                    msg);
 }
 
 /* "expected WHAT, found ..." */
@@ -108,9 +113,9 @@ static void range_words(range r, char *buf, size_t n)
     if (isinf(r.lo) && isinf(r.hi))
         snprintf(buf, n, "a finite number");
     else if (isinf(r.hi))
-        snprintf(buf, n, "a number %s %.17g", r.lo_open ? ">" : ">=", r.lo);
+        snprintf(buf, n, "a number %s %.10g", r.lo_open ? ">" : ">=", r.lo);
     else
-        snprintf(buf, n, "a number in %s%.17g, %.17g%s", r.lo_open ? "(" : "[",
+        snprintf(buf, n, "a number in %s%.10g, %.10g%s", r.lo_open ? "(" : "[",
                  r.lo, r.hi, r.hi_open ? ")" : "]");
 }
 
@@ -422,6 +427,10 @@ static dva_status parse_muscles(parser *P, const node *l, const char *base)
             st = parse_muscle(P, g, path, &arm->mus[i]);
         if (st)
             return st;
+        for (int j = 0; j < i; j++)
+            if (strcmp(arm->mus[j].name, arm->mus[i].name) == 0)
+                return fail_at(P, g, path, "expected unique muscle names, "
+                               "found \"%s\" twice", arm->mus[i].name);
         arm->n_muscles = i + 1;
     }
     return DVA_OK;
@@ -439,9 +448,11 @@ static dva_status parse_posture(parser *P, const node *g, const char *base)
     char what[96];
     snprintf(what, sizeof what, "an array of %d angles in degrees",
              arm->n_segments);
-    if (config_setting_type(a) != CONFIG_TYPE_ARRAY
-        || config_setting_length(a) != arm->n_segments)
+    if (config_setting_type(a) != CONFIG_TYPE_ARRAY)
         return expected(P, g, a, path, what);
+    if (config_setting_length(a) != arm->n_segments)
+        return fail_at(P, a, path, "expected %s, found %d", what,
+                       config_setting_length(a));
     for (int i = 0; i < arm->n_segments; i++) {
         char epath[300];
         double deg = 0;
@@ -505,7 +516,8 @@ static dva_status parse_frequency(parser *P, const node *g, const char *base,
     if (s && config_setting_type(s) == CONFIG_TYPE_STRING) {
         const char *v = config_setting_get_string(s);
         long mode;
-        if (strncmp(v, "mode", 4) == 0
+        if (strncmp(v, "mode", 4) == 0 && v[4] >= '1' && v[4] <= '9'
+            && strspn(v + 4, "0123456789") == strlen(v + 4)
             && dva_parse_int(v + 4, 1, P->p->arm.n_segments, &mode) == 0) {
             h->mode = (int)mode;
             return DVA_OK;
@@ -722,13 +734,14 @@ static dva_status get_material(parser *P, const node *g, const char *base,
     if (st)
         return st;
     const dva_material *m = &P->p->mat[*out];
-    int ok = need_beam ? m->has_E && m->has_density && m->has_strength
-                       : m->has_density;
-    if (!ok)
+    const char *lack = !m->has_density ? "density"
+                     : need_beam && !m->has_E ? "E"
+                     : need_beam && !m->has_strength ? "Sut and Sy" : NULL;
+    if (lack)
         return fail_at(P, config_setting_get_member(g, "material"), path,
-                       "expected a material with %s, found \"%s\" without",
+                       "expected a material with %s, found \"%s\" without %s",
                        need_beam ? "E, density, Sut and Sy" : "density",
-                       m->name);
+                       m->name, lack);
     return DVA_OK;
 }
 
@@ -751,6 +764,13 @@ static dva_status parse_tip(parser *P, const node *g, const char *path,
                             dva_absorber *a)
 {
     int by_mass = config_setting_get_member(g, "mass") != NULL;
+    if (by_mass && config_setting_get_member(g, "material")) {
+        char mpath[256];
+        join(mpath, sizeof mpath, path, "material");
+        return fail_at(P, config_setting_get_member(g, "material"), mpath,
+                       "expected either mass + length or material + length + "
+                       "width + height, found both mass and material");
+    }
     static const char *const keys_mat[] = {"material", "length", "width",
                                            "height", NULL};
     static const char *const keys_mass[] = {"mass", "length", NULL};
@@ -776,15 +796,15 @@ static dva_status check_beam_geometry(parser *P, const node *g,
     join(kpath, sizeof kpath, path, "mass_position");
     if (a->mass_position - half < 0 || a->mass_position + half > a->beam_length)
         return fail_at(P, config_setting_get_member(g, "mass_position"), kpath,
-                       "expected the block on the beam, a number in [%.17g, "
-                       "%.17g] (tip.length/2 to beam.length - tip.length/2), "
-                       "found %.17g", half, a->beam_length - half,
+                       "expected the block on the beam, a number in [%.10g, "
+                       "%.10g] (tip.length/2 to beam.length - tip.length/2), "
+                       "found %.10g", half, a->beam_length - half,
                        a->mass_position);
     join(kpath, sizeof kpath, path, "beam.length");
     if (a->position + a->beam_length > host)
         return fail_at(P, config_setting_get_member(g, "beam"), kpath,
                        "expected the beam to fit on its host (position + "
-                       "beam.length <= %.17g m), found %.17g + %.17g", host,
+                       "beam.length <= %.10g m), found %.10g + %.10g", host,
                        a->position, a->beam_length);
     return DVA_OK;
 }
@@ -882,30 +902,258 @@ static dva_status parse_absorbers(parser *P, const node *l)
     return DVA_OK;
 }
 
+/* ---- optimize and pareto ---------------------------------------------- */
+
+/* An integer member in [lo, hi]; optional when present is non-NULL. */
+static dva_status get_int(parser *P, const node *g, const char *base,
+                          const char *key, long lo, long hi, long *out,
+                          int *present)
+{
+    char path[256], what[96];
+    join(path, sizeof path, base, key);
+    snprintf(what, sizeof what, "an integer in [%ld, %ld]", lo, hi);
+    node *s = config_setting_get_member(g, key);
+    if (present)
+        *present = s != NULL;
+    if (!s && present)
+        return DVA_OK;
+    int t = s ? config_setting_type(s) : -1;
+    if (t != CONFIG_TYPE_INT && t != CONFIG_TYPE_INT64)
+        return expected(P, g, s, path, what);
+    long long v = config_setting_get_int64(s);
+    if (v < lo || v > hi)
+        return expected(P, g, s, path, what);
+    *out = (long)v;
+    return DVA_OK;
+}
+
+static dva_status parse_objective(parser *P, const node *g, dva_optimize_spec *o)
+{
+    static const char *const keys[] = {"joint", "measure", NULL};
+    static const char *const measures[] = {"peak", "rms", "band"};
+    char m[DVA_NAME_MAX] = "peak";
+    int has;
+    dva_status st = check_keys(P, g, "optimize.objective", keys);
+    if (!st) st = get_ref(P, g, "optimize.objective", "joint", "joint",
+                          dva_problem_joint, &o->joint);
+    if (!st) st = get_str(P, g, "optimize.objective", "measure", m, sizeof m, &has);
+    if (st)
+        return st;
+    for (int i = 0; i < 3; i++)
+        if (strcmp(m, measures[i]) == 0) {
+            o->measure = (dva_measure)i;
+            return DVA_OK;
+        }
+    return expected(P, g, config_setting_get_member(g, "measure"),
+                    "optimize.objective.measure", "\"peak\", \"rms\" or \"band\"");
+}
+
+static dva_status parse_band(parser *P, const node *g, dva_optimize_spec *o)
+{
+    static const char *const keys[] = {"half_width_hz", "points", NULL};
+    long pts = o->band_points;
+    int has;
+    dva_status st = check_keys(P, g, "optimize.band", keys);
+    if (!st) st = get_num(P, g, "optimize.band", "half_width_hz", R_POSITIVE,
+                          &o->band_half_width_hz, &has);
+    if (!st) st = get_int(P, g, "optimize.band", "points", 2, 1001, &pts, &has);
+    o->band_points = (int)pts;
+    return st;
+}
+
+static dva_status parse_variable(parser *P, const node *g, const char *path,
+                                 dva_variable *v)
+{
+    static const char *const keys[] = {"absorber", "key", "min", "max", NULL};
+    dva_status st = check_keys(P, g, path, keys);
+    if (!st) st = get_ref(P, g, path, "absorber", "absorber",
+                          dva_problem_absorber, &v->absorber);
+    if (!st) st = get_str(P, g, path, "key", v->key, sizeof v->key, NULL);
+    if (!st) st = get_num(P, g, path, "min", R_POSITIVE, &v->min, NULL);
+    if (!st) st = get_num(P, g, path, "max", R_POSITIVE, &v->max, NULL);
+    if (st)
+        return st;
+    char kpath[256];
+    dva_absorber *a = &P->p->abs[v->absorber];
+    if (!dva_absorber_field(a, v->key)) {
+        join(kpath, sizeof kpath, path, "key");
+        return fail_at(P, config_setting_get_member(g, "key"), kpath,
+                       "expected a numeric key that absorber \"%s\" has (%s; "
+                       "beta or damping as the absorber gives it), found \"%s\"",
+                       a->name, dva_absorber_field_names(a->form), v->key);
+    }
+    if (!(v->min < v->max)) {
+        join(kpath, sizeof kpath, path, "max");
+        return fail_at(P, config_setting_get_member(g, "max"), kpath,
+                       "expected max > min (%.17g), found %.17g", v->min, v->max);
+    }
+    return DVA_OK;
+}
+
+static dva_status parse_variables(parser *P, const node *l, dva_optimize_spec *o)
+{
+    const char *base = "optimize.variables";
+    int n = config_setting_length(l);
+    if (n < 1 || n > DVA_MAX_VARIABLES)
+        return fail_at(P, l, base, "expected 1 to %d variables, found %d",
+                       DVA_MAX_VARIABLES, n);
+    for (int i = 0; i < n; i++) {
+        char path[256];
+        node *g;
+        dva_status st = list_group(P, l, base, i, &g, path, sizeof path);
+        if (!st)
+            st = parse_variable(P, g, path, &o->var[i]);
+        if (st)
+            return st;
+        for (int j = 0; j < i; j++)
+            if (o->var[j].absorber == o->var[i].absorber
+                && strcmp(o->var[j].key, o->var[i].key) == 0)
+                return fail_at(P, g, path, "expected each variable once, found "
+                               "%s of \"%s\" twice", o->var[i].key,
+                               P->p->abs[o->var[i].absorber].name);
+        o->n_var = i + 1;
+    }
+    return DVA_OK;
+}
+
+static dva_status parse_constraints(parser *P, const node *g, dva_limits *c)
+{
+    static const char *const keys[] = {"fatigue_sf_min", "yield_sf_min",
+        "max_angle_deg", "max_added_mass", "beam_mode_ratio_min", NULL};
+    static const range R_ANGLE = {0, 180, 1, 0};
+    const char *b = "optimize.constraints";
+    double deg = 0;
+    dva_status st = check_keys(P, g, b, keys);
+    if (!st) st = get_num(P, g, b, "fatigue_sf_min", R_POSITIVE,
+                          &c->fatigue_sf_min, &c->has_fatigue_sf_min);
+    if (!st) st = get_num(P, g, b, "yield_sf_min", R_POSITIVE, &c->yield_sf_min,
+                          &c->has_yield_sf_min);
+    if (!st) st = get_num(P, g, b, "max_angle_deg", R_ANGLE, &deg,
+                          &c->has_max_angle);
+    if (!st) st = get_num(P, g, b, "max_added_mass", R_POSITIVE,
+                          &c->max_added_mass, &c->has_max_added_mass);
+    if (!st) st = get_num(P, g, b, "beam_mode_ratio_min", R_POSITIVE,
+                          &c->beam_mode_ratio_min, &c->has_beam_mode_ratio_min);
+    c->max_angle = deg * M_PI / 180.0;
+    return st;
+}
+
+/* The optimiser's settings: algorithm, starts and stopping rules. */
+static dva_status parse_search(parser *P, const node *g, dva_optimize_spec *o)
+{
+    const char *b = "optimize";
+    long starts = o->starts, seed = (long)o->seed;
+    int has;
+    dva_status st = get_str(P, g, b, "algorithm", o->algorithm,
+                            sizeof o->algorithm, &has);
+    if (!st) st = get_int(P, g, b, "starts", 1, 100000, &starts, &has);
+    if (!st) st = get_int(P, g, b, "seed", 0, 2147483647L, &seed, &has);
+    if (!st) st = get_int(P, g, b, "max_evaluations", 1, 2000000000L,
+                          &o->max_evaluations, &has);
+    if (!st) st = get_num(P, g, b, "xtol_rel", R_POSITIVE, &o->xtol_rel, &has);
+    o->starts = (int)starts;
+    o->seed = (unsigned long)seed;
+    if (!st && strcmp(o->algorithm, "auto") != 0
+        && (int)nlopt_algorithm_from_string(o->algorithm) < 0)
+        return expected(P, g, config_setting_get_member(g, "algorithm"),
+                        "optimize.algorithm", "\"auto\" or an NLopt algorithm "
+                        "name such as \"LD_SLSQP\", \"LN_COBYLA\", \"GN_ISRES\"");
+    return st;
+}
+
+static dva_status parse_optimize(parser *P, const node *g)
+{
+    static const char *const keys[] = {"objective", "band", "variables",
+        "constraints", "algorithm", "starts", "seed", "max_evaluations",
+        "xtol_rel", NULL};
+    dva_optimize_spec *o = &P->p->opt;
+    node *obj, *band, *vars, *cons;
+    *o = (dva_optimize_spec){.present = 1, .joint = P->p->arm.n_segments - 1,
+        .band_half_width_hz = 0.3, .band_points = 13, .algorithm = "auto",
+        .starts = 32, .seed = 1, .max_evaluations = 200000, .xtol_rel = 1e-8};
+    dva_status st = check_keys(P, g, "optimize", keys);
+    if (!st) st = get_node(P, g, "optimize", "objective", CONFIG_TYPE_GROUP,
+                           "a group { ... }", &obj, 0);
+    if (!st && obj) st = parse_objective(P, obj, o);
+    if (!st) st = get_node(P, g, "optimize", "band", CONFIG_TYPE_GROUP,
+                           "a group { ... }", &band, 0);
+    if (!st && band) st = parse_band(P, band, o);
+    if (!st) st = get_node(P, g, "optimize", "variables", CONFIG_TYPE_LIST,
+                           "a list ( { ... }, ... ) of variables", &vars, 1);
+    if (!st) st = parse_variables(P, vars, o);
+    if (!st) st = get_node(P, g, "optimize", "constraints", CONFIG_TYPE_GROUP,
+                           "a group { ... }", &cons, 0);
+    if (!st && cons) st = parse_constraints(P, cons, &o->limits);
+    if (!st) st = parse_search(P, g, o);
+    return st;
+}
+
+static dva_status parse_pareto(parser *P, const node *g)
+{
+    static const char *const keys[] = {"constraint", "from", "to", "points", NULL};
+    static const char *const swept[] = {"fatigue_sf_min", "yield_sf_min",
+                                        "max_angle_deg", "max_added_mass", NULL};
+    dva_pareto_spec *s = &P->p->pareto;
+    long pts = 21;
+    dva_status st = check_keys(P, g, "pareto", keys);
+    if (!st) st = get_str(P, g, "pareto", "constraint", s->constraint,
+                          sizeof s->constraint, NULL);
+    if (!st) st = get_num(P, g, "pareto", "from", R_POSITIVE, &s->from, NULL);
+    if (!st) st = get_num(P, g, "pareto", "to", R_POSITIVE, &s->to, NULL);
+    if (!st) st = get_int(P, g, "pareto", "points", 2, 10000, &pts, NULL);
+    if (st)
+        return st;
+    s->points = (int)pts;
+    s->present = 1;
+    for (const char *const *k = swept; *k; k++)
+        if (strcmp(*k, s->constraint) == 0)
+            return DVA_OK;
+    return expected(P, g, config_setting_get_member(g, "constraint"),
+                    "pareto.constraint", "one of fatigue_sf_min, yield_sf_min, "
+                    "max_angle_deg, max_added_mass");
+}
+
 /* ---- the whole file ---------------------------------------------------- */
 
-/* The formulation's topology rules, reported at arm.formulation. */
+/* The formulation's topology rules, each reported at the key it concerns:
+ * the segment list, the device's segment, each absorber's segment. */
 static dva_status check_topology(parser *P, const node *root)
 {
     dva_problem *p = P->p;
-    dva_pendulum pend[DVA_MAX_ABSORBERS];
     dva_ctx inner;
     dva_ctx_init(&inner);
-    for (int i = 0; i < p->n_abs; i++)
-        dva_absorber_pendulum(&p->abs[i], p->mat, &pend[i]);
-    if (dva_model_check(&p->arm, &p->device, pend, p->n_abs, &inner) == DVA_OK)
-        return DVA_OK;
     node *arm = config_setting_get_member(root, "arm");
-    node *form = config_setting_get_member(arm, "formulation");
-    return fail_at(P, form ? form : arm, "arm.formulation", "%s", inner.msg);
+    if (dva_model_check(&p->arm, NULL, NULL, 0, &inner))
+        return fail_at(P, config_setting_get_member(arm, "segments"),
+                       "arm.segments", "%s", inner.msg);
+    if (p->device.present
+        && dva_model_check(&p->arm, &p->device, NULL, 0, &inner)) {
+        node *d = config_setting_get_member(root, "device");
+        return fail_at(P, config_setting_get_member(d, "segment"),
+                       "device.segment", "%s", inner.msg);
+    }
+    for (int i = 0; i < p->n_abs; i++) {
+        dva_pendulum pend;
+        dva_absorber_pendulum(&p->abs[i], p->mat, &pend);
+        if (dva_model_check(&p->arm, NULL, &pend, 1, &inner) == DVA_OK)
+            continue;
+        char path[64];
+        node *a = config_setting_get_elem(config_setting_get_member(root,
+                                                                    "absorbers"), i);
+        snprintf(path, sizeof path, "absorbers[%d].segment", i);
+        return fail_at(P, config_setting_get_member(a, "segment"), path, "%s",
+                       inner.msg);
+    }
+    return DVA_OK;
 }
 
 static dva_status parse_root(parser *P, const node *root)
 {
     static const char *const keys[] = {"name", "description", "arm",
-        "excitation", "device", "absorbers", "materials", "fatigue", NULL};
+        "excitation", "device", "absorbers", "materials", "fatigue", "optimize",
+        "pareto", NULL};
     dva_problem *p = P->p;
-    node *arm, *exc, *dev, *abs, *mats, *fat;
+    node *arm, *exc, *dev, *abs, *mats, *fat, *opt, *par;
     int has;
     dva_status st = check_keys(P, root, "", keys);
     if (!st) st = get_str(P, root, "", "name", p->name, sizeof p->name, NULL);
@@ -931,6 +1179,15 @@ static dva_status parse_root(parser *P, const node *root)
                            "a list ( { ... }, ... ) of absorbers", &abs, 0);
     if (!st && abs) st = parse_absorbers(P, abs);
     if (!st) st = check_topology(P, root);
+    if (!st) st = get_node(P, root, "", "optimize", CONFIG_TYPE_GROUP,
+                           "a group { ... }", &opt, 0);
+    if (!st && opt) st = parse_optimize(P, opt);
+    if (!st) st = get_node(P, root, "", "pareto", CONFIG_TYPE_GROUP,
+                           "a group { ... }", &par, 0);
+    if (!st && par) st = parse_pareto(P, par);
+    if (!st && par && !opt)
+        st = fail_at(P, par, "pareto", "expected an optimize = { ... } block "
+                     "beside pareto (the sweep optimises at every level)");
     return st;
 }
 
@@ -943,6 +1200,49 @@ static dva_status parse_config(config_t *cfg, const char *path,
     return parse_root(&P, config_root_setting(cfg));
 }
 
+/* libconfig 1.5 keeps an integer literal without the L suffix in 32 bits
+ * and wraps it silently (E = 189600000000 would read as 621438976). Find
+ * such literals in the text, outside strings and comments, and refuse them. */
+static dva_status check_wide_integers(const char *text, const char *path,
+                                      dva_ctx *ctx)
+{
+    int line = 1;
+    for (const char *c = text; *c; c++) {
+        if (*c == '\n')
+            line++;
+        else if (*c == '"') {
+            for (c++; *c && *c != '"'; c++)
+                c += *c == '\\' && c[1];
+            if (!*c)
+                break;
+        } else if (*c == '#' || (c[0] == '/' && c[1] == '/')) {
+            while (c[1] && c[1] != '\n')
+                c++;
+        } else if (c[0] == '/' && c[1] == '*') {
+            for (c += 2; *c && !(c[0] == '*' && c[1] == '/'); c++)
+                line += *c == '\n';
+            if (!*c)
+                break;
+            c++;
+        } else if (*c >= '0' && *c <= '9' && (c == text || !(isalnum((unsigned char)c[-1])
+                   || c[-1] == '.' || c[-1] == '_'))) {
+            const char *e = c;
+            while (*e >= '0' && *e <= '9')
+                e++;
+            int real = *e == '.' || *e == 'e' || *e == 'E' || *e == 'x' || *e == 'X'
+                    || *e == 'L';
+            if (!real && strtod(c, NULL) > 2147483647.0)
+                return dva_fail(ctx, DVA_EINPUT, "%s:%d: integer literal %.*s "
+                                "does not fit libconfig's 32-bit integers: "
+                                "expected a real such as %.*s.0, found an "
+                                "integer", path, line, (int)(e - c), c,
+                                (int)(e - c), c);
+            c = e - 1;
+        }
+    }
+    return DVA_OK;
+}
+
 static dva_status syntax_error(const config_t *cfg, const char *path,
                                dva_ctx *ctx)
 {
@@ -950,6 +1250,25 @@ static dva_status syntax_error(const config_t *cfg, const char *path,
         return dva_fail(ctx, DVA_EINPUT, "%s: cannot read the file", path);
     return dva_fail(ctx, DVA_EINPUT, "%s:%d: syntax error: %s", path,
                     config_error_line(cfg), config_error_text(cfg));
+}
+
+/* The whole file as a string (NULL when it cannot be read). */
+static char *read_text(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return NULL;
+    char *buf = NULL;
+    long n = fseek(f, 0, SEEK_END) == 0 ? ftell(f) : -1;
+    if (n >= 0 && fseek(f, 0, SEEK_SET) == 0 && (buf = malloc((size_t)n + 1))) {
+        if (fread(buf, 1, (size_t)n, f) != (size_t)n) {
+            free(buf);
+            buf = NULL;
+        } else
+            buf[n] = '\0';
+    }
+    fclose(f);
+    return buf;
 }
 
 /* Child of s named by one path component: a member, a list index, or the
@@ -1015,8 +1334,13 @@ dva_status dva_problem_load_with(const char *path, const dva_override *ov,
 {
     config_t cfg;
     config_init(&cfg);
-    dva_status st = config_read_file(&cfg, path) == CONFIG_TRUE
-        ? DVA_OK : syntax_error(&cfg, path, ctx);
+    char *text = read_text(path);
+    dva_status st = !text ? dva_fail(ctx, DVA_EINPUT, "%s: cannot read the file",
+                                     path)
+        : check_wide_integers(text, path, ctx);
+    if (!st && config_read_string(&cfg, text) != CONFIG_TRUE)
+        st = syntax_error(&cfg, path, ctx);
+    free(text);
     for (int i = 0; !st && i < n_ov; i++)
         st = apply_override(&cfg, &ov[i], ctx);
     if (!st)
@@ -1035,8 +1359,10 @@ dva_status dva_problem_parse(const char *text, const char *path,
 {
     config_t cfg;
     config_init(&cfg);
-    dva_status st = config_read_string(&cfg, text) == CONFIG_TRUE
-        ? parse_config(&cfg, path, out, ctx) : syntax_error(&cfg, path, ctx);
+    dva_status st = check_wide_integers(text, path, ctx);
+    if (!st)
+        st = config_read_string(&cfg, text) == CONFIG_TRUE
+            ? parse_config(&cfg, path, out, ctx) : syntax_error(&cfg, path, ctx);
     config_destroy(&cfg);
     return st;
 }

@@ -4,15 +4,11 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include <gsl/gsl_errno.h>
-#include <gsl/gsl_linalg.h>
 
-/* One dense complex system of size n with its LU workspace. */
+/* One dense complex system of size n, solved in place. */
 typedef struct {
     int n;
-    gsl_matrix_complex *A;
-    gsl_permutation *perm;
-    gsl_vector_complex *b, *x;
+    double complex A[DVA_MAX_DOF * DVA_MAX_DOF], b[DVA_MAX_DOF];
 } csolver;
 
 struct dva_eval {
@@ -29,22 +25,52 @@ struct dva_eval {
     dva_response base; /* arm-alone part, solved once */
 };
 
-static int csolver_init(csolver *s, int n)
+/* Gaussian elimination with partial pivoting on [A | b], then back
+ * substitution (Golub & Van Loan, Matrix Computations, alg. 3.4.1). GSL
+ * 2.7's gsl_linalg_complex_LU_decomp allocates its pivot workspace on every
+ * call, which the optimiser's inner loop must not; the tests check this
+ * against GSL's complex LU. Returns -1 when a pivot is exactly zero. */
+static int gauss_solve(double complex *A, double complex *b, int n,
+                       double complex *x)
 {
-    s->n = n;
-    s->A = gsl_matrix_complex_alloc(n, n);
-    s->perm = gsl_permutation_alloc(n);
-    s->b = gsl_vector_complex_alloc(n);
-    s->x = gsl_vector_complex_alloc(n);
-    return s->A && s->perm && s->b && s->x ? 0 : -1;
-}
-
-static void csolver_free(csolver *s)
-{
-    gsl_vector_complex_free(s->x);
-    gsl_vector_complex_free(s->b);
-    gsl_permutation_free(s->perm);
-    gsl_matrix_complex_free(s->A);
+    for (int k = 0; k < n; k++) {
+        int p = k;
+        double best = 0.0;
+        for (int i = k; i < n; i++) {
+            double m = creal(A[i * n + k]) * creal(A[i * n + k])
+                     + cimag(A[i * n + k]) * cimag(A[i * n + k]);
+            if (m > best) {
+                best = m;
+                p = i;
+            }
+        }
+        if (best == 0.0)
+            return -1;
+        if (p != k) {
+            for (int j = k; j < n; j++) {
+                double complex t = A[k * n + j];
+                A[k * n + j] = A[p * n + j];
+                A[p * n + j] = t;
+            }
+            double complex t = b[k];
+            b[k] = b[p];
+            b[p] = t;
+        }
+        double complex inv = conj(A[k * n + k]) / best; /* 1 / pivot */
+        for (int i = k + 1; i < n; i++) {
+            double complex l = A[i * n + k] * inv;
+            for (int j = k + 1; j < n; j++)
+                A[i * n + j] -= l * A[k * n + j];
+            b[i] -= l * b[k];
+        }
+    }
+    for (int i = n - 1; i >= 0; i--) {
+        double complex s = b[i];
+        for (int j = i + 1; j < n; j++)
+            s -= A[i * n + j] * x[j];
+        x[i] = s / A[i * n + i];
+    }
+    return 0;
 }
 
 /* x = (K - w^2 M + j w C)^-1 b, eq. (26); b and x have s->n entries. */
@@ -52,32 +78,20 @@ static dva_status csolve(csolver *s, const double *M, const double *K,
                          const double *C, double w, const double complex *b,
                          double complex *x, dva_ctx *ctx)
 {
-    int n = s->n, signum;
+    int n = s->n;
     double w2 = w * w;
-    for (int r = 0; r < n; r++) {
-        double *row = s->A->data + 2 * r * s->A->tda;
-        for (int c = 0; c < n; c++) {
-            row[2 * c] = K[r * n + c] - w2 * M[r * n + c];
-            row[2 * c + 1] = w * C[r * n + c];
-        }
-        s->b->data[2 * r * s->b->stride] = creal(b[r]);
-        s->b->data[2 * r * s->b->stride + 1] = cimag(b[r]);
-    }
-    int gs = gsl_linalg_complex_LU_decomp(s->A, s->perm, &signum);
-    if (gs == GSL_SUCCESS)
-        gs = gsl_linalg_complex_LU_solve(s->A, s->perm, s->b, s->x);
-    if (gs != GSL_SUCCESS)
+    for (int r = 0; r < n * n; r++)
+        s->A[r] = (K[r] - w2 * M[r]) + I * (w * C[r]);
+    memcpy(s->b, b, sizeof(double complex) * n);
+    if (gauss_solve(s->A, s->b, n, x) != 0)
         return dva_fail(ctx, DVA_ECOMPUTE,
-                        "the %dx%d dynamic stiffness at %.6g Hz is singular (%s)",
-                        n, n, w / (2 * M_PI), gsl_strerror(gs));
-    for (int r = 0; r < n; r++) {
-        const double *v = s->x->data + 2 * r * s->x->stride;
-        x[r] = v[0] + I * v[1];
-        if (!isfinite(v[0]) || !isfinite(v[1]))
+                        "the %dx%d dynamic stiffness at %.6g Hz is singular",
+                        n, n, w / (2 * M_PI));
+    for (int r = 0; r < n; r++)
+        if (!isfinite(creal(x[r])) || !isfinite(cimag(x[r])))
             return dva_fail(ctx, DVA_ECOMPUTE,
                             "the response at %.6g Hz is not finite (singular "
                             "system)", w / (2 * M_PI));
-    }
     return DVA_OK;
 }
 
@@ -123,10 +137,8 @@ dva_eval *dva_eval_create(const dva_system *sys, dva_ctx *ctx)
     ev->sys = *sys;
     ev->n = sys->arm.n_segments;
     ev->nd = ev->n + sys->n_abs;
-    if (csolver_init(&ev->arm, ev->n) || csolver_init(&ev->ctl, ev->nd)) {
-        dva_fail(ctx, DVA_ENOMEM, "out of memory");
-        goto fail;
-    }
+    ev->arm.n = ev->n;
+    ev->ctl.n = ev->nd;
     dva_model_arm_matrices(&sys->arm, ev->Ma, ev->Ka, ev->Ca, ev->n);
     /* base of the controlled system: arm + device, absorbers added per run
      * (the absorber rows stay zero from calloc) */
@@ -153,10 +165,6 @@ fail:
 
 void dva_eval_destroy(dva_eval *ev)
 {
-    if (!ev)
-        return;
-    csolver_free(&ev->ctl);
-    csolver_free(&ev->arm);
     free(ev);
 }
 
@@ -208,6 +216,15 @@ dva_status dva_eval_run(dva_eval *ev, dva_response *out, dva_ctx *ctx)
     return DVA_OK;
 }
 
+dva_status dva_eval_solve_last(dva_eval *ev, double omega,
+                               const double complex *F, double complex *x,
+                               dva_ctx *ctx)
+{
+    double complex Fd[DVA_MAX_DOF] = {0};
+    memcpy(Fd, F, sizeof(double complex) * ev->n);
+    return csolve(&ev->ctl, ev->M, ev->K, ev->C, omega, Fd, x, ctx);
+}
+
 dva_status dva_eval_solve(dva_eval *ev, double omega, const double complex *F,
                           double complex *x0, double complex *x, dva_ctx *ctx)
 {
@@ -215,10 +232,8 @@ dva_status dva_eval_solve(dva_eval *ev, double omega, const double complex *F,
     if (x0)
         st = csolve(&ev->arm, ev->Ma, ev->Ka, ev->Ca, omega, F, x0, ctx);
     if (!st && x) {
-        double complex Fd[DVA_MAX_DOF] = {0};
-        memcpy(Fd, F, sizeof(double complex) * ev->n);
         assemble_current(ev);
-        st = csolve(&ev->ctl, ev->M, ev->K, ev->C, omega, Fd, x, ctx);
+        st = dva_eval_solve_last(ev, omega, F, x, ctx);
     }
     return st;
 }

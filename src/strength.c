@@ -427,10 +427,14 @@ int dva_strength_beam_first_mode(double e_pa, double i_m4, double mass_kg,
     return DVA_STRENGTH_OK;
 }
 
+/* A load beyond the tip (a > L) lies outside the geometry, which the
+ * parser and the optimiser's geometry constraints rule out; the formulas are
+ * continued up to a < 3L so that an optimiser's trial steps see a smooth
+ * function rather than a refusal. */
 static bool beam_ok(double e_pa, double i_m4, double length_m, double a_m)
 {
     return positive(e_pa) && positive(i_m4) && positive(length_m) &&
-           positive(a_m) && a_m <= length_m;
+           positive(a_m) && a_m < 3.0 * length_m;
 }
 
 /* Shigley Table A-9-2: deflection at the load y(a) = P a^3 / (3EI). */

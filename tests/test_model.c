@@ -568,7 +568,7 @@ static void test_gebai_topology_errors(void **state)
     dva_ctx_init(&ctx);
     assert_int_equal(dva_model_check(&s->arm, &s->device, pd, s->n_abs, &ctx),
                      DVA_EINPUT);
-    assert_non_null(strstr(dva_ctx_message(&ctx), "absorber 2"));
+    assert_non_null(strstr(dva_ctx_message(&ctx), "found \"palm\""));
 
     memcpy(pd, s->pend, sizeof pd);
     pd[0].inertia = 1e-5;

@@ -535,8 +535,11 @@ static void test_stiffness_table_and_bad(void **state)
     assert_int_equal(dva_strength_stiffness_gebai2016(2.0, 3.0, 0.5, 0.5, &k),
                      0);
     assert_rel(k, 3.0 * 2.0 * 3.0 / 0.125, 1e-12);
+    /* continued beyond the tip, but not to a >= 3L where eq. (23) blows up */
+    assert_int_equal(dva_strength_stiffness_gebai2016(E_STEEL, I_BEAM1,
+                                                      0.09, 0.1, &k), 0);
     assert_int_not_equal(dva_strength_stiffness_gebai2016(E_STEEL, I_BEAM1,
-                                                          0.09, 0.1, &k), 0);
+                                                          0.09, 0.27, &k), 0);
     assert_int_not_equal(dva_strength_stiffness_euler_bernoulli(
                              E_STEEL, I_BEAM1, 0.09, 0.0, &k), 0);
 }

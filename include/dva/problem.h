@@ -25,6 +25,53 @@ typedef struct {
     double phase;     /* rad */
 } dva_harmonic;
 
+#define DVA_MAX_VARIABLES 32
+
+typedef enum { DVA_MEASURE_PEAK, DVA_MEASURE_RMS, DVA_MEASURE_BAND } dva_measure;
+
+/* One design variable: a numeric key of an absorber, within bounds. */
+typedef struct {
+    int absorber;
+    char key[DVA_NAME_MAX];
+    double min, max;
+} dva_variable;
+
+/* Constraints on every absorber; a limit applies when its has_ flag is set.
+ * Geometry (block on beam, beam on host) is always enforced. */
+typedef struct {
+    int has_fatigue_sf_min, has_yield_sf_min, has_max_angle, has_max_added_mass,
+        has_beam_mode_ratio_min;
+    double fatigue_sf_min, yield_sf_min;
+    double max_angle;       /* rad (max_angle_deg in the file) */
+    double max_added_mass;  /* kg: absorbers + device */
+    double beam_mode_ratio_min;
+} dva_limits;
+
+/* The optimize = { ... } block (issue "optimiser"). */
+typedef struct {
+    int present;
+    int joint;                 /* objective joint */
+    dva_measure measure;
+    double band_half_width_hz;
+    int band_points;
+    int n_var;
+    dva_variable var[DVA_MAX_VARIABLES];
+    dva_limits limits;
+    char algorithm[DVA_NAME_MAX];
+    int starts;
+    unsigned long seed;
+    long max_evaluations;
+    double xtol_rel;
+} dva_optimize_spec;
+
+/* The pareto = { ... } block: an epsilon-constraint sweep of one limit. */
+typedef struct {
+    int present;
+    char constraint[DVA_NAME_MAX]; /* fatigue_sf_min, yield_sf_min, ... */
+    double from, to;               /* in the file's units (deg for angles) */
+    int points;
+} dva_pareto_spec;
+
 typedef struct {
     char path[DVA_PATH_MAX];
     char name[128];
@@ -39,11 +86,13 @@ typedef struct {
     int n_mat;
     dva_material mat[DVA_MAX_MATERIALS];
     char fatigue_method[DVA_NAME_MAX];
+    dva_optimize_spec opt;
+    dva_pareto_spec pareto;
 } dva_problem;
 
 /* Parse and validate the problem file at path into *out. DVA_EINPUT with
- * "FILE:LINE: KEY: expected ..., found ..." on ctx for bad input, DVA_EIO
- * when the file cannot be read. */
+ * "FILE:LINE: KEY: expected ..., found ..." on ctx for bad input, an
+ * unreadable file included (the CLI exits 2). */
 dva_status dva_problem_load(const char *path, dva_problem *out, dva_ctx *ctx);
 
 /* A command-line override KEY=VALUE (`--set`): KEY is a dotted path into

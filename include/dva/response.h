@@ -69,6 +69,13 @@ dva_status dva_eval_run(dva_eval *ev, dva_response *out, dva_ctx *ctx);
 dva_status dva_eval_solve(dva_eval *ev, double omega, const double complex *F,
                           double complex *x0, double complex *x, dva_ctx *ctx);
 
+/* Controlled response at omega to F (n_arm entries) with the matrices of
+ * the last dva_eval_run (no reassembly): for many frequencies per design.
+ * No allocation. */
+dva_status dva_eval_solve_last(dva_eval *ev, double omega,
+                               const double complex *F, double complex *x,
+                               dva_ctx *ctx);
+
 /* The three summaries above for amplitudes amp[0..n-1]. Cannot fail. */
 void dva_response_summary(const double *amp, int n, double *peak,
                           double *envmin, double *rms);

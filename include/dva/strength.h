@@ -228,7 +228,7 @@ int dva_strength_stiffness_find(const char *name,
 int dva_strength_stiffness_names(char *buf, size_t size);
 
 /* "euler-bernoulli": load / deflection at the load point, k = 3EI/a^3, N/m.
- * Bad input: E, I <= 0, a outside (0, L], NaN. */
+ * Bad input: E, I <= 0, a outside (0, 3L) (a > L is continued), NaN. */
 int dva_strength_stiffness_euler_bernoulli(double e_pa, double i_m4,
                                            double length_m, double a_m,
                                            double *k_n_per_m);

@@ -1,0 +1,1227 @@
+/* Unit tests for dva/problem.h: the problem-file parser.
+ *
+ * Table-driven. A valid base problem (the structure of
+ * problems/gebai2016-dual.cfg, and a physical beam + tip variant) is mutated
+ * by exact string edits, one rule per case; each rejected case checks the
+ * status (DVA_EINPUT) and the message "t.cfg:LINE: KEY.PATH: ... expected
+ * ..., found ...": the key path, the line (computed from the mutated text,
+ * not hard-coded), the word "expected" and the value found. Accepted
+ * mutations check the parsed values.
+ */
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include <gsl/gsl_errno.h>
+
+#include "dva/problem.h"
+
+#ifndef DVA_SOURCE_ROOT
+#define DVA_SOURCE_ROOT "."
+#endif
+
+#define PI 3.14159265358979323846
+
+/* ---- the base problems ------------------------------------------------- */
+
+#define L_NAME "name = \"base\";\n"
+#define L_DESC "description = \"test problem\";\n"
+#define L_FORM "  formulation = \"gebai2016\";\n"
+#define L_POSTURE "  posture_deg = [0.0, 90.0, 0.0];\n"
+#define SEG0 "    { name = \"upper_arm\"; joint = \"shoulder\"; mass = 2.070; inertia = 0.0228; length = 0.34280; com = 0.14946; },\n"
+#define SEG1_BODY "    { name = \"forearm\";   joint = \"elbow\";    mass = 1.160; inertia = 0.0082; length = 0.31113; com = 0.13379; }"
+#define SEG1 SEG1_BODY ",\n"
+#define SEG2 "    { name = \"palm\";      joint = \"wrist\";    mass = 0.540; inertia = 0.0012; length = 0.16559; com = 0.08379; }\n"
+#define SEGS "  segments = (\n" SEG0 SEG1 SEG2 "  );\n"
+#define MUS0 "    { name = \"shoulder\"; spans = [\"shoulder\"];          stiffness = 180.0; beta = 0.002; },\n"
+#define MUS1 "    { name = \"elbow\";    spans = [\"elbow\"];             stiffness = 70.0;  beta = 0.002; },\n"
+#define MUS2_BODY "    { name = \"biceps\";   spans = [\"shoulder\", \"elbow\"]; stiffness = 40.0;  beta = 0.002; }"
+#define MUS2 MUS2_BODY ",\n"
+#define MUS3 "    { name = \"wrist\";    spans = [\"wrist\"];             stiffness = 10.0;  beta = 0.001; }\n"
+#define MUSCLES "  muscles = (\n" MUS0 MUS1 MUS2 MUS3 "  );\n"
+#define ARM "arm = {\n" L_FORM L_POSTURE SEGS MUSCLES "};\n"
+#define EXC0 "  { joint = \"shoulder\"; amplitude = 1.0; frequency = \"mode1\"; },\n"
+#define EXC1 "  { joint = \"shoulder\"; amplitude = 1.0; frequency = \"mode2\"; },\n"
+#define EXC2 "  { joint = \"elbow\";    amplitude = 1.0; frequency = \"mode1\"; },\n"
+#define EXC3 "  { joint = \"elbow\";    amplitude = 1.0; frequency = \"mode2\"; }\n"
+#define EXC "excitation = (\n" EXC0 EXC1 EXC2 EXC3 ");\n"
+#define DEVICE "device = { segment = \"forearm\"; position = 0.2007; mass = 0.052; };\n"
+#define ABS0A "  { name = \"absorber1\"; segment = \"forearm\"; position = 0.2007;\n"
+#define ABS0B "    pendulum = { mass = 0.105239; arm = 0.0776; stiffness = 0.3184; beta = 0.0002; }; },\n"
+#define ABS1A "  { name = \"absorber2\"; segment = \"forearm\"; position = 0.2007;\n"
+#define ABS1B "    pendulum = { mass = 0.085044; arm = 0.0531; stiffness = 0.2662; beta = 0.0002; }; }\n"
+#define ABSORBERS "absorbers = (\n" ABS0A ABS0B ABS1A ABS1B ");\n"
+
+/* Pendulum absorbers, as in problems/gebai2016-dual.cfg. */
+static const char PEND[] = L_NAME L_DESC ARM EXC DEVICE ABSORBERS;
+
+#define MAT0 "  { name = \"steel301\"; E = 189.6e9; density = 7800.0; Sut = 1379e6; Sy = 1138e6; surface = \"machined\"; reliability = 0.90; },\n"
+#define MAT1 "  { name = \"copper\"; density = 8900.0; }\n"
+#define MATERIALS "materials = (\n" MAT0 MAT1 ");\n"
+#define FATIGUE "fatigue = { method = \"fully-reversed\"; };\n"
+#define BEAM_A "  { name = \"beam1\"; segment = \"forearm\"; position = 0.2007;\n"
+#define BEAM_B "    beam = { material = \"steel301\"; length = 0.090; width = 0.024; thickness = 0.0003; };\n"
+#define BEAM_C "    tip = { material = \"copper\"; length = 0.0224; width = 0.023; height = 0.023; };\n"
+#define BEAM_D "    mass_position = 0.0776;\n"
+#define BEAM_E "    beta = 0.0002; }\n"
+#define BEAM_ABS "absorbers = (\n" BEAM_A BEAM_B BEAM_C BEAM_D BEAM_E ");\n"
+
+/* One physical absorber (steel beam, copper block). */
+static const char BEAM[] = L_NAME L_DESC ARM EXC DEVICE MATERIALS FATIGUE
+    BEAM_ABS;
+
+/* ---- helpers ----------------------------------------------------------- */
+
+typedef struct {
+    const char *from, *to;
+} edit;
+
+#define MAX_EDITS 6
+
+/* text with each edit applied in turn; every `from` must occur exactly
+ * once (so the table cannot silently edit the wrong place). */
+static int first_edit_line; /* line where ed[0] was applied */
+
+static char *apply_edits(const char *base, const edit *ed)
+{
+    first_edit_line = 0;
+    char *text = strdup(base);
+    assert_non_null(text);
+    for (int i = 0; i < MAX_EDITS && ed[i].from; i++) {
+        char *at = strstr(text, ed[i].from);
+        if (!at || strstr(at + 1, ed[i].from))
+            fail_msg("table error: edit %d `%s` occurs %s", i, ed[i].from,
+                     at ? "more than once" : "nowhere");
+        size_t nf = strlen(ed[i].from), nt = strlen(ed[i].to);
+        size_t pre = (size_t)(at - text), post = strlen(at + nf);
+        if (i == 0) {
+            first_edit_line = 1;
+            for (const char *c = text; c < at; c++)
+                first_edit_line += *c == '\n';
+        }
+        char *out = malloc(pre + nt + post + 1);
+        assert_non_null(out);
+        memcpy(out, text, pre);
+        memcpy(out + pre, ed[i].to, nt);
+        memcpy(out + pre + nt, at + nf, post + 1);
+        free(text);
+        text = out;
+    }
+    return text;
+}
+
+/* 1-based line of the nth (0-based) occurrence of needle; 0 if absent. */
+static int line_of(const char *text, const char *needle, int nth)
+{
+    const char *at = strstr(text, needle);
+    for (; at && nth > 0; nth--)
+        at = strstr(at + 1, needle);
+    if (!at)
+        return 0;
+    int line = 1;
+    for (const char *c = text; c < at; c++)
+        line += *c == '\n';
+    return line;
+}
+
+static dva_problem prob; /* large: static */
+
+static dva_status parse(const char *text, dva_ctx *ctx)
+{
+    dva_ctx_init(ctx);
+    return dva_problem_parse(text, "t.cfg", &prob, ctx);
+}
+
+static void assert_close(double got, double want, double tol)
+{
+    if (!(fabs(got - want) <= tol))
+        fail_msg("got %.17g, want %.17g (tol %.3g)", got, want, tol);
+}
+
+/* ---- rejected mutations ------------------------------------------------ */
+
+/* Anchor meaning "the root group": a missing top-level key has no line of
+ * its own and the parser reports line 0. */
+#define AT_ROOT "\001root"
+
+typedef struct {
+    const char *name;
+    const char *base;
+    edit ed[MAX_EDITS];
+    const char *path;   /* key path: the message reads "t.cfg:LINE: PATH: " */
+    const char *anchor; /* text on the reported line; NULL: where ed[0]
+                           was applied (later edits must not move it) */
+    int nth;            /* which occurrence of anchor */
+    const char *expect; /* substring after "expected" (NULL: not checked) */
+    const char *found;  /* substring after "found" (NULL: not checked) */
+} bad_case;
+
+#define E1(f, t) {{f, t}}
+
+static const bad_case bad_cases[] = {
+    /* -- unknown keys (typos) at every level -- */
+    {"unknown key at root", PEND, E1(L_NAME, L_NAME "nmae = \"typo\";\n"),
+     "nmae", "nmae", 0, "excitation", NULL},
+    {"unknown key in arm", PEND,
+     E1("formulation = \"gebai2016\";", "formulation = \"gebai2016\"; formulaton = 1;"),
+     "arm.formulaton", NULL, 0, "posture_deg", NULL},
+    {"unknown key in segment", PEND,
+     E1("com = 0.13379;", "com = 0.13379; colour = 1;"),
+     "arm.segments[1].colour", NULL, 0, "inertia", NULL},
+    {"unknown key in muscle", PEND,
+     E1("stiffness = 70.0;", "stiffness = 70.0; stifness = 1.0;"),
+     "arm.muscles[1].stifness", NULL, 0, "spans", NULL},
+    {"unknown key in excitation", PEND,
+     E1("\"elbow\";    amplitude = 1.0; frequency = \"mode1\";",
+        "\"elbow\";    amplitude = 1.0; frequency = \"mode1\"; phase = 0.0;"),
+     "excitation[2].phase", NULL, 0, "phase_deg", NULL},
+    {"unknown key in device", PEND,
+     E1("mass = 0.052;", "mass = 0.052; mas = 1.0;"),
+     "device.mas", NULL, 0, "position", NULL},
+    {"unknown key in absorber", PEND,
+     E1("name = \"absorber2\";", "name = \"absorber2\"; colour = \"red\";"),
+     "absorbers[1].colour", NULL, 0, "pendulum", NULL},
+    {"unknown key in pendulum", PEND,
+     E1("mass = 0.085044;", "mass = 0.085044; length = 1.0;"),
+     "absorbers[1].pendulum.length", NULL, 0, "stiffness", NULL},
+    {"beam-form key in a pendulum absorber", PEND,
+     E1("name = \"absorber2\";", "name = \"absorber2\"; mass_position = 0.05;"),
+     "absorbers[1].mass_position", NULL, 0, "pendulum", NULL},
+    {"unknown key in material", BEAM,
+     E1("density = 8900.0;", "density = 8900.0; colour = 1;"),
+     "materials[1].colour", NULL, 0, "endurance_limit", NULL},
+    {"unknown key in beam", BEAM,
+     E1("thickness = 0.0003;", "thickness = 0.0003; depth = 1.0;"),
+     "absorbers[0].beam.depth", NULL, 0, "thickness", NULL},
+    {"unknown key in tip", BEAM,
+     E1("height = 0.023;", "height = 0.023; depth = 0.1;"),
+     "absorbers[0].tip.depth", NULL, 0, "height", NULL},
+    {"tip with both material and mass", BEAM,
+     E1("height = 0.023;", "height = 0.023; mass = 0.1;"),
+     "absorbers[0].tip.material", "tip = {", 0, "mass", NULL},
+    {"unknown key in fatigue", BEAM,
+     E1("method = \"fully-reversed\";", "method = \"fully-reversed\"; cycles = 1;"),
+     "fatigue.cycles", NULL, 0, "method", NULL},
+
+    /* -- wrong types -- */
+    {"string where a number is expected", PEND,
+     E1("mass = 2.070", "mass = \"heavy\""),
+     "arm.segments[0].mass", NULL, 0, "number", "\"heavy\""},
+    {"boolean where a number is expected", PEND,
+     E1("stiffness = 180.0", "stiffness = true"),
+     "arm.muscles[0].stiffness", NULL, 0, "number", "true"},
+    {"number where a string is expected (root name)", PEND,
+     E1("name = \"base\";", "name = 7;"), "name", NULL, 0, "string", "7"},
+    {"number where a string is expected (segment name)", PEND,
+     E1("name = \"forearm\";", "name = 2.5;"),
+     "arm.segments[1].name", NULL, 0, "string", "2.5"},
+    {"number where a string is expected (formulation)", PEND,
+     E1("formulation = \"gebai2016\"", "formulation = 3"),
+     "arm.formulation", NULL, 0, "string", "3"},
+    {"empty string name", PEND, E1("name = \"base\";", "name = \"\";"),
+     "name", NULL, 0, "non-empty string", "\"\""},
+    {"group where an array is expected (spans)", PEND,
+     E1("spans = [\"elbow\"]", "spans = { j = \"elbow\"; }"),
+     "arm.muscles[1].spans", NULL, 0, "array", "a group"},
+    {"string where an array is expected (spans)", PEND,
+     E1("spans = [\"elbow\"]", "spans = \"elbow\""),
+     "arm.muscles[1].spans", NULL, 0, "array", "\"elbow\""},
+    {"group where a list is expected (excitation)", PEND,
+     E1(EXC, "excitation = { joint = \"shoulder\"; };\n"),
+     "excitation", NULL, 0, "list", "a group"},
+    {"group where a list is expected (segments)", PEND,
+     E1(SEGS, "  segments = { name = \"upper_arm\"; };\n"),
+     "arm.segments", NULL, 0, "list", "a group"},
+    {"array where a list is expected (absorbers)", PEND,
+     E1(ABSORBERS, "absorbers = [1.0, 2.0];\n"),
+     "absorbers", NULL, 0, "list", "an array"},
+    {"list where a group is expected (device)", PEND,
+     E1(DEVICE, "device = ( { segment = \"forearm\"; } );\n"),
+     "device", NULL, 0, "group", "a list"},
+    {"list where a group is expected (pendulum)", PEND,
+     E1("pendulum = { mass = 0.085044; arm = 0.0531; stiffness = 0.2662; beta = 0.0002; };",
+        "pendulum = ( 1.0 );"),
+     "absorbers[1].pendulum", NULL, 0, "group", "a list"},
+    {"number where a group is expected (beam)", BEAM,
+     E1(BEAM_B, "    beam = 2.5;\n"),
+     "absorbers[0].beam", NULL, 0, "group", "2.5"},
+    {"list element that is not a group", PEND,
+     E1(EXC, "excitation = ( 2.5 );\n"),
+     "excitation[0]", NULL, 0, "group", "2.5"},
+    {"number in spans", PEND, E1("spans = [\"elbow\"]", "spans = [1]"),
+     "arm.muscles[1].spans[0]", NULL, 0, "joint name", "1"},
+    {"string in posture_deg", PEND,
+     E1("[0.0, 90.0, 0.0]", "[\"a\", \"b\", \"c\"]"),
+     "arm.posture_deg[0]", "posture_deg", 0, "number", "\"a\""},
+    {"scalar posture_deg", PEND,
+     E1("[0.0, 90.0, 0.0]", "2.5"),
+     "arm.posture_deg", "posture_deg", 0, "array of 3", "2.5"},
+
+    /* -- missing required keys -- */
+    {"missing root name", PEND, E1(L_NAME, ""),
+     "name", AT_ROOT, 0, "string", "nothing"},
+    {"missing arm", PEND, E1(ARM, ""), "arm", AT_ROOT, 0, "group", "nothing"},
+    {"missing excitation", PEND, E1(EXC, ""), "excitation", AT_ROOT, 0, "list",
+     "nothing"},
+    {"missing arm.segments", PEND, E1(SEGS, ""),
+     "arm.segments", "arm = {", 0, "list", "nothing"},
+    {"missing arm.muscles", PEND, E1(MUSCLES, ""),
+     "arm.muscles", "arm = {", 0, "list", "nothing"},
+    {"missing segment name", PEND, E1("name = \"palm\";      ", ""),
+     "arm.segments[2].name", "joint = \"wrist\"", 0, "string", "nothing"},
+    {"missing segment joint", PEND, E1("joint = \"wrist\";    ", ""),
+     "arm.segments[2].joint", "name = \"palm\"", 0, "string", "nothing"},
+    {"missing segment mass", PEND, E1("mass = 1.160; ", ""),
+     "arm.segments[1].mass", "name = \"forearm\"", 0, "number", "nothing"},
+    {"missing segment inertia", PEND, E1("inertia = 0.0082; ", ""),
+     "arm.segments[1].inertia", "name = \"forearm\"", 0, "number", "nothing"},
+    {"missing segment length", PEND, E1("length = 0.31113; ", ""),
+     "arm.segments[1].length", "name = \"forearm\"", 0, "number", "nothing"},
+    {"missing segment com", PEND, E1("com = 0.13379; ", ""),
+     "arm.segments[1].com", "name = \"forearm\"", 0, "number", "nothing"},
+    {"missing muscle name", PEND, E1("name = \"elbow\";    ", ""),
+     "arm.muscles[1].name", "spans = [\"elbow\"]", 0, "string", "nothing"},
+    {"missing muscle spans", PEND, E1("spans = [\"elbow\"];", ""),
+     "arm.muscles[1].spans", "name = \"elbow\"", 0, "array", "nothing"},
+    {"missing muscle stiffness", PEND, E1("stiffness = 70.0;", ""),
+     "arm.muscles[1].stiffness", "name = \"elbow\"", 0, "number", "nothing"},
+    {"missing excitation joint", PEND, E1("{ joint = \"elbow\";    amplitude = 1.0; frequency = \"mode1\";",
+                                          "{ amplitude = 1.0; frequency = \"mode1\";"),
+     "excitation[2].joint", NULL, 0, "string", "nothing"},
+    {"missing excitation amplitude", PEND,
+     E1("{ joint = \"elbow\";    amplitude = 1.0; frequency = \"mode1\";",
+        "{ joint = \"elbow\"; frequency = \"mode1\";"),
+     "excitation[2].amplitude", NULL, 0, "number", "nothing"},
+    {"missing excitation frequency", PEND,
+     E1("{ joint = \"elbow\";    amplitude = 1.0; frequency = \"mode1\";",
+        "{ joint = \"elbow\"; amplitude = 1.0;"),
+     "excitation[2].frequency", NULL, 0, "modeN", "nothing"},
+    {"missing device segment", PEND, E1("segment = \"forearm\"; position = 0.2007; mass",
+                                        "position = 0.2007; mass"),
+     "device.segment", "device = ", 0, "string", "nothing"},
+    {"missing device position", PEND, E1("position = 0.2007; mass", "mass"),
+     "device.position", "device = ", 0, "number", "nothing"},
+    {"missing device mass", PEND, E1("mass = 0.052; ", ""),
+     "device.mass", "device = ", 0, "number", "nothing"},
+    {"missing absorber name", PEND, E1("name = \"absorber2\"; ", ""),
+     "absorbers[1].name",
+     "{ segment = \"forearm\"; position = 0.2007;\n    pendulum", 0, "string", "nothing"},
+    {"missing absorber segment", PEND,
+     E1("\"absorber2\"; segment = \"forearm\";", "\"absorber2\";"),
+     "absorbers[1].segment", "\"absorber2\"", 0, "string", "nothing"},
+    {"missing absorber position", PEND,
+     E1("\"absorber2\"; segment = \"forearm\"; position = 0.2007;",
+        "\"absorber2\"; segment = \"forearm\";"),
+     "absorbers[1].position", "\"absorber2\"", 0, "number", "nothing"},
+    {"missing absorber pendulum (and beam)", PEND, E1(ABS1B, "    }\n"),
+     "absorbers[1].pendulum", "\"absorber2\"", 0, "group", "nothing"},
+    {"missing pendulum mass", PEND, E1("mass = 0.085044; ", ""),
+     "absorbers[1].pendulum.mass", "arm = 0.0531", 0, "number", "nothing"},
+    {"missing pendulum arm", PEND, E1("arm = 0.0531; ", ""),
+     "absorbers[1].pendulum.arm", "mass = 0.085044", 0, "number", "nothing"},
+    {"missing pendulum stiffness", PEND, E1("stiffness = 0.2662; ", ""),
+     "absorbers[1].pendulum.stiffness", "mass = 0.085044", 0, "number",
+     "nothing"},
+    {"missing material name", BEAM, E1("{ name = \"copper\"; ", "{ "),
+     "materials[1].name", "density = 8900.0", 0, "string", "nothing"},
+    {"missing beam material", BEAM, E1("material = \"steel301\"; ", ""),
+     "absorbers[0].beam.material", "beam = {", 0, "string", "nothing"},
+    {"missing beam length", BEAM, E1("length = 0.090; ", ""),
+     "absorbers[0].beam.length", "beam = {", 0, "number", "nothing"},
+    {"missing beam width", BEAM, E1("width = 0.024; ", ""),
+     "absorbers[0].beam.width", "beam = {", 0, "number", "nothing"},
+    {"missing beam thickness", BEAM, E1("thickness = 0.0003; ", ""),
+     "absorbers[0].beam.thickness", "beam = {", 0, "number", "nothing"},
+    {"missing tip", BEAM, E1(BEAM_C, ""),
+     "absorbers[0].tip", "\"beam1\"", 0, "group", "nothing"},
+    {"missing tip length", BEAM, E1("length = 0.0224; ", ""),
+     "absorbers[0].tip.length", "tip = {", 0, "number", "nothing"},
+    {"missing tip material", BEAM, E1("material = \"copper\"; ", ""),
+     "absorbers[0].tip.material", "tip = {", 0, "string", "nothing"},
+    {"missing tip width", BEAM, E1("width = 0.023; ", ""),
+     "absorbers[0].tip.width", "tip = {", 0, "number", "nothing"},
+    {"missing tip height", BEAM, E1("height = 0.023; ", ""),
+     "absorbers[0].tip.height", "tip = {", 0, "number", "nothing"},
+    {"missing mass_position", BEAM, E1(BEAM_D, ""),
+     "absorbers[0].mass_position", "\"beam1\"", 0, "number", "nothing"},
+
+    /* -- out-of-range and non-finite numbers -- */
+    {"segment mass 0", PEND, E1("mass = 2.070", "mass = 0.0"),
+     "arm.segments[0].mass", NULL, 0, "> 0", "0"},
+    {"segment mass < 0", PEND, E1("mass = 2.070", "mass = -0.5"),
+     "arm.segments[0].mass", NULL, 0, "> 0", "-0.5"},
+    {"segment mass huge (1e400 reads as inf)", PEND,
+     E1("mass = 2.070", "mass = 1e400"),
+     "arm.segments[0].mass", NULL, 0, "> 0", "inf"},
+    {"segment mass -1e400", PEND, E1("mass = 2.070", "mass = -1e400"),
+     "arm.segments[0].mass", NULL, 0, "> 0", "-inf"},
+    {"segment length 0 (integer)", PEND, E1("length = 0.31113", "length = 0"),
+     "arm.segments[1].length", NULL, 0, "> 0", "0"},
+    {"segment length < 0", PEND, E1("length = 0.31113", "length = -0.25"),
+     "arm.segments[1].length", NULL, 0, "> 0", "-0.25"},
+    {"segment inertia 0", PEND, E1("inertia = 0.0012", "inertia = 0.0"),
+     "arm.segments[2].inertia", NULL, 0, "> 0", "0"},
+    {"segment inertia < 0", PEND, E1("inertia = 0.0012", "inertia = -0.5"),
+     "arm.segments[2].inertia", NULL, 0, "> 0", "-0.5"},
+    {"com beyond the segment", PEND, E1("com = 0.14946", "com = 0.5"),
+     "arm.segments[0].com", NULL, 0, "[0, 0.3428]", "0.5"},
+    {"com < 0", PEND, E1("com = 0.14946", "com = -0.25"),
+     "arm.segments[0].com", NULL, 0, "[0, 0.3428]", "-0.25"},
+    {"muscle stiffness 0", PEND, E1("stiffness = 180.0", "stiffness = 0"),
+     "arm.muscles[0].stiffness", NULL, 0, "> 0", "0"},
+    {"muscle beta < 0", PEND,
+     E1("stiffness = 180.0; beta = 0.002;", "stiffness = 180.0; beta = -0.5;"),
+     "arm.muscles[0].beta", NULL, 0, ">= 0", "-0.5"},
+    {"posture angle inf", PEND, E1("[0.0, 90.0, 0.0]", "[0.0, 1e400, 0.0]"),
+     "arm.posture_deg[1]", "posture_deg", 0, "finite", "inf"},
+    {"excitation amplitude < 0", PEND,
+     E1("\"elbow\";    amplitude = 1.0; frequency = \"mode1\"",
+        "\"elbow\"; amplitude = -0.5; frequency = \"mode1\""),
+     "excitation[2].amplitude", NULL, 0, ">= 0", "-0.5"},
+    {"excitation phase inf", PEND,
+     E1("frequency = \"mode1\"; },\n  { joint = \"elbow\"",
+        "frequency = \"mode1\"; phase_deg = 1e400; },\n  { joint = \"elbow\""),
+     "excitation[2].phase_deg", "phase_deg", 0, "finite", "inf"},
+    {"device position beyond its segment", PEND,
+     E1("position = 0.2007; mass = 0.052", "position = 0.5; mass = 0.052"),
+     "device.position", NULL, 0, "[0, 0.3111", "0.5"},
+    {"device position < 0", PEND,
+     E1("position = 0.2007; mass = 0.052", "position = -0.25; mass = 0.052"),
+     "device.position", NULL, 0, "[0, 0.3111", "-0.25"},
+    {"device mass 0", PEND, E1("mass = 0.052", "mass = 0"),
+     "device.mass", NULL, 0, "> 0", "0"},
+    {"absorber position beyond its segment", PEND,
+     E1("\"absorber1\"; segment = \"forearm\"; position = 0.2007;",
+        "\"absorber1\"; segment = \"forearm\"; position = 0.5;"),
+     "absorbers[0].position", NULL, 0, "[0, 0.3111", "0.5"},
+    {"absorber position < 0", PEND,
+     E1("\"absorber1\"; segment = \"forearm\"; position = 0.2007;",
+        "\"absorber1\"; segment = \"forearm\"; position = -0.25;"),
+     "absorbers[0].position", NULL, 0, "[0, 0.3111", "-0.25"},
+    {"pendulum mass 0", PEND, E1("mass = 0.105239", "mass = 0.0"),
+     "absorbers[0].pendulum.mass", NULL, 0, "> 0", "0"},
+    {"pendulum arm < 0", PEND, E1("arm = 0.0776", "arm = -0.5"),
+     "absorbers[0].pendulum.arm", NULL, 0, "> 0", "-0.5"},
+    {"pendulum stiffness inf", PEND, E1("stiffness = 0.3184", "stiffness = 1e400"),
+     "absorbers[0].pendulum.stiffness", NULL, 0, "> 0", "inf"},
+    {"pendulum inertia < 0", PEND,
+     E1("mass = 0.105239;", "mass = 0.105239; inertia = -0.5;"),
+     "absorbers[0].pendulum.inertia", "inertia = -0.5", 0, ">= 0", "-0.5"},
+    {"beam thickness 0", BEAM, E1("thickness = 0.0003", "thickness = 0"),
+     "absorbers[0].beam.thickness", NULL, 0, "> 0", "0"},
+    {"tip mass < 0", BEAM, E1(BEAM_C, "    tip = { mass = -0.5; length = 0.0224; };\n"),
+     "absorbers[0].tip.mass", "tip = {", 0, "> 0", "-0.5"},
+    {"material E < 0", BEAM, E1("E = 189.6e9", "E = -0.5"),
+     "materials[0].E", NULL, 0, "> 0", "-0.5"},
+    {"material reliability 1 (must be < 1)", BEAM,
+     E1("reliability = 0.90", "reliability = 1.0"),
+     "materials[0].reliability", NULL, 0, "[0.5, 1)", "1"},
+    {"material temperature out of range", BEAM,
+     E1("reliability = 0.90;", "reliability = 0.90; temperature_c = 600;"),
+     "materials[0].temperature_c", "temperature_c", 0, "[-50, 537]", "600"},
+
+    /* -- references: joints, segments -- */
+    {"unknown joint in spans", PEND, E1("spans = [\"shoulder\"]", "spans = [\"knee\"]"),
+     "arm.muscles[0].spans[0]", NULL, 0, "joint", "\"knee\""},
+    {"non-consecutive spans", PEND,
+     E1("spans = [\"shoulder\", \"elbow\"]", "spans = [\"shoulder\", \"wrist\"]"),
+     "arm.muscles[2].spans[1]", NULL, 0, "consecutive", "\"wrist\" after \"shoulder\""},
+    {"spans distal to proximal", PEND,
+     E1("spans = [\"shoulder\", \"elbow\"]", "spans = [\"elbow\", \"shoulder\"]"),
+     "arm.muscles[2].spans[1]", NULL, 0, "consecutive", "\"shoulder\" after \"elbow\""},
+    {"repeated joint in spans", PEND,
+     E1("spans = [\"shoulder\", \"elbow\"]", "spans = [\"shoulder\", \"shoulder\"]"),
+     "arm.muscles[2].spans[1]", NULL, 0, "consecutive", "\"shoulder\" after"},
+    {"empty spans", PEND, E1("spans = [\"shoulder\"]", "spans = []"),
+     "arm.muscles[0].spans", NULL, 0, "non-empty array", "an array"},
+    {"unknown joint in excitation", PEND,
+     E1("{ joint = \"elbow\";    amplitude = 1.0; frequency = \"mode1\";",
+        "{ joint = \"knee\"; amplitude = 1.0; frequency = \"mode1\";"),
+     "excitation[2].joint", NULL, 0, "joint", "\"knee\""},
+    {"segment name used as an excitation joint", PEND,
+     E1("{ joint = \"elbow\";    amplitude = 1.0; frequency = \"mode1\";",
+        "{ joint = \"forearm\"; amplitude = 1.0; frequency = \"mode1\";"),
+     "excitation[2].joint", NULL, 0, "joint", "\"forearm\""},
+    {"unknown device segment", PEND,
+     E1("segment = \"forearm\"; position = 0.2007; mass", "segment = \"leg\"; position = 0.2007; mass"),
+     "device.segment", NULL, 0, "segment", "\"leg\""},
+    {"joint name used as a device segment", PEND,
+     E1("segment = \"forearm\"; position = 0.2007; mass", "segment = \"elbow\"; position = 0.2007; mass"),
+     "device.segment", NULL, 0, "segment", "\"elbow\""},
+    {"unknown absorber segment", PEND,
+     E1("\"absorber1\"; segment = \"forearm\";", "\"absorber1\"; segment = \"leg\";"),
+     "absorbers[0].segment", NULL, 0, "segment", "\"leg\""},
+
+    /* -- frequency -- */
+    {"frequency mode0", PEND, E1("frequency = \"mode1\"; },\n  { joint = \"shoulder\"",
+                                 "frequency = \"mode0\"; },\n  { joint = \"shoulder\""),
+     "excitation[0].frequency", NULL, 0, "from 1 to 3", "\"mode0\""},
+    {"frequency mode4 on 3 segments", PEND,
+     E1("frequency = \"mode1\"; },\n  { joint = \"shoulder\"",
+        "frequency = \"mode4\"; },\n  { joint = \"shoulder\""),
+     "excitation[0].frequency", NULL, 0, "from 1 to 3", "\"mode4\""},
+    {"frequency modeX", PEND,
+     E1("frequency = \"mode1\"; },\n  { joint = \"shoulder\"",
+        "frequency = \"modeX\"; },\n  { joint = \"shoulder\""),
+     "excitation[0].frequency", NULL, 0, "modeN", "\"modeX\""},
+    {"frequency mode without N", PEND,
+     E1("frequency = \"mode1\"; },\n  { joint = \"shoulder\"",
+        "frequency = \"mode\"; },\n  { joint = \"shoulder\""),
+     "excitation[0].frequency", NULL, 0, "modeN", "\"mode\""},
+    {"frequency mode1x", PEND,
+     E1("frequency = \"mode1\"; },\n  { joint = \"shoulder\"",
+        "frequency = \"mode1x\"; },\n  { joint = \"shoulder\""),
+     "excitation[0].frequency", NULL, 0, "modeN", "\"mode1x\""},
+    {"frequency \"mode 1\" (blank before N)", PEND,
+     E1("frequency = \"mode1\"; },\n  { joint = \"shoulder\"",
+        "frequency = \"mode 1\"; },\n  { joint = \"shoulder\""),
+     "excitation[0].frequency", NULL, 0, "modeN", "\"mode 1\""},
+    {"frequency 0 Hz", PEND,
+     E1("frequency = \"mode1\"; },\n  { joint = \"shoulder\"",
+        "frequency = 0.0; },\n  { joint = \"shoulder\""),
+     "excitation[0].frequency", NULL, 0, "> 0", "0"},
+    {"frequency < 0", PEND,
+     E1("frequency = \"mode1\"; },\n  { joint = \"shoulder\"",
+        "frequency = -2.5; },\n  { joint = \"shoulder\""),
+     "excitation[0].frequency", NULL, 0, "> 0", "-2.5"},
+    {"frequency inf", PEND,
+     E1("frequency = \"mode1\"; },\n  { joint = \"shoulder\"",
+        "frequency = 1e400; },\n  { joint = \"shoulder\""),
+     "excitation[0].frequency", NULL, 0, "> 0", "inf"},
+    {"empty excitation list", PEND, E1(EXC, "excitation = ();\n"),
+     "excitation", NULL, 0, "1 to 32", "0"},
+
+    /* -- damping: exactly one of damping / beta -- */
+    {"muscle with damping and beta", PEND,
+     E1("stiffness = 180.0; beta = 0.002;", "stiffness = 180.0; beta = 0.002; damping = 0.5;"),
+     "arm.muscles[0].beta", NULL, 0, "exactly one", "both"},
+    {"muscle with neither damping nor beta", PEND,
+     E1("stiffness = 180.0; beta = 0.002;", "stiffness = 180.0;"),
+     "arm.muscles[0].damping", NULL, 0, "exactly one", "neither"},
+    {"pendulum with damping and beta", PEND,
+     E1("stiffness = 0.3184; beta = 0.0002;", "stiffness = 0.3184; beta = 0.0002; damping = 0.5;"),
+     "absorbers[0].pendulum.beta", "pendulum = { mass = 0.105239", 0, "exactly one",
+     "both"},
+    {"pendulum with neither damping nor beta", PEND,
+     E1("stiffness = 0.3184; beta = 0.0002;", "stiffness = 0.3184;"),
+     "absorbers[0].pendulum.damping", "pendulum = { mass = 0.105239", 0,
+     "exactly one", "neither"},
+    {"beam absorber with damping and beta", BEAM,
+     E1(BEAM_E, "    beta = 0.0002; damping = 0.5; }\n"),
+     "absorbers[0].beta", "\"beam1\"", 0, "exactly one", "both"},
+    {"beam absorber with neither damping nor beta", BEAM,
+     E1(BEAM_E, "    }\n"),
+     "absorbers[0].damping", "\"beam1\"", 0, "exactly one", "neither"},
+
+    /* -- formulation -- */
+    {"unknown formulation", PEND,
+     E1("formulation = \"gebai2016\"", "formulation = \"newton\""),
+     "arm.formulation", NULL, 0, "rigid-body", "\"newton\""},
+    {"pendulum inertia with gebai2016", PEND,
+     E1("mass = 0.105239;", "mass = 0.105239; inertia = 0.5;"),
+     "absorbers[0].pendulum.inertia", "inertia = 0.5", 0, "0 with formulation",
+     "0.5"},
+    {"gebai2016 with 2 segments", PEND,
+     {{SEG1, SEG1_BODY "\n"}, {SEG2, ""}, {MUS2, MUS2_BODY "\n"}, {MUS3, ""},
+      {"[0.0, 90.0, 0.0]", "[0.0, 90.0]"}},
+     "arm.segments", "segments = (", 0, "three segments", "found 2"},
+    {"absorber on the palm with gebai2016", PEND,
+     E1("\"absorber1\"; segment = \"forearm\"; position = 0.2007;",
+        "\"absorber1\"; segment = \"palm\"; position = 0.1;"),
+     "absorbers[0].segment", NULL, 0, "\"forearm\"", "\"palm\""},
+    {"device on the palm with gebai2016", PEND,
+     E1("segment = \"forearm\"; position = 0.2007; mass", "segment = \"palm\"; position = 0.1; mass"),
+     "device.segment", NULL, 0, "\"forearm\"", "\"palm\""},
+
+    /* -- uniqueness, posture -- */
+    {"duplicate absorber names", PEND,
+     E1("name = \"absorber2\";", "name = \"absorber1\";"),
+     "absorbers[1]", "name = \"absorber1\"", 1, "unique", "\"absorber1\" twice"},
+    {"duplicate segment names", PEND,
+     E1("{ name = \"palm\";      joint = \"wrist\";", "{ name = \"forearm\"; joint = \"wrist\";"),
+     "arm.segments[2]", NULL, 0, "unique", "\"forearm\""},
+    {"duplicate joint names", PEND,
+     E1("{ name = \"palm\";      joint = \"wrist\";", "{ name = \"palm\"; joint = \"elbow\";"),
+     "arm.segments[2]", NULL, 0, "unique", "\"elbow\""},
+    {"duplicate material names", BEAM,
+     E1("{ name = \"copper\";", "{ name = \"steel301\";"),
+     "materials[1]", "density = 8900.0", 0, "unique", "\"steel301\" twice"},
+    {"posture_deg too short", PEND, E1("[0.0, 90.0, 0.0]", "[0.0, 90.0]"),
+     "arm.posture_deg", "posture_deg", 0, "array of 3 angles", "found 2"},
+    {"posture_deg too long", PEND, E1("[0.0, 90.0, 0.0]", "[0.0, 90.0, 0.0, 0.0]"),
+     "arm.posture_deg", "posture_deg", 0, "array of 3 angles", "found 4"},
+    {"empty segments list", PEND, E1(SEGS, "  segments = ();\n"),
+     "arm.segments", NULL, 0, "1 to 12", "0"},
+    {"empty muscles list", PEND, E1(MUSCLES, "  muscles = ();\n"),
+     "arm.muscles", NULL, 0, "1 to 24", "0"},
+
+    /* -- physical (beam + tip) absorbers -- */
+    {"block off the clamp end of the beam", BEAM,
+     E1("mass_position = 0.0776", "mass_position = 0.005"),
+     "absorbers[0].mass_position", NULL, 0, "on the beam", "0.005"},
+    {"block off the free end of the beam", BEAM,
+     E1("mass_position = 0.0776", "mass_position = 0.085"),
+     "absorbers[0].mass_position", NULL, 0, "on the beam", "0.085"},
+    {"mass_position 0", BEAM, E1("mass_position = 0.0776", "mass_position = 0"),
+     "absorbers[0].mass_position", NULL, 0, "> 0", "0"},
+    {"beam longer than the room on its host", BEAM,
+     E1("\"beam1\"; segment = \"forearm\"; position = 0.2007;",
+        "\"beam1\"; segment = \"forearm\"; position = 0.25;"),
+     "absorbers[0].beam.length", "beam = {", 0, "fit on its host", "0.25 + 0.09"},
+    {"unknown beam material", BEAM,
+     E1("material = \"steel301\"", "material = \"steel302\""),
+     "absorbers[0].beam.material", NULL, 0, "material", "\"steel302\""},
+    {"unknown tip material", BEAM, E1("material = \"copper\"", "material = \"brass\""),
+     "absorbers[0].tip.material", NULL, 0, "material", "\"brass\""},
+    {"beam material lacking Sut and Sy", BEAM, E1("Sut = 1379e6; Sy = 1138e6; ", ""),
+     "absorbers[0].beam.material", "material = \"steel301\"", 0, "Sut", "\"steel301\""},
+    {"beam material lacking E", BEAM, E1("E = 189.6e9; ", ""),
+     "absorbers[0].beam.material", "material = \"steel301\"", 0, "E, density",
+     "\"steel301\""},
+    {"tip material lacking density", BEAM,
+     E1(MAT1, "  { name = \"copper\"; E = 110e9; }\n"),
+     "absorbers[0].tip.material", "material = \"copper\"", 0, "density",
+     "\"copper\""},
+    {"material with Sut but no Sy", BEAM, E1("Sy = 1138e6; ", ""),
+     "materials[0].Sy", "{ name = \"steel301\"", 0, "Sut and Sy", "nothing"},
+    {"material with Sy > Sut", BEAM, E1("Sy = 1138e6", "Sy = 1500e6"),
+     "materials[0].Sy", NULL, 0, "Sy <= Sut", "1.5e+09"},
+    {"bad surface name", BEAM, E1("surface = \"machined\"", "surface = \"polished\""),
+     "materials[0].surface", NULL, 0, "as-forged", "\"polished\""},
+    {"pendulum mixed with beam", BEAM,
+     E1(BEAM_D, "    mass_position = 0.0776; pendulum = { mass = 0.1; arm = 0.05; stiffness = 0.3; beta = 0.0002; };\n"),
+     "absorbers[0].beam", "beam = {", 0, "either pendulum", "both"},
+    {"unknown stiffness_model", BEAM,
+     E1(BEAM_E, "    beta = 0.0002; stiffness_model = \"timoshenko\"; }\n"),
+     "absorbers[0].stiffness_model", "stiffness_model", 0, "euler-bernoulli",
+     "\"timoshenko\""},
+    {"bad fatigue method", BEAM,
+     E1("method = \"fully-reversed\"", "method = \"goodman\""),
+     "fatigue.method", NULL, 0, "fully-reversed", "\"goodman\""},
+    {"fatigue as a list", BEAM, E1(FATIGUE, "fatigue = ( 1.0 );\n"),
+     "fatigue", NULL, 0, "group", "a list"},
+    {"materials as a group", BEAM, E1(MATERIALS, "materials = { name = \"x\"; };\n"),
+     "materials", NULL, 0, "list", "a group"},
+};
+
+#define N_BAD (sizeof bad_cases / sizeof bad_cases[0])
+
+static void run_bad(void **state)
+{
+    const bad_case *c = *state;
+    char *text = apply_edits(c->base, c->ed);
+    dva_ctx ctx;
+    dva_status st = parse(text, &ctx);
+    const char *msg = dva_ctx_message(&ctx);
+
+    int line;
+    if (c->anchor && strcmp(c->anchor, AT_ROOT) == 0)
+        line = 0; /* the root has no line: "t.cfg: KEY: " */
+    else if (!c->anchor)
+        line = first_edit_line;
+    else {
+        line = line_of(text, c->anchor, c->nth);
+        if (line == 0)
+            fail_msg("table error (%s): anchor `%s` not in the text", c->name,
+                     c->anchor);
+    }
+
+    if (st == DVA_OK) {
+        print_message("[%s] accepted, but should be rejected; text:\n%s\n",
+                      c->name, text);
+        free(text);
+        fail_msg("%s: accepted", c->name);
+    }
+
+    /* Collect every mismatch with the contract. */
+    char why[1024] = "";
+    char prefix[512];
+    if (line)
+        snprintf(prefix, sizeof prefix, "t.cfg:%d: %s: ", line, c->path);
+    else
+        snprintf(prefix, sizeof prefix, "t.cfg: %s: ", c->path);
+    if (st != DVA_EINPUT || ctx.status != DVA_EINPUT)
+        snprintf(why + strlen(why), sizeof why - strlen(why),
+                 "status %d, want DVA_EINPUT; ", (int)st);
+    if (strncmp(msg, prefix, strlen(prefix)) != 0)
+        snprintf(why + strlen(why), sizeof why - strlen(why),
+                 "want prefix `%s`; ", prefix);
+    const char *rest = strncmp(msg, prefix, strlen(prefix)) == 0
+        ? msg + strlen(prefix) : msg;
+    const char *exp = strstr(rest, "expected");
+    if (!exp)
+        snprintf(why + strlen(why), sizeof why - strlen(why),
+                 "no \"expected\"; ");
+    else if (c->expect && !strstr(exp, c->expect))
+        snprintf(why + strlen(why), sizeof why - strlen(why),
+                 "no `%s` after \"expected\"; ", c->expect);
+    if (c->found) {
+        const char *f = strstr(rest, "found");
+        if (!f || !strstr(f, c->found))
+            snprintf(why + strlen(why), sizeof why - strlen(why),
+                     "no `%s` after \"found\"; ", c->found);
+    }
+
+    if (why[0]) {
+        print_message("[%s]\n  message: %s\n  differs: %s\n", c->name, msg,
+                      why);
+        free(text);
+        fail_msg("%s: %s", c->name, why);
+    }
+    if (getenv("DVA_TEST_VERBOSE"))
+        print_message("[%s] %s\n", c->name, msg);
+    free(text);
+}
+
+/* ---- accepted mutations ------------------------------------------------ */
+
+typedef struct {
+    const char *name;
+    const char *base;
+    edit ed[MAX_EDITS];
+    void (*check)(const dva_problem *p);
+} ok_case;
+
+static void check_pend_base(const dva_problem *p)
+{
+    assert_string_equal(p->path, "t.cfg");
+    assert_string_equal(p->name, "base");
+    assert_string_equal(p->description, "test problem");
+    assert_string_equal(p->formulation, "gebai2016");
+    assert_ptr_equal(p->arm.form, &dva_formulation_gebai2016);
+    assert_int_equal(p->arm.n_segments, 3);
+    assert_string_equal(p->arm.seg[0].name, "upper_arm");
+    assert_string_equal(p->arm.seg[1].joint, "elbow");
+    assert_close(p->arm.seg[0].mass, 2.070, 1e-15);
+    assert_close(p->arm.seg[1].length, 0.31113, 1e-15);
+    assert_close(p->arm.seg[1].com, 0.13379, 1e-15);
+    assert_close(p->arm.seg[2].inertia, 0.0012, 1e-15);
+    assert_close(p->arm.posture[0], 0.0, 1e-15);
+    assert_close(p->arm.posture[1], PI / 2, 1e-15);
+    assert_close(p->arm.posture[2], 0.0, 1e-15);
+    assert_int_equal(p->arm.n_muscles, 4);
+    assert_string_equal(p->arm.mus[0].name, "shoulder");
+    assert_close(p->arm.mus[0].stiffness, 180.0, 1e-12);
+    assert_close(p->arm.mus[0].damping, 0.36, 1e-12); /* beta k */
+    assert_close(p->arm.mus[3].damping, 0.01, 1e-12);
+    assert_int_equal(p->arm.mus[0].first, 0);
+    assert_int_equal(p->arm.mus[0].count, 1);
+    assert_int_equal(p->arm.mus[2].first, 0); /* biceps: shoulder + elbow */
+    assert_int_equal(p->arm.mus[2].count, 2);
+    assert_int_equal(p->arm.mus[3].first, 2);
+    assert_int_equal(p->arm.mus[3].count, 1);
+    assert_int_equal(p->n_exc, 4);
+    int want_joint[] = {0, 0, 1, 1}, want_mode[] = {1, 2, 1, 2};
+    for (int i = 0; i < 4; i++) {
+        assert_int_equal(p->exc[i].joint, want_joint[i]);
+        assert_int_equal(p->exc[i].mode, want_mode[i]);
+        assert_close(p->exc[i].amplitude, 1.0, 0);
+        assert_close(p->exc[i].phase, 0.0, 0);
+    }
+    assert_true(p->device.present);
+    assert_int_equal(p->device.segment, 1);
+    assert_close(p->device.position, 0.2007, 1e-15);
+    assert_close(p->device.mass, 0.052, 1e-15);
+    assert_int_equal(p->n_abs, 2);
+    assert_string_equal(p->abs[0].name, "absorber1");
+    assert_string_equal(p->abs[1].name, "absorber2");
+    assert_int_equal(p->abs[0].form, DVA_ABSORBER_PENDULUM);
+    assert_int_equal(p->abs[0].segment, 1);
+    assert_close(p->abs[0].position, 0.2007, 1e-15);
+    assert_close(p->abs[0].mass, 0.105239, 1e-15);
+    assert_close(p->abs[0].arm, 0.0776, 1e-15);
+    assert_close(p->abs[0].stiffness, 0.3184, 1e-15);
+    assert_close(p->abs[0].inertia, 0.0, 0);
+    assert_true(p->abs[0].use_beta);
+    assert_close(p->abs[0].beta, 0.0002, 1e-18);
+    assert_close(p->abs[1].mass, 0.085044, 1e-15);
+    assert_int_equal(p->n_mat, 0);
+    assert_string_equal(p->fatigue_method, "fully-reversed");
+    assert_int_equal(dva_problem_joint(p, "wrist"), 2);
+    assert_int_equal(dva_problem_segment(p, "forearm"), 1);
+    assert_int_equal(dva_problem_segment(p, "elbow"), -1);
+    assert_int_equal(dva_problem_absorber(p, "absorber2"), 1);
+    assert_int_equal(dva_problem_absorber(p, "absorber3"), -1);
+}
+
+static void check_beam_base(const dva_problem *p)
+{
+    assert_int_equal(p->n_mat, 2);
+    const dva_material *s = &p->mat[0], *cu = &p->mat[1];
+    assert_string_equal(s->name, "steel301");
+    assert_true(s->has_E && s->has_density && s->has_strength);
+    assert_close(s->E, 189.6e9, 1);
+    assert_close(s->density, 7800.0, 0);
+    assert_close(s->Sut, 1379e6, 0);
+    assert_close(s->Sy, 1138e6, 0);
+    assert_string_equal(s->surface, "machined");
+    assert_close(s->reliability, 0.90, 1e-15);
+    assert_close(s->temperature_c, 20.0, 0); /* default */
+    assert_string_equal(cu->name, "copper");
+    assert_true(cu->has_density);
+    assert_false(cu->has_E);
+    assert_false(cu->has_strength);
+    assert_close(cu->reliability, 0.5, 0); /* default */
+    assert_string_equal(cu->surface, "machined"); /* default */
+    assert_string_equal(p->fatigue_method, "fully-reversed");
+    assert_int_equal(p->n_abs, 1);
+    const dva_absorber *a = &p->abs[0];
+    assert_int_equal(a->form, DVA_ABSORBER_BEAM);
+    assert_string_equal(a->name, "beam1");
+    assert_int_equal(a->segment, 1);
+    assert_close(a->position, 0.2007, 1e-15);
+    assert_int_equal(a->beam_material, 0);
+    assert_close(a->beam_length, 0.090, 1e-15);
+    assert_close(a->beam_width, 0.024, 1e-15);
+    assert_close(a->beam_thickness, 0.0003, 1e-18);
+    assert_int_equal(a->tip_material, 1);
+    assert_close(a->tip_length, 0.0224, 1e-15);
+    assert_close(a->tip_width, 0.023, 1e-15);
+    assert_close(a->tip_height, 0.023, 1e-15);
+    assert_close(a->mass_position, 0.0776, 1e-15);
+    assert_true(a->use_beta);
+    assert_close(a->beta, 0.0002, 1e-18);
+    assert_non_null(a->stiffness_model);
+    assert_string_equal(a->stiffness_model->name, "euler-bernoulli");
+    /* block mass = density x volume */
+    assert_close(dva_absorber_tip_mass(a, p->mat), 8900.0 * 0.0224 * 0.023 * 0.023,
+                 1e-12);
+}
+
+static void check_int_mass(const dva_problem *p)
+{
+    assert_close(p->arm.seg[0].mass, 2.0, 0);
+    assert_close(p->arm.mus[0].stiffness, 180.0, 0);
+    assert_close(p->arm.mus[0].damping, 0.36, 1e-12);
+    assert_close(p->arm.posture[1], PI / 2, 1e-15);
+    assert_close(p->device.mass, 1.0, 0);
+}
+
+static void check_rigid_inertia(const dva_problem *p)
+{
+    assert_ptr_equal(p->arm.form, &dva_formulation_rigid_body);
+    assert_string_equal(p->formulation, "rigid-body");
+    assert_close(p->abs[0].inertia, 0.5, 0);
+    assert_close(p->abs[1].inertia, 0.0, 0);
+}
+
+static void check_zero_inertia(const dva_problem *p)
+{
+    assert_ptr_equal(p->arm.form, &dva_formulation_gebai2016);
+    assert_close(p->abs[0].inertia, 0.0, 0);
+}
+
+static void check_no_device_absorbers(const dva_problem *p)
+{
+    assert_false(p->device.present);
+    assert_int_equal(p->n_abs, 0);
+    assert_int_equal(p->n_exc, 4);
+}
+
+static void check_default_posture(const dva_problem *p)
+{
+    assert_close(p->arm.posture[0], 0.0, 0);
+    assert_close(p->arm.posture[1], PI / 2, 1e-15);
+    assert_close(p->arm.posture[2], 0.0, 0);
+}
+
+static void check_default_formulation(const dva_problem *p)
+{
+    assert_string_equal(p->formulation, "rigid-body");
+    assert_ptr_equal(p->arm.form, &dva_formulation_rigid_body);
+}
+
+static void check_no_description(const dva_problem *p)
+{
+    assert_string_equal(p->description, "");
+}
+
+static void check_freq_hz(const dva_problem *p)
+{
+    assert_int_equal(p->exc[0].mode, 0);
+    assert_close(p->exc[0].freq_hz, 12.5, 0);
+    assert_int_equal(p->exc[1].mode, 0);
+    assert_close(p->exc[1].freq_hz, 3.0, 0);
+    assert_close(p->exc[0].phase, PI / 2, 1e-15);
+}
+
+static void check_mode3(const dva_problem *p)
+{
+    assert_int_equal(p->exc[0].mode, 3);
+}
+
+static void check_damping_given(const dva_problem *p)
+{
+    assert_close(p->arm.mus[0].damping, 0.5, 0);
+    assert_false(p->abs[0].use_beta);
+    assert_close(p->abs[0].damping, 0.25, 0);
+}
+
+static void check_boundaries(const dva_problem *p)
+{
+    assert_close(p->arm.seg[0].com, 0.0, 0);
+    assert_close(p->arm.seg[1].com, 0.31113, 0);
+    assert_close(p->device.position, 0.0, 0);
+    assert_close(p->abs[0].position, 0.31113, 0);
+}
+
+static void check_two_segments(const dva_problem *p)
+{
+    assert_int_equal(p->arm.n_segments, 2);
+    assert_int_equal(p->arm.n_muscles, 3);
+}
+
+static void check_palm_rigid(const dva_problem *p)
+{
+    assert_int_equal(p->abs[0].segment, 2);
+    assert_int_equal(p->device.segment, 2);
+}
+
+static void check_tip_mass(const dva_problem *p)
+{
+    assert_int_equal(p->abs[0].tip_material, -1);
+    assert_close(p->abs[0].tip_mass, 0.105, 0);
+    assert_close(dva_absorber_tip_mass(&p->abs[0], p->mat), 0.105, 0);
+}
+
+static void check_gebai_models(const dva_problem *p)
+{
+    assert_string_equal(p->abs[0].stiffness_model->name, "gebai2016");
+    assert_string_equal(p->fatigue_method, "gebai2016");
+}
+
+static void check_fatigue_default(const dva_problem *p)
+{
+    assert_string_equal(p->fatigue_method, "fully-reversed");
+}
+
+static void check_beam_ok(const dva_problem *p)
+{
+    assert_int_equal(p->n_abs, 1);
+    assert_int_equal(p->abs[0].form, DVA_ABSORBER_BEAM);
+}
+
+static void check_beam_damping(const dva_problem *p)
+{
+    assert_false(p->abs[0].use_beta);
+    assert_close(p->abs[0].damping, 0.25, 0);
+}
+
+static void check_material_options(const dva_problem *p)
+{
+    assert_close(p->mat[0].temperature_c, 100.0, 0);
+    assert_close(p->mat[0].endurance_limit, 400e6, 0);
+    assert_string_equal(p->mat[0].surface, "as-forged");
+}
+
+static const ok_case ok_cases[] = {
+    {"valid pendulum base", PEND, {{0}}, check_pend_base},
+    {"valid physical-absorber base", BEAM, {{0}}, check_beam_base},
+    {"integer literals where reals are expected", PEND,
+     {{"mass = 2.070", "mass = 2"}, {"stiffness = 180.0", "stiffness = 180"},
+      {"[0.0, 90.0, 0.0]", "[0, 90, 0]"}, {"mass = 0.052", "mass = 1"}},
+     check_int_mass},
+    {"pendulum inertia with rigid-body", PEND,
+     {{"formulation = \"gebai2016\"", "formulation = \"rigid-body\""},
+      {"mass = 0.105239;", "mass = 0.105239; inertia = 0.5;"}},
+     check_rigid_inertia},
+    {"pendulum inertia 0 with gebai2016", PEND,
+     {{"mass = 0.105239;", "mass = 0.105239; inertia = 0;"}}, check_zero_inertia},
+    {"no device and no absorbers", PEND,
+     {{DEVICE, ""}, {ABSORBERS, ""}}, check_no_device_absorbers},
+    {"empty absorbers list", PEND,
+     {{DEVICE, ""}, {ABSORBERS, "absorbers = ();\n"}}, check_no_device_absorbers},
+    {"default posture", PEND, {{L_POSTURE, ""}}, check_default_posture},
+    {"default formulation", PEND, {{L_FORM, ""}}, check_default_formulation},
+    {"no description", PEND, {{L_DESC, ""}}, check_no_description},
+    {"frequency in Hz (real and integer) and phase", PEND,
+     {{"frequency = \"mode1\"; },\n  { joint = \"shoulder\"; amplitude = 1.0; frequency = \"mode2\";",
+       "frequency = 12.5; phase_deg = 90; },\n  { joint = \"shoulder\"; amplitude = 1.0; frequency = 3;"}},
+     check_freq_hz},
+    {"frequency mode3 on 3 segments", PEND,
+     {{"frequency = \"mode1\"; },\n  { joint = \"shoulder\"",
+       "frequency = \"mode3\"; },\n  { joint = \"shoulder\""}},
+     check_mode3},
+    {"damping instead of beta", PEND,
+     {{"stiffness = 180.0; beta = 0.002;", "stiffness = 180.0; damping = 0.5;"},
+      {"stiffness = 0.3184; beta = 0.0002;", "stiffness = 0.3184; damping = 0.25;"}},
+     check_damping_given},
+    {"positions and com on the segment ends", PEND,
+     {{"com = 0.14946", "com = 0"}, {"com = 0.13379", "com = 0.31113"},
+      {"position = 0.2007; mass = 0.052", "position = 0; mass = 0.052"},
+      {"\"absorber1\"; segment = \"forearm\"; position = 0.2007;",
+       "\"absorber1\"; segment = \"forearm\"; position = 0.31113;"}},
+     check_boundaries},
+    {"rigid-body with 2 segments", PEND,
+     {{"formulation = \"gebai2016\"", "formulation = \"rigid-body\""},
+      {SEG1, SEG1_BODY "\n"}, {SEG2, ""}, {MUS2, MUS2_BODY "\n"}, {MUS3, ""},
+      {"[0.0, 90.0, 0.0]", "[0.0, 90.0]"}},
+     check_two_segments},
+    {"rigid-body with device and absorber on the palm", PEND,
+     {{"formulation = \"gebai2016\"", "formulation = \"rigid-body\""},
+      {"\"absorber1\"; segment = \"forearm\"; position = 0.2007;",
+       "\"absorber1\"; segment = \"palm\"; position = 0.1;"},
+      {"segment = \"forearm\"; position = 0.2007; mass", "segment = \"palm\"; position = 0.1; mass"}},
+     check_palm_rigid},
+    {"tip given by mass", BEAM,
+     {{BEAM_C, "    tip = { mass = 0.105; length = 0.0224; };\n"}}, check_tip_mass},
+    {"stiffness_model and fatigue gebai2016", BEAM,
+     {{BEAM_E, "    beta = 0.0002; stiffness_model = \"gebai2016\"; }\n"},
+      {"method = \"fully-reversed\"", "method = \"gebai2016\""}},
+     check_gebai_models},
+    {"fatigue absent", BEAM, {{FATIGUE, ""}}, check_fatigue_default},
+    {"fatigue without method", BEAM, {{FATIGUE, "fatigue = { };\n"}},
+     check_fatigue_default},
+    {"block at the clamp end of the beam", BEAM,
+     {{"mass_position = 0.0776", "mass_position = 0.0112"}}, check_beam_ok},
+    {"block at the free end of the beam", BEAM,
+     {{"mass_position = 0.0776", "mass_position = 0.0788"}}, check_beam_ok},
+    {"beam exactly filling its host", BEAM,
+     {{"\"beam1\"; segment = \"forearm\"; position = 0.2007;",
+       "\"beam1\"; segment = \"forearm\"; position = 0.22113;"}},
+     check_beam_ok},
+    {"beam absorber with damping", BEAM,
+     {{BEAM_E, "    damping = 0.25; }\n"}}, check_beam_damping},
+    {"material options", BEAM,
+     {{"surface = \"machined\"", "surface = \"as-forged\"; temperature_c = 100; endurance_limit = 400e6"}},
+     check_material_options},
+    {"materials declared after absorbers", BEAM,
+     {{MATERIALS, ""}, {BEAM_ABS, BEAM_ABS MATERIALS}}, check_beam_base},
+};
+
+#define N_OK (sizeof ok_cases / sizeof ok_cases[0])
+
+static void run_ok(void **state)
+{
+    const ok_case *c = *state;
+    char *text = apply_edits(c->base, c->ed);
+    dva_ctx ctx;
+    dva_status st = parse(text, &ctx);
+    if (st != DVA_OK) {
+        print_message("[%s] rejected: %s\n", c->name, dva_ctx_message(&ctx));
+        free(text);
+        fail_msg("%s: status %d", c->name, (int)st);
+    }
+    free(text);
+    c->check(&prob);
+}
+
+/* ---- files, syntax ----------------------------------------------------- */
+
+static void test_load_bundled(void **state)
+{
+    (void)state;
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    const char *path = DVA_SOURCE_ROOT "/problems/gebai2016-dual.cfg";
+    dva_status st = dva_problem_load(path, &prob, &ctx);
+    if (st)
+        print_message("%s\n", dva_ctx_message(&ctx));
+    assert_int_equal(st, DVA_OK);
+    assert_string_equal(prob.path, path);
+    assert_string_equal(prob.name, "gebai2016-dual");
+    assert_ptr_equal(prob.arm.form, &dva_formulation_gebai2016);
+    assert_int_equal(prob.arm.n_segments, 3);
+    assert_close(prob.arm.seg[1].length, 0.31113, 1e-15);
+    assert_close(prob.arm.mus[0].damping, 0.36, 1e-12);
+    assert_close(prob.arm.mus[2].damping, 0.08, 1e-12);
+    assert_int_equal(prob.n_exc, 4);
+    assert_int_equal(prob.exc[1].mode, 2);
+    assert_int_equal(prob.exc[2].joint, 1);
+    assert_int_equal(prob.n_abs, 2);
+    assert_true(prob.device.present);
+
+    /* relative to the working directory (the project root) */
+    dva_ctx_init(&ctx);
+    assert_int_equal(dva_problem_load("problems/gebai2016-dual.cfg", &prob,
+                                      &ctx), DVA_OK);
+    const char *others[] = {"/problems/gebai2016-absorber1.cfg",
+                            "/problems/gebai2016-absorber2.cfg"};
+    for (int i = 0; i < 2; i++) {
+        char p[1024];
+        snprintf(p, sizeof p, "%s%s", DVA_SOURCE_ROOT, others[i]);
+        if (access(p, R_OK) != 0)
+            continue;
+        dva_ctx_init(&ctx);
+        st = dva_problem_load(p, &prob, &ctx);
+        if (st)
+            print_message("%s\n", dva_ctx_message(&ctx));
+        assert_int_equal(st, DVA_OK);
+    }
+}
+
+static void test_syntax_error_text(void **state)
+{
+    (void)state;
+    char *text = apply_edits(PEND, (edit[MAX_EDITS]){
+        {"mass = 0.052", "mass = = 0.052"}});
+    int line = line_of(text, "mass = = 0.052", 0);
+    dva_ctx ctx;
+    dva_status st = parse(text, &ctx);
+    char prefix[64];
+    snprintf(prefix, sizeof prefix, "t.cfg:%d: syntax error", line);
+    if (st != DVA_EINPUT || strncmp(dva_ctx_message(&ctx), prefix,
+                                    strlen(prefix)) != 0)
+        print_message("message: %s (want prefix %s)\n", dva_ctx_message(&ctx),
+                      prefix);
+    assert_int_equal(st, DVA_EINPUT);
+    assert_true(strncmp(dva_ctx_message(&ctx), prefix, strlen(prefix)) == 0);
+    free(text);
+
+    /* a key given twice: libconfig's own error, still with file and line */
+    text = apply_edits(PEND, (edit[MAX_EDITS]){
+        {"mass = 1.160;", "mass = 1.160; mass = 1.2;"}});
+    line = line_of(text, "mass = 1.2", 0);
+    st = parse(text, &ctx);
+    snprintf(prefix, sizeof prefix, "t.cfg:%d: syntax error", line);
+    if (strncmp(dva_ctx_message(&ctx), prefix, strlen(prefix)) != 0)
+        print_message("message: %s (want prefix %s)\n", dva_ctx_message(&ctx),
+                      prefix);
+    assert_int_equal(st, DVA_EINPUT);
+    assert_non_null(strstr(dva_ctx_message(&ctx), "duplicate"));
+    assert_true(strncmp(dva_ctx_message(&ctx), prefix, strlen(prefix)) == 0);
+    free(text);
+}
+
+static void test_syntax_error_file(void **state)
+{
+    (void)state;
+    char path[] = "/tmp/dva-test-problem-XXXXXX";
+    int fd = mkstemp(path);
+    assert_true(fd >= 0);
+    FILE *f = fdopen(fd, "w");
+    assert_non_null(f);
+    char *text = apply_edits(PEND, (edit[MAX_EDITS]){
+        {"com = 0.13379; }", "com = 0.13379 } }"}});
+    int line = line_of(text, "com = 0.13379 } }", 0);
+    fputs(text, f);
+    fclose(f);
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    dva_status st = dva_problem_load(path, &prob, &ctx);
+    unlink(path);
+    free(text);
+    char prefix[128];
+    snprintf(prefix, sizeof prefix, "%s:%d: syntax error", path, line);
+    if (strncmp(dva_ctx_message(&ctx), prefix, strlen(prefix)) != 0)
+        print_message("message: %s (want prefix %s)\n", dva_ctx_message(&ctx),
+                      prefix);
+    assert_int_equal(st, DVA_EINPUT);
+    assert_true(strncmp(dva_ctx_message(&ctx), prefix, strlen(prefix)) == 0);
+}
+
+/* A semantic error in a loaded file names that file. */
+static void test_semantic_error_file(void **state)
+{
+    (void)state;
+    char path[] = "/tmp/dva-test-problem-XXXXXX";
+    int fd = mkstemp(path);
+    assert_true(fd >= 0);
+    FILE *f = fdopen(fd, "w");
+    assert_non_null(f);
+    char *text = apply_edits(PEND, (edit[MAX_EDITS]){
+        {"mass = 0.105239", "mass = -0.5"}});
+    int line = line_of(text, "mass = -0.5", 0);
+    fputs(text, f);
+    fclose(f);
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    dva_status st = dva_problem_load(path, &prob, &ctx);
+    unlink(path);
+    free(text);
+    char prefix[160];
+    snprintf(prefix, sizeof prefix, "%s:%d: absorbers[0].pendulum.mass: "
+             "expected", path, line);
+    if (strncmp(dva_ctx_message(&ctx), prefix, strlen(prefix)) != 0)
+        print_message("message: %s (want prefix %s)\n", dva_ctx_message(&ctx),
+                      prefix);
+    assert_int_equal(st, DVA_EINPUT);
+    assert_true(strncmp(dva_ctx_message(&ctx), prefix, strlen(prefix)) == 0);
+}
+
+static void test_missing_file(void **state)
+{
+    (void)state;
+    const char *path = "/nonexistent-dir/no-such-problem.cfg";
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    dva_status st = dva_problem_load(path, &prob, &ctx);
+    print_message("missing file: %s (status %d)\n", dva_ctx_message(&ctx),
+                  (int)st);
+    assert_int_not_equal(st, DVA_OK);
+    assert_non_null(strstr(dva_ctx_message(&ctx), path));
+    /* problem.h: an unreadable file is bad input (exit status 2) */
+    assert_int_equal(st, DVA_EINPUT);
+}
+
+/* libconfig 1.5 keeps integer literals in 32 bits: an integer that does
+ * not fit would be silently truncated, so `E = 189600000000;` is refused
+ * with its line rather than read as 621438976 Pa. */
+static void test_large_integer_literal(void **state)
+{
+    (void)state;
+    char *text = apply_edits(BEAM, (edit[MAX_EDITS]){
+        {"E = 189.6e9", "E = 189600000000"}});
+    int line = line_of(text, "E = 189600000000", 0);
+    char want[64];
+    dva_ctx ctx;
+    dva_status st = parse(text, &ctx);
+    free(text);
+    snprintf(want, sizeof want, "t.cfg:%d: integer literal 189600000000", line);
+    assert_int_equal(st, DVA_EINPUT);
+    assert_non_null(strstr(dva_ctx_message(&ctx), want));
+    assert_non_null(strstr(dva_ctx_message(&ctx), "expected a real"));
+    /* the same digits as a real are accepted */
+    text = apply_edits(BEAM, (edit[MAX_EDITS]){{"E = 189.6e9", "E = 189600000000.0"}});
+    assert_int_equal(parse(text, &ctx), DVA_OK);
+    assert_true(prob.mat[0].E == 189.6e9);
+    free(text);
+}
+
+int main(void)
+{
+    gsl_set_error_handler_off();
+    static const struct {
+        const char *name;
+        CMUnitTestFunction f;
+    } misc[] = {
+        {"load bundled problem files", test_load_bundled},
+        {"syntax error in text: file and line", test_syntax_error_text},
+        {"syntax error in a file: path and line", test_syntax_error_file},
+        {"semantic error in a file: path and line", test_semantic_error_file},
+        {"missing file names its path", test_missing_file},
+        {"integer literal beyond 32 bits", test_large_integer_literal},
+    };
+    size_t n_misc = sizeof misc / sizeof misc[0];
+    size_t n = N_BAD + N_OK + n_misc;
+    struct CMUnitTest *tests = calloc(n, sizeof *tests);
+    char (*names)[160] = calloc(n, sizeof *names);
+    assert_non_null(tests);
+    assert_non_null(names);
+    size_t k = 0;
+    for (size_t i = 0; i < N_OK; i++, k++) {
+        snprintf(names[k], sizeof names[k], "accept: %s", ok_cases[i].name);
+        tests[k] = (struct CMUnitTest){names[k], run_ok, NULL, NULL,
+                                       (void *)&ok_cases[i]};
+    }
+    for (size_t i = 0; i < N_BAD; i++, k++) {
+        snprintf(names[k], sizeof names[k], "reject: %s", bad_cases[i].name);
+        tests[k] = (struct CMUnitTest){names[k], run_bad, NULL, NULL,
+                                       (void *)&bad_cases[i]};
+    }
+    for (size_t i = 0; i < n_misc; i++, k++)
+        tests[k] = (struct CMUnitTest){misc[i].name, misc[i].f, NULL, NULL,
+                                       NULL};
+    int failed = _cmocka_run_group_tests("problem", tests, n, NULL, NULL);
+    free(tests);
+    free(names);
+    return failed;
+}
