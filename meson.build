@@ -27,6 +27,7 @@ libdva_sources = files(
   'src/analysis.c',
   'src/io.c',
   'src/problem_write.c',
+  'src/optimise.c',
 )
 
 libdva_deps = [m_dep, gsl_dep, nlopt_dep, config_dep, jansson_dep, omp_dep]

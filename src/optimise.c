@@ -10,10 +10,19 @@
 #include <nlopt.h>
 #ifdef _OPENMP
 #include <omp.h>
+static int omp_default_threads(void) { return omp_get_max_threads(); }
+#else
+static int omp_default_threads(void) { return 1; }
 #endif
 
-/* Constraint tolerance on the scaled values c (c = limit/achieved - 1). */
-#define FEAS_TOL 1e-6
+/* NLopt sees every scaled constraint (c = limit/achieved - 1 <= 0) shifted
+ * by this margin, so that its final point, which may overshoot by its own
+ * tolerance, still meets the true constraint c <= 0. */
+#define FEAS_MARGIN 1e-7
+/* Finals whose objectives agree to this (relative) are one local optimum:
+ * flat directions (a beam's length under Euler-Bernoulli stiffness, which
+ * enters only the beam mode and the geometry) leave many equal designs. */
+#define SAME_OPTIMUM 1e-7
 /* Central-difference step in the unit-scaled variables. */
 #define FD_STEP 1e-6
 
@@ -341,19 +350,19 @@ static void nl_constraints(unsigned m, double *result, unsigned n,
             result[k] = HUGE_VAL;
         return;
     }
-    memcpy(result, j->w->cc, sizeof(double) * m);
+    for (unsigned k = 0; k < m; k++)
+        result[k] = j->w->cc[k] + FEAS_MARGIN;
     if (grad)
         memcpy(grad, j->w->ccg, sizeof(double) * m * n);
 }
 
 /* ---- one start -------------------------------------------------------- */
 
+/* NLopt's global algorithms (GN_*, GD_*) run once, not per start. */
 static int is_global(nlopt_algorithm a)
 {
     const char *name = nlopt_algorithm_to_string(a);
-    return name && strncmp(nlopt_algorithm_name(a), "", 0) == 0
-        && (strstr(nlopt_algorithm_to_string(a), "GN_") == nlopt_algorithm_to_string(a)
-            || strstr(nlopt_algorithm_to_string(a), "GD_") == nlopt_algorithm_to_string(a));
+    return name && name[0] == 'G';
 }
 
 /* Settle the final point: objective, worst constraint, feasibility. */
@@ -371,7 +380,7 @@ static dva_status finish_start(ws *w, const double *u, dva_start_result *out)
         }
     if (w->n_con == 0)
         out->violation = 0.0;
-    out->feasible = !st && out->violation <= FEAS_TOL && isfinite(out->objective);
+    out->feasible = !st && out->violation <= 0.0 && isfinite(out->objective);
     return st;
 }
 
@@ -387,7 +396,7 @@ static dva_status run_start(ws *w, nlopt_algorithm alg, long maxeval,
         return dva_fail(ctx, DVA_ENOMEM, "NLopt: cannot create %s",
                         nlopt_algorithm_to_string(alg));
     for (int k = 0; k < w->n_con; k++)
-        tol[k] = FEAS_TOL / 10;
+        tol[k] = FEAS_MARGIN / 10;
     memcpy(u, u0, sizeof(double) * n);
     w->cache_ok = 0;
     w->failed = DVA_OK;
@@ -418,4 +427,297 @@ done:
     out->evaluations = w->evals - e0;
     nlopt_destroy(job.opt);
     return st;
+}
+
+/* ---- the multistart -------------------------------------------------- */
+
+static double now_s(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+
+static void clamp_unit(const dva_problem *p, const double *x, double *u)
+{
+    for (int i = 0; i < p->opt.n_var; i++) {
+        const dva_variable *v = &p->opt.var[i];
+        u[i] = fmin(1.0, fmax(0.0, (x[i] - v->min) / (v->max - v->min)));
+    }
+}
+
+/* Start points in the unit cube: the warm starts, the file's own design,
+ * then a Sobol sequence shifted by a seeded random vector (Cranley-Patterson
+ * rotation), so the same seed gives the same starts. */
+static dva_status make_starts(const dva_problem *p, const dva_opt_options *o,
+                              int total, double *U, dva_ctx *ctx)
+{
+    int n = p->opt.n_var, k = 0;
+    dva_problem tmp = *p;
+    for (; k < o->n_warm && k < total; k++)
+        clamp_unit(p, o->warm + k * n, U + k * n);
+    if (k < total) {
+        double x[DVA_MAX_VARIABLES];
+        for (int i = 0; i < n; i++)
+            x[i] = *dva_absorber_field(&tmp.abs[p->opt.var[i].absorber],
+                                       p->opt.var[i].key);
+        clamp_unit(p, x, U + k++ * n);
+    }
+    gsl_qrng *q = gsl_qrng_alloc(gsl_qrng_sobol, (unsigned)n);
+    gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+    if (!q || !r) {
+        gsl_qrng_free(q);
+        gsl_rng_free(r);
+        return dva_fail(ctx, DVA_ENOMEM, "out of memory (start points)");
+    }
+    gsl_rng_set(r, p->opt.seed);
+    double shift[DVA_MAX_VARIABLES], pt[DVA_MAX_VARIABLES];
+    for (int i = 0; i < n; i++)
+        shift[i] = gsl_rng_uniform(r);
+    for (; k < total; k++) {
+        gsl_qrng_get(q, pt);
+        for (int i = 0; i < n; i++)
+            U[k * n + i] = fmod(pt[i] + shift[i], 1.0);
+    }
+    gsl_qrng_free(q);
+    gsl_rng_free(r);
+    return DVA_OK;
+}
+
+/* Feasible finals that coincide in the unit cube are one optimum. */
+static void cluster(dva_opt_result *out)
+{
+    int order[4096], m = 0;
+    for (int s = 0; s < out->n_starts && m < 4096; s++)
+        if (out->starts[s].feasible)
+            order[m++] = s;
+    /* best first; ties by start index (stable insertion sort) */
+    for (int a = 1; a < m; a++)
+        for (int b = a; b > 0 && out->starts[order[b]].objective
+                                     > out->starts[order[b - 1]].objective; b--) {
+            int t = order[b];
+            order[b] = order[b - 1];
+            order[b - 1] = t;
+        }
+    out->n_optima = 0;
+    for (int a = 0; a < m; a++) {
+        const dva_start_result *s = &out->starts[order[a]];
+        int found = -1;
+        for (int k = 0; k < out->n_optima && found < 0; k++)
+            if (fabs(s->objective - out->optima[k].objective)
+                <= SAME_OPTIMUM * fmax(1.0, fabs(s->objective)))
+                found = k;
+        if (found >= 0) {
+            out->optima[found].count++;
+        } else if (out->n_optima < DVA_MAX_OPTIMA) {
+            dva_local_optimum *o = &out->optima[out->n_optima++];
+            memcpy(o->x, s->x, sizeof o->x);
+            o->objective = s->objective;
+            o->count = 1;
+            o->start = s->start;
+        }
+    }
+}
+
+/* The best start: feasible with the highest objective, else the least
+ * violation; ties go to the lower start index. */
+static void pick_best(dva_opt_result *out)
+{
+    out->best = -1;
+    out->feasible = 0;
+    for (int s = 0; s < out->n_starts; s++) {
+        const dva_start_result *r = &out->starts[s];
+        if (out->best < 0) {
+            out->best = s;
+            out->feasible = r->feasible;
+            continue;
+        }
+        const dva_start_result *b = &out->starts[out->best];
+        int better = r->feasible
+            ? (!b->feasible || r->objective > b->objective)
+            : (!b->feasible && r->violation < b->violation);
+        if (better) {
+            out->best = s;
+            out->feasible = r->feasible;
+        }
+    }
+}
+
+static void describe_infeasible(const ws *w, dva_opt_result *out)
+{
+    const dva_start_result *b = &out->starts[out->best];
+    if (out->feasible || b->worst < 0)
+        return;
+    snprintf(out->least_violated, sizeof out->least_violated,
+             "no start met every constraint; the least violated design misses "
+             "\"%s\" (scaled violation %.3g)", out->con_name[b->worst],
+             b->violation);
+    (void)w;
+}
+
+typedef struct {
+    const dva_problem *p;
+    const dva_opt_options *o;
+    nlopt_algorithm alg;
+    long maxeval;
+    const double *U;
+    dva_opt_result *out;
+    dva_status st;
+    dva_ctx *ctx;
+    int done;
+    double best;
+} run_job;
+
+/* The parallel part: a workspace per thread, starts shared dynamically;
+ * each start's result depends on its start point only, so the outcome is
+ * the same for any thread count. */
+static void run_starts(run_job *J)
+{
+    int total = J->out->n_starts;
+#pragma omp parallel num_threads(J->o->threads > 0 ? J->o->threads : omp_default_threads())
+    {
+        dva_ctx tctx;
+        dva_ctx_init(&tctx);
+        ws *w = ws_create(J->p, &tctx);
+#pragma omp for schedule(dynamic, 1)
+        for (int s = 0; s < total; s++) {
+            dva_start_result *r = &J->out->starts[s];
+            r->start = s;
+            dva_status st = w ? run_start(w, J->alg, J->maxeval,
+                                          J->U + s * J->p->opt.n_var, r, &tctx)
+                              : tctx.status;
+#pragma omp critical(dva_optimise)
+            {
+                if (st && !J->st) {
+                    J->st = st;
+                    dva_fail(J->ctx, st, "%s", tctx.msg);
+                }
+                J->done++;
+                if (r->feasible && r->objective > J->best)
+                    J->best = r->objective;
+                if (J->o->progress)
+                    J->o->progress(J->done, total, J->best, J->o->progress_arg);
+            }
+        }
+        ws_destroy(w);
+    }
+}
+
+dva_status dva_optimise_run(const dva_problem *p, const dva_opt_options *o,
+                            dva_opt_result *out, dva_ctx *ctx)
+{
+    static const dva_opt_options defaults = {0};
+    double t0 = now_s();
+    if (!o)
+        o = &defaults;
+    memset(out, 0, sizeof *out);
+    if (!p->opt.present || p->opt.n_var < 1)
+        return dva_fail(ctx, DVA_EINPUT, "%s: no optimize = { ... } block with "
+                        "variables", p->path);
+    nlopt_algorithm alg = strcmp(p->opt.algorithm, "auto") == 0
+        ? NLOPT_LD_SLSQP : nlopt_algorithm_from_string(p->opt.algorithm);
+    int total = is_global(alg) ? 1 : o->n_warm + p->opt.starts;
+    run_job J = {p, o, alg, 0, NULL, out, DVA_OK, ctx, 0, -INFINITY};
+    /* the evaluation budget is shared by the starts; a central-difference
+     * gradient costs 2n + 1 evaluations per NLopt call */
+    long per_call = is_global(alg) || alg == NLOPT_LN_COBYLA ? 1 : 2 * p->opt.n_var + 1;
+    J.maxeval = p->opt.max_evaluations / total / per_call;
+    if (J.maxeval < 20)
+        J.maxeval = 20;
+    double *U = malloc(sizeof(double) * total * p->opt.n_var);
+    out->starts = calloc(total, sizeof *out->starts);
+    ws *w0 = ws_create(p, ctx);
+    dva_status st = !U || !out->starts ? dva_fail(ctx, DVA_ENOMEM, "out of memory")
+                  : !w0 ? ctx->status : DVA_OK;
+    if (!st) {
+        out->n_starts = total;
+        out->n_con = w0->n_con;
+        for (int k = 0; k < w0->n_con; k++)
+            constraint_name(p, w0->cons[k], out->con_name[k], sizeof out->con_name[0]);
+        st = make_starts(p, o, total, U, ctx);
+    }
+    if (!st) {
+        if (is_global(alg))
+            nlopt_srand(p->opt.seed);
+        J.U = U;
+        run_starts(&J);
+        st = J.st;
+    }
+    if (!st) {
+        for (int s = 0; s < total; s++)
+            out->evaluations += out->starts[s].evaluations;
+        pick_best(out);
+        cluster(out);
+        describe_infeasible(w0, out);
+    }
+    ws_destroy(w0);
+    free(U);
+    out->seconds = now_s() - t0;
+    return st;
+}
+
+void dva_opt_result_clear(dva_opt_result *r)
+{
+    free(r->starts);
+    r->starts = NULL;
+    r->n_starts = 0;
+}
+
+void dva_optimise_apply(const dva_problem *p, const double *x, dva_problem *out)
+{
+    *out = *p;
+    set_design(out, x);
+}
+
+void dva_optimise_subproblem(const dva_problem *p, const int *mask,
+                             dva_problem *out)
+{
+    int map[DVA_MAX_ABSORBERS], n = 0;
+    *out = *p;
+    for (int i = 0; i < p->n_abs; i++) {
+        map[i] = mask[i] ? n : -1;
+        if (mask[i])
+            out->abs[n++] = p->abs[i];
+    }
+    out->n_abs = n;
+    out->opt.n_var = 0;
+    for (int k = 0; k < p->opt.n_var; k++) {
+        dva_variable v = p->opt.var[k];
+        if (map[v.absorber] < 0)
+            continue;
+        v.absorber = map[v.absorber];
+        out->opt.var[out->opt.n_var++] = v;
+    }
+}
+
+dva_status dva_optimise_evaluate(const dva_problem *p, const double *x,
+                                 double *objective, double *c, int *n_con,
+                                 dva_ctx *ctx)
+{
+    ws *w = ws_create(p, ctx);
+    if (!w)
+        return ctx->status;
+    double cc[DVA_MAX_CONSTRAINTS];
+    dva_status st = evaluate(w, x, objective, cc);
+    if (st)
+        dva_fail(ctx, st, "%s", w->ctx.msg);
+    if (c)
+        memcpy(c, cc, sizeof(double) * w->n_con);
+    if (n_con)
+        *n_con = w->n_con;
+    ws_destroy(w);
+    return st;
+}
+
+dva_status dva_optimise_best(const dva_problem *p, const dva_opt_result *r,
+                             dva_problem *bp, dva_analysis *a, double *c,
+                             dva_ctx *ctx)
+{
+    if (r->best < 0)
+        return dva_fail(ctx, DVA_EINPUT, "no optimisation result");
+    const double *x = r->starts[r->best].x;
+    double f;
+    dva_optimise_apply(p, x, bp);
+    dva_status st = dva_analysis_run(bp, a, ctx);
+    return st ? st : dva_optimise_evaluate(p, x, &f, c, NULL, ctx);
 }

@@ -1,58 +1,102 @@
 /* Writing a problem back as a problem file that dva_problem_load accepts
- * and that reproduces the same numbers exactly (%.17g round-trips). */
+ * and that reproduces the same numbers exactly (every real round-trips). */
 #include "dva/problem.h"
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
 
-#define R "%.17g"
+#ifdef DVA_VERSION
+#define DVA_VERSION_STRING DVA_VERSION
+#else
+#define DVA_VERSION_STRING "?"
+#endif
 
-static void write_string(FILE *f, const char *key, const char *v)
+/* " key = v;" with the shortest of %.15g..%.17g that reads back to v,
+ * always spelled as a real (libconfig keeps integer literals in 32 bits). */
+static void kv_real(FILE *f, const char *key, double v)
 {
-    fprintf(f, "%s = \"", key);
+    char buf[40];
+    for (int prec = 15; prec <= 17; prec++) {
+        snprintf(buf, sizeof buf, "%.*g", prec, v);
+        if (strtod(buf, NULL) == v)
+            break;
+    }
+    if (!strpbrk(buf, ".eEni"))
+        strcat(buf, ".0");
+    fprintf(f, " %s = %s;", key, buf);
+}
+
+/* " key = "v";" with quotes and backslashes escaped. */
+static void kv_str(FILE *f, const char *key, const char *v)
+{
+    fprintf(f, " %s = \"", key);
     for (; *v; v++)
         fprintf(f, *v == '"' || *v == '\\' ? "\\%c" : "%c", *v);
     fprintf(f, "\";");
 }
 
-static void write_damping(FILE *f, int use_beta, double beta, double damping)
+static void kv_damping(FILE *f, int use_beta, double beta, double damping)
 {
     if (use_beta)
-        fprintf(f, " beta = " R ";", beta);
+        kv_real(f, "beta", beta);
     else
-        fprintf(f, " damping = " R ";", damping);
+        kv_real(f, "damping", damping);
+}
+
+static void write_segments(FILE *f, const dva_arm *a)
+{
+    fprintf(f, "  segments = (\n");
+    for (int i = 0; i < a->n_segments; i++) {
+        const dva_segment *s = &a->seg[i];
+        fprintf(f, "    {");
+        kv_str(f, "name", s->name);
+        kv_str(f, "joint", s->joint);
+        kv_real(f, "mass", s->mass);
+        kv_real(f, "inertia", s->inertia);
+        kv_real(f, "length", s->length);
+        kv_real(f, "com", s->com);
+        fprintf(f, " }%s\n", i + 1 < a->n_segments ? "," : "");
+    }
+    fprintf(f, "  );\n");
+}
+
+static void write_muscles(FILE *f, const dva_arm *a)
+{
+    fprintf(f, "  muscles = (\n");
+    for (int m = 0; m < a->n_muscles; m++) {
+        const dva_muscle *mu = &a->mus[m];
+        fprintf(f, "    {");
+        kv_str(f, "name", mu->name);
+        fprintf(f, " spans = [");
+        for (int j = 0; j < mu->count; j++)
+            fprintf(f, "%s\"%s\"", j ? ", " : "", a->seg[mu->first + j].joint);
+        fprintf(f, "];");
+        kv_real(f, "stiffness", mu->stiffness);
+        kv_damping(f, mu->use_beta, mu->beta, mu->damping);
+        fprintf(f, " }%s\n", m + 1 < a->n_muscles ? "," : "");
+    }
+    fprintf(f, "  );\n");
 }
 
 static void write_arm(FILE *f, const dva_problem *p)
 {
     const dva_arm *a = &p->arm;
-    fprintf(f, "arm = {\n  formulation = \"%s\";\n  posture_deg = [", a->form->name);
-    for (int i = 0; i < a->n_segments; i++)
-        fprintf(f, "%s" R, i ? ", " : "", a->posture[i] * 180.0 / M_PI);
-    fprintf(f, "];\n  segments = (\n");
+    char buf[40];
+    fprintf(f, "arm = {\n ");
+    kv_str(f, "formulation", a->form->name);
+    fprintf(f, "\n  posture_deg = [");
     for (int i = 0; i < a->n_segments; i++) {
-        const dva_segment *s = &a->seg[i];
-        fprintf(f, "    { ");
-        write_string(f, "name", s->name);
-        fprintf(f, " ");
-        write_string(f, "joint", s->joint);
-        fprintf(f, " mass = " R "; inertia = " R "; length = " R "; com = " R
-                "; }%s\n", s->mass, s->inertia, s->length, s->com,
-                i + 1 < a->n_segments ? "," : "");
+        snprintf(buf, sizeof buf, "%.17g", a->posture[i] * 180.0 / M_PI);
+        if (!strpbrk(buf, ".eE"))
+            strcat(buf, ".0");
+        fprintf(f, "%s%s", i ? ", " : "", buf);
     }
-    fprintf(f, "  );\n  muscles = (\n");
-    for (int m = 0; m < a->n_muscles; m++) {
-        const dva_muscle *mu = &a->mus[m];
-        fprintf(f, "    { ");
-        write_string(f, "name", mu->name);
-        fprintf(f, " spans = [");
-        for (int j = 0; j < mu->count; j++)
-            fprintf(f, "%s\"%s\"", j ? ", " : "", a->seg[mu->first + j].joint);
-        fprintf(f, "]; stiffness = " R ";", mu->stiffness);
-        write_damping(f, mu->use_beta, mu->beta, mu->damping);
-        fprintf(f, " }%s\n", m + 1 < a->n_muscles ? "," : "");
-    }
-    fprintf(f, "  );\n};\n");
+    fprintf(f, "];\n");
+    write_segments(f, a);
+    write_muscles(f, a);
+    fprintf(f, "};\n");
 }
 
 static void write_excitation(FILE *f, const dva_problem *p)
@@ -60,14 +104,17 @@ static void write_excitation(FILE *f, const dva_problem *p)
     fprintf(f, "excitation = (\n");
     for (int i = 0; i < p->n_exc; i++) {
         const dva_harmonic *h = &p->exc[i];
-        fprintf(f, "  { joint = \"%s\"; amplitude = " R "; ",
-                p->arm.seg[h->joint].joint, h->amplitude);
+        char mode[24];
+        fprintf(f, "  {");
+        kv_str(f, "joint", p->arm.seg[h->joint].joint);
+        kv_real(f, "amplitude", h->amplitude);
+        snprintf(mode, sizeof mode, "mode%d", h->mode);
         if (h->mode)
-            fprintf(f, "frequency = \"mode%d\";", h->mode);
+            kv_str(f, "frequency", mode);
         else
-            fprintf(f, "frequency = " R ";", h->freq_hz);
-        fprintf(f, " phase_deg = " R "; }%s\n", h->phase * 180.0 / M_PI,
-                i + 1 < p->n_exc ? "," : "");
+            kv_real(f, "frequency", h->freq_hz);
+        kv_real(f, "phase_deg", h->phase * 180.0 / M_PI);
+        fprintf(f, " }%s\n", i + 1 < p->n_exc ? "," : "");
     }
     fprintf(f, ");\n");
 }
@@ -79,74 +126,152 @@ static void write_materials(FILE *f, const dva_problem *p)
     fprintf(f, "materials = (\n");
     for (int i = 0; i < p->n_mat; i++) {
         const dva_material *m = &p->mat[i];
-        fprintf(f, "  { ");
-        write_string(f, "name", m->name);
+        fprintf(f, "  {");
+        kv_str(f, "name", m->name);
         if (m->has_E)
-            fprintf(f, " E = " R ";", m->E);
+            kv_real(f, "E", m->E);
         if (m->has_density)
-            fprintf(f, " density = " R ";", m->density);
-        if (m->has_strength)
-            fprintf(f, " Sut = " R "; Sy = " R ";", m->Sut, m->Sy);
-        fprintf(f, " surface = \"%s\"; reliability = " R "; temperature_c = "
-                R ";", m->surface, m->reliability, m->temperature_c);
+            kv_real(f, "density", m->density);
+        if (m->has_strength) {
+            kv_real(f, "Sut", m->Sut);
+            kv_real(f, "Sy", m->Sy);
+        }
+        kv_str(f, "surface", m->surface);
+        kv_real(f, "reliability", m->reliability);
+        kv_real(f, "temperature_c", m->temperature_c);
         if (m->endurance_limit > 0)
-            fprintf(f, " endurance_limit = " R ";", m->endurance_limit);
+            kv_real(f, "endurance_limit", m->endurance_limit);
         fprintf(f, " }%s\n", i + 1 < p->n_mat ? "," : "");
     }
-    fprintf(f, ");\nfatigue = { method = \"%s\"; };\n", p->fatigue_method);
+    fprintf(f, ");\nfatigue = {");
+    kv_str(f, "method", p->fatigue_method);
+    fprintf(f, " };\n");
 }
 
-static void write_absorber(FILE *f, const dva_problem *p, const dva_absorber *a)
+static void write_beam_form(FILE *f, const dva_problem *p, const dva_absorber *a)
 {
-    fprintf(f, "  { ");
-    write_string(f, "name", a->name);
-    fprintf(f, " segment = \"%s\"; position = " R ";\n",
-            p->arm.seg[a->segment].name, a->position);
-    if (a->form == DVA_ABSORBER_PENDULUM) {
-        fprintf(f, "    pendulum = { mass = " R "; arm = " R "; stiffness = " R
-                "; inertia = " R ";", a->mass, a->arm, a->stiffness, a->inertia);
-        write_damping(f, a->use_beta, a->beta, a->damping);
-        fprintf(f, " }; }");
-        return;
+    fprintf(f, "    beam = {");
+    kv_str(f, "material", p->mat[a->beam_material].name);
+    kv_real(f, "length", a->beam_length);
+    kv_real(f, "width", a->beam_width);
+    kv_real(f, "thickness", a->beam_thickness);
+    fprintf(f, " };\n    tip = {");
+    if (a->tip_material < 0) {
+        kv_real(f, "mass", a->tip_mass);
+        kv_real(f, "length", a->tip_length);
+    } else {
+        kv_str(f, "material", p->mat[a->tip_material].name);
+        kv_real(f, "length", a->tip_length);
+        kv_real(f, "width", a->tip_width);
+        kv_real(f, "height", a->tip_height);
     }
-    fprintf(f, "    beam = { material = \"%s\"; length = " R "; width = " R
-            "; thickness = " R "; };\n", p->mat[a->beam_material].name,
-            a->beam_length, a->beam_width, a->beam_thickness);
-    if (a->tip_material < 0)
-        fprintf(f, "    tip = { mass = " R "; length = " R "; };\n",
-                a->tip_mass, a->tip_length);
-    else
-        fprintf(f, "    tip = { material = \"%s\"; length = " R "; width = " R
-                "; height = " R "; };\n", p->mat[a->tip_material].name,
-                a->tip_length, a->tip_width, a->tip_height);
-    fprintf(f, "    mass_position = " R ";", a->mass_position);
-    write_damping(f, a->use_beta, a->beta, a->damping);
-    fprintf(f, " stiffness_model = \"%s\"; }", a->stiffness_model->name);
+    fprintf(f, " };\n   ");
+    kv_real(f, "mass_position", a->mass_position);
+    kv_damping(f, a->use_beta, a->beta, a->damping);
+    kv_str(f, "stiffness_model", a->stiffness_model->name);
+}
+
+static void write_absorbers(FILE *f, const dva_problem *p)
+{
+    if (p->n_abs == 0)
+        return;
+    fprintf(f, "absorbers = (\n");
+    for (int i = 0; i < p->n_abs; i++) {
+        const dva_absorber *a = &p->abs[i];
+        fprintf(f, "  {");
+        kv_str(f, "name", a->name);
+        kv_str(f, "segment", p->arm.seg[a->segment].name);
+        kv_real(f, "position", a->position);
+        fprintf(f, "\n");
+        if (a->form == DVA_ABSORBER_PENDULUM) {
+            fprintf(f, "    pendulum = {");
+            kv_real(f, "mass", a->mass);
+            kv_real(f, "arm", a->arm);
+            kv_real(f, "stiffness", a->stiffness);
+            kv_real(f, "inertia", a->inertia);
+            kv_damping(f, a->use_beta, a->beta, a->damping);
+            fprintf(f, " };");
+        } else
+            write_beam_form(f, p, a);
+        fprintf(f, " }%s\n", i + 1 < p->n_abs ? "," : "");
+    }
+    fprintf(f, ");\n");
+}
+
+static void write_constraints(FILE *f, const dva_limits *L)
+{
+    fprintf(f, "  constraints = {");
+    if (L->has_fatigue_sf_min)
+        kv_real(f, "fatigue_sf_min", L->fatigue_sf_min);
+    if (L->has_yield_sf_min)
+        kv_real(f, "yield_sf_min", L->yield_sf_min);
+    if (L->has_max_angle)
+        kv_real(f, "max_angle_deg", L->max_angle * 180.0 / M_PI);
+    if (L->has_max_added_mass)
+        kv_real(f, "max_added_mass", L->max_added_mass);
+    if (L->has_beam_mode_ratio_min)
+        kv_real(f, "beam_mode_ratio_min", L->beam_mode_ratio_min);
+    fprintf(f, " };\n");
+}
+
+static void write_optimize(FILE *f, const dva_problem *p)
+{
+    static const char *const measures[] = {"peak", "rms", "band"};
+    const dva_optimize_spec *o = &p->opt;
+    if (!o->present)
+        return;
+    fprintf(f, "optimize = {\n  objective = {");
+    kv_str(f, "joint", p->arm.seg[o->joint].joint);
+    kv_str(f, "measure", measures[o->measure]);
+    fprintf(f, " };\n  band = {");
+    kv_real(f, "half_width_hz", o->band_half_width_hz);
+    fprintf(f, " points = %d; };\n  variables = (\n", o->band_points);
+    for (int i = 0; i < o->n_var; i++) {
+        fprintf(f, "    {");
+        kv_str(f, "absorber", p->abs[o->var[i].absorber].name);
+        kv_str(f, "key", o->var[i].key);
+        kv_real(f, "min", o->var[i].min);
+        kv_real(f, "max", o->var[i].max);
+        fprintf(f, " }%s\n", i + 1 < o->n_var ? "," : "");
+    }
+    fprintf(f, "  );\n");
+    write_constraints(f, &o->limits);
+    fprintf(f, " ");
+    kv_str(f, "algorithm", o->algorithm);
+    fprintf(f, " starts = %d; seed = %lu; max_evaluations = %ld;", o->starts,
+            o->seed, o->max_evaluations);
+    kv_real(f, "xtol_rel", o->xtol_rel);
+    fprintf(f, "\n};\n");
+    if (p->pareto.present) {
+        fprintf(f, "pareto = {");
+        kv_str(f, "constraint", p->pareto.constraint);
+        kv_real(f, "from", p->pareto.from);
+        kv_real(f, "to", p->pareto.to);
+        fprintf(f, " points = %d; };\n", p->pareto.points);
+    }
 }
 
 dva_status dva_problem_write(const dva_problem *p, FILE *f, dva_ctx *ctx)
 {
-    write_string(f, "name", p->name);
+    fprintf(f, "# written by dva %s from %s\n", DVA_VERSION_STRING, p->path);
+    kv_str(f, "name", p->name);
     fprintf(f, "\n");
     if (p->description[0]) {
-        write_string(f, "description", p->description);
+        kv_str(f, "description", p->description);
         fprintf(f, "\n");
     }
     write_arm(f, p);
     write_excitation(f, p);
-    if (p->device.present)
-        fprintf(f, "device = { segment = \"%s\"; position = " R "; mass = " R
-                "; };\n", p->arm.seg[p->device.segment].name,
-                p->device.position, p->device.mass);
-    write_materials(f, p);
-    if (p->n_abs) {
-        fprintf(f, "absorbers = (\n");
-        for (int i = 0; i < p->n_abs; i++) {
-            write_absorber(f, p, &p->abs[i]);
-            fprintf(f, "%s\n", i + 1 < p->n_abs ? "," : "");
-        }
-        fprintf(f, ");\n");
+    if (p->device.present) {
+        fprintf(f, "device = {");
+        kv_str(f, "segment", p->arm.seg[p->device.segment].name);
+        kv_real(f, "position", p->device.position);
+        kv_real(f, "mass", p->device.mass);
+        fprintf(f, " };\n");
     }
+    write_materials(f, p);
+    write_absorbers(f, p);
+    write_optimize(f, p);
     return ferror(f) ? dva_fail(ctx, DVA_EIO, "cannot write the problem file")
                      : DVA_OK;
 }

@@ -2,6 +2,10 @@
 
 #include <math.h>
 
+#include <nlopt.h>
+
+#include "dva/optimise.h"
+
 #define DEG (180.0 / M_PI)
 
 json_t *dva_report_real(double v)
@@ -158,6 +162,92 @@ void dva_report_analysis_text(const dva_problem *p, const dva_analysis *a,
         fprintf(out, "\nabsorbers\n");
     for (int i = 0; i < a->sys.n_abs; i++)
         print_absorber(out, p, &a->abs[i], i);
+}
+
+int dva_report_active(double c)
+{
+    return c > -1e-5;
+}
+
+static json_t *variables_json(const dva_problem *p, const double *x)
+{
+    json_t *a = json_array();
+    for (int i = 0; i < p->opt.n_var; i++) {
+        json_t *v = json_object();
+        json_object_set_new(v, "absorber",
+                            json_string(p->abs[p->opt.var[i].absorber].name));
+        json_object_set_new(v, "key", json_string(p->opt.var[i].key));
+        json_object_set_new(v, "value", json_real(x[i]));
+        json_array_append_new(a, v);
+    }
+    return a;
+}
+
+static json_t *best_json(const dva_problem *p, const dva_opt_result *r,
+                         const dva_problem *bp, const dva_analysis *a,
+                         const double *c)
+{
+    const dva_start_result *b = &r->starts[r->best];
+    json_t *o = json_object(), *joints = json_array(), *abs = json_array(),
+           *act = json_array();
+    int wrist = dva_problem_joint(p, "wrist");
+    json_object_set_new(o, "wrist_reduction_pct", wrist >= 0
+        ? json_real(a->resp.reduction[wrist]) : json_null());
+    json_object_set_new(o, "objective_joint", json_string(p->arm.seg[p->opt.joint].joint));
+    json_object_set_new(o, "objective", json_real(b->objective));
+    json_object_set_new(o, "variables", variables_json(p, b->x));
+    for (int j = 0; j < a->resp.n_arm; j++)
+        json_array_append_new(joints, joint_json(bp, &a->resp, j));
+    json_object_set_new(o, "joints", joints);
+    for (int i = 0; i < a->sys.n_abs; i++)
+        json_array_append_new(abs, dva_report_absorber_json(bp, &a->abs[i], i));
+    json_object_set_new(o, "absorbers", abs);
+    json_object_set_new(o, "added_mass_kg", json_real(dva_optimise_added_mass(bp)));
+    for (int k = 0; k < r->n_con; k++)
+        if (dva_report_active(c[k]))
+            json_array_append_new(act, json_string(r->con_name[k]));
+    json_object_set_new(o, "active_constraints", act);
+    json_object_set_new(o, "start", json_integer(b->start));
+    return o;
+}
+
+static json_t *stop_reasons_json(const dva_opt_result *r)
+{
+    json_t *o = json_object();
+    for (int s = 0; s < r->n_starts; s++) {
+        const char *name = nlopt_result_to_string((nlopt_result)r->starts[s].nlopt_result);
+        json_t *n = json_object_get(o, name ? name : "?");
+        json_object_set_new(o, name ? name : "?",
+                            json_integer(n ? json_integer_value(n) + 1 : 1));
+    }
+    return o;
+}
+
+json_t *dva_report_optimum_json(const dva_problem *p, const dva_opt_result *r,
+                                const dva_problem *bp, const dva_analysis *a,
+                                const double *c)
+{
+    json_t *doc = json_object(), *opt = json_array();
+    json_object_set_new(doc, "name", json_string(p->name));
+    json_object_set_new(doc, "algorithm", json_string(p->opt.algorithm));
+    json_object_set_new(doc, "feasible", json_boolean(r->feasible));
+    if (!r->feasible)
+        json_object_set_new(doc, "least_violated", json_string(r->least_violated));
+    json_object_set_new(doc, "best", best_json(p, r, bp, a, c));
+    for (int k = 0; k < r->n_optima; k++) {
+        json_t *o = json_object();
+        json_object_set_new(o, "objective", json_real(r->optima[k].objective));
+        json_object_set_new(o, "count", json_integer(r->optima[k].count));
+        json_object_set_new(o, "start", json_integer(r->optima[k].start));
+        json_object_set_new(o, "variables", variables_json(p, r->optima[k].x));
+        json_array_append_new(opt, o);
+    }
+    json_object_set_new(doc, "local_optima", opt);
+    json_object_set_new(doc, "starts", json_integer(r->n_starts));
+    json_object_set_new(doc, "evaluations", json_integer(r->evaluations));
+    json_object_set_new(doc, "seconds", json_real(r->seconds));
+    json_object_set_new(doc, "stop_reasons", stop_reasons_json(r));
+    return doc;
 }
 
 dva_status dva_report_dump_json(json_t *doc, FILE *out, dva_ctx *ctx)

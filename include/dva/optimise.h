@@ -19,15 +19,16 @@ typedef struct {
     int start;
     double x[DVA_MAX_VARIABLES]; /* design values (file units: SI) */
     double objective;            /* reduction in percent, maximised */
-    double violation;            /* largest constraint value (<= tol: feasible) */
+    double violation;            /* largest constraint value (<= 0: feasible) */
     int worst;                   /* index of that constraint */
     int feasible;
     int nlopt_result;            /* nlopt_result */
     long evaluations;
 } dva_start_result;
 
-/* A distinct local optimum: feasible finals that coincide (scaled distance
- * below 1e-3) are one optimum, reached `count` times. */
+/* A distinct local optimum: feasible finals whose objectives agree to 1e-7
+ * (relative) are one optimum, reached `count` times (flat directions leave
+ * many equally good designs). */
 typedef struct {
     double x[DVA_MAX_VARIABLES];
     double objective;
@@ -35,7 +36,7 @@ typedef struct {
     int start; /* the best start that reached it */
 } dva_local_optimum;
 
-typedef struct {
+typedef struct dva_opt_result {
     int n_starts;
     dva_start_result *starts; /* n_starts entries, owned by the result */
     int best;                 /* index into starts, or -1 */
@@ -70,6 +71,13 @@ dva_status dva_optimise_run(const dva_problem *p, const dva_opt_options *o,
 
 /* Free what a result owns; accepts a zeroed result. */
 void dva_opt_result_clear(dva_opt_result *r);
+
+/* The best design of r: bp = p with the best variables, analysed into a
+ * (exactly as `dva analyze` would analyse bp), and its constraint values c
+ * (r->n_con entries). DVA_EINPUT when r has no start. */
+dva_status dva_optimise_best(const dva_problem *p, const dva_opt_result *r,
+                             dva_problem *bp, dva_analysis *a, double *c,
+                             dva_ctx *ctx);
 
 /* Copy p into out with the design variables set to x. */
 void dva_optimise_apply(const dva_problem *p, const double *x, dva_problem *out);

@@ -22,6 +22,18 @@ json_t *dva_report_analysis_json(const dva_problem *p, const dva_analysis *a);
 void dva_report_analysis_text(const dva_problem *p, const dva_analysis *a,
                               FILE *out);
 
+struct dva_opt_result;
+
+/* The optimum of `dva optimize` as JSON (optimum.json): best design bp
+ * analysed as a, its constraint values c, the starts' summary. */
+json_t *dva_report_optimum_json(const dva_problem *p,
+                                const struct dva_opt_result *r,
+                                const dva_problem *bp, const dva_analysis *a,
+                                const double *c);
+
+/* Is constraint value c active (on its limit)? */
+int dva_report_active(double c);
+
 /* Dump a JSON value to out with round-trip precision; DVA_EIO on failure. */
 dva_status dva_report_dump_json(json_t *doc, FILE *out, dva_ctx *ctx);
 

@@ -5,6 +5,7 @@
 #include <stdio.h>
 
 #include "dva/context.h"
+#include "dva/optimise.h"
 #include "dva/problem.h"
 
 /* Exit statuses (README): 0 success, 1 failure while computing, 2 bad usage
@@ -48,11 +49,28 @@ const char *cli_optarg(int argc, char **argv, int *i);
  * when argv[*i] was --set, 0 when it was not, -1 after an error. */
 int cli_take_set(int argc, char **argv, int *i, dva_override *ov, int *n);
 
+/* Options shared by optimize, compare and pareto. */
+typedef struct {
+    const char *file, *dir;
+    int json, quiet, resume, threads;
+    dva_override set[CLI_MAX_SET];
+    int n_set;
+} cli_opt_args;
+
+dva_opt_options cli_opt_options(const cli_opt_args *a);
+int cli_optimize_args(int argc, char **argv, cli_opt_args *a, const char *cmd);
+/* -o DIR or results/<name>, created. */
+int cli_output_dir(const dva_problem *p, const char *dir, char *out, size_t n);
+int cli_optimize_one(const dva_problem *p, const cli_opt_args *a,
+                     const char *dir, int print);
+
 int cmd_analyze(int argc, char **argv);
 void help_analyze(FILE *out);
 int cmd_frf(int argc, char **argv);
 void help_frf(FILE *out);
 int cmd_tune(int argc, char **argv);
 void help_tune(FILE *out);
+int cmd_optimize(int argc, char **argv);
+void help_optimize(FILE *out);
 
 #endif

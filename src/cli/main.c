@@ -116,6 +116,8 @@ static const cli_command commands[] = {
      cmd_frf, help_frf},
     {"tune", "solve a beam dimension that tunes an absorber to a frequency",
      cmd_tune, help_tune},
+    {"optimize", "size the absorbers for the most tremor reduction (NLopt)",
+     cmd_optimize, help_optimize},
 };
 #define N_COMMANDS (sizeof commands / sizeof *commands)
 
