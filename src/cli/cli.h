@@ -59,10 +59,22 @@ typedef struct {
 
 dva_opt_options cli_opt_options(const cli_opt_args *a);
 int cli_optimize_args(int argc, char **argv, cli_opt_args *a, const char *cmd);
+/* out = dir/file (cut to n - 1 characters at worst). */
+void cli_path(char *out, size_t n, const char *dir, const char *file);
+
 /* -o DIR or results/<name>, created. */
 int cli_output_dir(const dva_problem *p, const char *dir, char *out, size_t n);
+/* What one optimisation found, for compare and pareto (caller-owned). */
+typedef struct {
+    int feasible;
+    dva_problem *best;
+    dva_analysis *analysis;
+} cli_opt_outcome;
+
+/* Optimise p, write DIR/best.cfg, optimum.json, starts.csv, print the
+ * report (print) and fill res (may be NULL). */
 int cli_optimize_one(const dva_problem *p, const cli_opt_args *a,
-                     const char *dir, int print);
+                     const char *dir, int print, cli_opt_outcome *res);
 
 int cmd_analyze(int argc, char **argv);
 void help_analyze(FILE *out);
@@ -72,5 +84,7 @@ int cmd_tune(int argc, char **argv);
 void help_tune(FILE *out);
 int cmd_optimize(int argc, char **argv);
 void help_optimize(FILE *out);
+int cmd_compare(int argc, char **argv);
+void help_compare(FILE *out);
 
 #endif

@@ -204,7 +204,7 @@ static void print_report(const dva_problem *p, const dva_opt_result *r,
 /* Best design, outputs and report of one optimisation; shared by
  * optimize and compare. */
 int cli_optimize_one(const dva_problem *p, const cli_opt_args *a,
-                     const char *dir, int print)
+                     const char *dir, int print, cli_opt_outcome *res)
 {
     dva_opt_options o = cli_opt_options(a);
     dva_opt_result r = {0};
@@ -227,12 +227,12 @@ int cli_optimize_one(const dva_problem *p, const cli_opt_args *a,
     }
     doc = dva_report_optimum_json(p, &r, bp, an, c);
     starts_job sj = {p, &r};
-    snprintf(path, sizeof path, "%s/starts.csv", dir);
+    cli_path(path, sizeof path, dir, "starts.csv");
     dva_status st = dva_write_atomic(path, write_starts, &sj, &ctx);
-    snprintf(path, sizeof path, "%s/optimum.json", dir);
+    cli_path(path, sizeof path, dir, "optimum.json");
     if (!st)
         st = dva_write_atomic(path, write_json, doc, &ctx);
-    snprintf(path, sizeof path, "%s/best.cfg", dir);
+    cli_path(path, sizeof path, dir, "best.cfg");
     if (!st && r.feasible)
         st = dva_write_atomic(path, write_problem, bp, &ctx);
     if (st) {
@@ -243,6 +243,11 @@ int cli_optimize_one(const dva_problem *p, const cli_opt_args *a,
         rc = dva_report_dump_json(doc, stdout, &ctx) ? cli_fail(&ctx) : CLI_OK;
     else if (print)
         print_report(p, &r, bp, an, c, dir);
+    if (res) {
+        res->feasible = r.feasible;
+        *res->best = *bp;
+        *res->analysis = *an;
+    }
     if (!r.feasible) {
         cli_error("%s: %s", p->name, r.least_violated);
         rc = CLI_FAIL;
@@ -272,7 +277,7 @@ int cmd_optimize(int argc, char **argv)
             cli_error("optimize: %s has no optimize = { ... } block", a.file);
             rc = CLI_USAGE;
         } else if (!(rc = cli_output_dir(p, a.dir, dir, sizeof dir)))
-            rc = cli_optimize_one(p, &a, dir, 1);
+            rc = cli_optimize_one(p, &a, dir, 1, NULL);
     }
     free(p);
     return rc;

@@ -88,6 +88,12 @@ const char *cli_optarg(int argc, char **argv, int *i)
     return argv[++*i];
 }
 
+void cli_path(char *out, size_t n, const char *dir, const char *file)
+{
+    if (snprintf(out, n, "%s/%s", dir, file) >= (int)n)
+        out[n - 1] = '\0';
+}
+
 int cli_take_set(int argc, char **argv, int *i, dva_override *ov, int *n)
 {
     if (strcmp(argv[*i], "--set") != 0)
@@ -118,6 +124,8 @@ static const cli_command commands[] = {
      cmd_tune, help_tune},
     {"optimize", "size the absorbers for the most tremor reduction (NLopt)",
      cmd_optimize, help_optimize},
+    {"compare", "optimise each absorber alone and all together; a table",
+     cmd_compare, help_compare},
 };
 #define N_COMMANDS (sizeof commands / sizeof *commands)
 

@@ -1,0 +1,206 @@
+/* dva compare FILE [-o DIR]: single against dual absorbers. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "dva/io.h"
+
+#define DEG (180.0 / M_PI)
+
+void help_compare(FILE *out)
+{
+    fprintf(out,
+        "usage: dva compare FILE [-o DIR] [--threads N] [--quiet]\n"
+        "                   [--set KEY=VALUE]...\n\n"
+        "Optimises each absorber of FILE alone (the others removed, their\n"
+        "variables dropped) and all of them together, under the same\n"
+        "constraints, and prints a table in the spirit of Gebai 2016 Tables 5\n"
+        "and 8: per configuration every joint's reduction, every absorber's\n"
+        "fatigue and yield factors and angle, and the added mass. Writes\n"
+        "DIR/compare.md and DIR/compare.csv, and each configuration's\n"
+        "optimisation (best.cfg, optimum.json, starts.csv) under DIR/<config>/.\n"
+        "Exit status 1 when a configuration has no feasible design (it is\n"
+        "still tabulated, marked infeasible).\n\n"
+        "  -o DIR       output directory (default results/<problem name>)\n"
+        "  --threads N  OpenMP threads for the starts (default: all cores)\n"
+        "  --quiet      no progress line\n");
+}
+
+typedef struct {
+    char name[DVA_NAME_MAX + 8];
+    int feasible;
+    dva_problem *best;
+    dva_analysis *an;
+} config_row;
+
+typedef struct {
+    const dva_problem *p;
+    config_row *rows;
+    int n;
+} table;
+
+/* Absorber i of the full problem inside row r's problem, or -1. */
+static int row_absorber(const config_row *r, const dva_problem *p, int i)
+{
+    return dva_problem_absorber(r->best, p->abs[i].name);
+}
+
+static void cell(FILE *f, int md, double v, const char *fmt)
+{
+    fputs(md ? " | " : ",", f);
+    if (isfinite(v))
+        fprintf(f, fmt, v);
+    else if (md)
+        fputs(v > 0 ? "inf" : "-", f);
+}
+
+static void write_header(FILE *f, int md, const dva_problem *p)
+{
+    fputs(md ? "| configuration | feasible" : "configuration,feasible", f);
+    for (int j = 0; j < p->arm.n_segments; j++)
+        fprintf(f, md ? " | %s reduction %%" : ",%s_reduction_pct", p->arm.seg[j].joint);
+    for (int i = 0; i < p->n_abs; i++)
+        fprintf(f, md ? " | %s fatigue SF | %s yield SF | %s angle deg"
+                      : ",%s_fatigue_sf,%s_yield_sf,%s_angle_deg",
+                p->abs[i].name, p->abs[i].name, p->abs[i].name);
+    fputs(md ? " | added mass kg |\n" : ",added_mass_kg\n", f);
+    if (!md)
+        return;
+    fputs("|---|---", f);
+    for (int k = 0; k < p->arm.n_segments + 3 * p->n_abs + 1; k++)
+        fputs("|---:", f);
+    fputs("|\n", f);
+}
+
+static dva_status write_table(FILE *f, void *arg, int md)
+{
+    const table *t = arg;
+    const dva_problem *p = t->p;
+    write_header(f, md, p);
+    for (int k = 0; k < t->n; k++) {
+        const config_row *r = &t->rows[k];
+        if (md)
+            fprintf(f, "| %s | %s", r->name, r->feasible ? "yes" : "**no**");
+        else
+            fprintf(f, "%s,%d", r->name, r->feasible);
+        for (int j = 0; j < p->arm.n_segments; j++)
+            cell(f, md, r->an->resp.reduction[j], md ? "%.2f" : "%.17g");
+        for (int i = 0; i < p->n_abs; i++) {
+            int m = row_absorber(r, p, i);
+            const dva_absorber_result *x = m >= 0 ? &r->an->abs[m] : NULL;
+            int beam = x && x->has_beam;
+            cell(f, md, beam ? x->fatigue_sf : -NAN, md ? "%.3f" : "%.17g");
+            cell(f, md, beam ? x->yield_sf : -NAN, md ? "%.3f" : "%.17g");
+            cell(f, md, x ? x->angle_peak * DEG : -NAN, md ? "%.2f" : "%.17g");
+        }
+        cell(f, md, dva_optimise_added_mass(r->best), md ? "%.4f" : "%.17g");
+        fputs(md ? " |\n" : "\n", f);
+    }
+    return DVA_OK;
+}
+
+static dva_status write_md(FILE *f, void *arg, dva_ctx *ctx)
+{
+    const table *t = arg;
+    (void)ctx;
+    fprintf(f, "# %s: single against combined absorbers\n\n", t->p->name);
+    fprintf(f, "Each configuration optimised by `dva compare` under the same "
+            "constraints (fatigue method: %s). A cell \"-\": the absorber "
+            "is not in that configuration.\n\n", t->p->fatigue_method);
+    return write_table(f, arg, 1);
+}
+
+static dva_status write_csv(FILE *f, void *arg, dva_ctx *ctx)
+{
+    (void)ctx;
+    return write_table(f, arg, 0);
+}
+
+/* Optimise configuration mask of p into row r, in DIR/<r->name>/. */
+static int run_config(const dva_problem *p, const int *mask, config_row *r,
+                      const cli_opt_args *a, const char *dir)
+{
+    char sub[4096], made[4096];
+    dva_problem *q = malloc(sizeof *q);
+    int rc;
+    if (!q) {
+        cli_error("out of memory");
+        return CLI_FAIL;
+    }
+    dva_optimise_subproblem(p, mask, q);
+    cli_path(sub, sizeof sub, dir, r->name);
+    if (!(rc = cli_output_dir(q, sub, made, sizeof made))) {
+        cli_opt_outcome res = {0, r->best, r->an};
+        cli_note("compare: optimising %s", r->name);
+        rc = cli_optimize_one(q, a, made, 0, &res);
+        r->feasible = res.feasible;
+    }
+    free(q);
+    return rc;
+}
+
+int cmd_compare(int argc, char **argv)
+{
+    cli_opt_args a;
+    char dir[4096], path[4096];
+    int rc = cli_optimize_args(argc, argv, &a, "compare"), worst = CLI_OK;
+    if (rc)
+        return rc;
+    cli_quiet = a.quiet;
+    dva_problem *p = malloc(sizeof *p);
+    config_row rows[DVA_MAX_ABSORBERS + 1] = {0};
+    table t = {p, rows, 0};
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    if (!p || (rc = cli_load_with(a.file, a.set, a.n_set, p)))
+        goto done;
+    if (!p->opt.present || p->n_abs < 1) {
+        cli_error("compare: %s needs absorbers and an optimize = { ... } block",
+                  a.file);
+        rc = CLI_USAGE;
+        goto done;
+    }
+    if ((rc = cli_output_dir(p, a.dir, dir, sizeof dir)))
+        goto done;
+    /* each absorber alone, then all together (when there are several) */
+    int n_conf = p->n_abs > 1 ? p->n_abs + 1 : 1;
+    for (int k = 0; k < n_conf; k++) {
+        int mask[DVA_MAX_ABSORBERS];
+        config_row *r = &rows[t.n++];
+        for (int i = 0; i < p->n_abs; i++)
+            mask[i] = k == p->n_abs || i == k;
+        snprintf(r->name, sizeof r->name, "%s", k == p->n_abs ? "all" : p->abs[k].name);
+        r->best = malloc(sizeof *r->best);
+        r->an = malloc(sizeof *r->an);
+        if (!r->best || !r->an) {
+            cli_error("out of memory");
+            rc = CLI_FAIL;
+            goto done;
+        }
+        rc = run_config(p, mask, r, &a, dir);
+        if (rc == CLI_FAIL && !r->feasible)
+            worst = CLI_FAIL; /* tabulated all the same */
+        else if (rc)
+            goto done;
+    }
+    cli_path(path, sizeof path, dir, "compare.md");
+    dva_status st = dva_write_atomic(path, write_md, &t, &ctx);
+    cli_path(path, sizeof path, dir, "compare.csv");
+    if (!st)
+        st = dva_write_atomic(path, write_csv, &t, &ctx);
+    if (st) {
+        rc = cli_fail(&ctx);
+        goto done;
+    }
+    write_md(stdout, &t, &ctx);
+    printf("\nwritten: %s/compare.md, %s/compare.csv\n", dir, dir);
+    rc = worst;
+done:
+    for (int k = 0; k < t.n; k++) {
+        free(rows[k].best);
+        free(rows[k].an);
+    }
+    free(p);
+    return rc;
+}
