@@ -28,6 +28,8 @@ libdva_sources = files(
   'src/io.c',
   'src/problem_write.c',
   'src/optimise.c',
+  'src/plot.c',
+  'src/study.c',
 )
 
 libdva_deps = [m_dep, gsl_dep, nlopt_dep, config_dep, jansson_dep, omp_dep]

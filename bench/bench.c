@@ -11,8 +11,10 @@
 
 #include <gsl/gsl_errno.h>
 
+#include "dva/optimise.h"
 #include "dva/problem.h"
 #include "dva/response.h"
+#include "dva/study.h"
 
 #ifndef DVA_SOURCE_ROOT
 #define DVA_SOURCE_ROOT "."
@@ -92,8 +94,73 @@ static int bench_analyze(void)
     return 0;
 }
 
+static int load_design(dva_problem *p)
+{
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    if (dva_problem_load(DVA_SOURCE_ROOT "/problems/gebai2016-design.cfg", p, &ctx)) {
+        fprintf(stderr, "bench: %s\n", ctx.msg);
+        return 1;
+    }
+    return 0;
+}
+
+/* `dva optimize` on the design problem (8 variables, 32 starts) with the
+ * machine's threads: the multistart and the analysis of its best design. */
+static int bench_optimize(void)
+{
+    static dva_problem p, bp;
+    static dva_analysis a;
+    double t[7], c[DVA_MAX_CONSTRAINTS], best = 0;
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    if (load_design(&p))
+        return 1;
+    for (int rep = 0; rep < 7; rep++) {
+        dva_opt_result r;
+        double t0 = now();
+        if (dva_optimise_run(&p, NULL, &r, &ctx)
+            || dva_optimise_best(&p, &r, &bp, &a, c, &ctx)) {
+            fprintf(stderr, "bench: %s\n", ctx.msg);
+            return 1;
+        }
+        t[rep] = now() - t0;
+        best = r.starts[r.best].objective;
+        dva_opt_result_clear(&r);
+    }
+    printf("optimize_design_seconds %.4f s\n", median(t, 7));
+    printf("optimize_design_wrist_reduction %.10f %%\n", best);
+    return 0;
+}
+
+/* `dva pareto` on the design problem: the 21-level fatigue front. */
+static int bench_pareto(void)
+{
+    static dva_problem p;
+    double t[5];
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    if (load_design(&p))
+        return 1;
+    dva_pareto_row *rows = calloc(p.pareto.points, sizeof *rows);
+    for (int rep = 0; rows && rep < 5; rep++) {
+        memset(rows, 0, sizeof *rows * p.pareto.points);
+        dva_pareto_levels(&p, rows);
+        double t0 = now();
+        if (dva_pareto_run(&p, rows, NULL, &ctx)) {
+            fprintf(stderr, "bench: %s\n", ctx.msg);
+            free(rows);
+            return 1;
+        }
+        t[rep] = now() - t0;
+    }
+    free(rows);
+    printf("pareto_design_seconds %.4f s\n", median(t, 5));
+    return 0;
+}
+
 int main(void)
 {
     gsl_set_error_handler_off();
-    return bench_analyze();
+    return bench_analyze() || bench_optimize() || bench_pareto();
 }

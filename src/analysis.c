@@ -31,7 +31,9 @@ static void beam_frequencies(const dva_absorber *a, const dva_material *bm,
 }
 
 /* Stresses (eq. 43), Se (eq. 44-45), Goodman (eq. 46), yield (eq. 47), life
- * on the Basquin line at the alternating stress. */
+ * on the Basquin line at the fully reversed stress equivalent to (sa, sm) by
+ * Goodman, sa / (1 - sm/Sut) (Shigley 9th ed. sec. 6-14): sa itself when the
+ * stress is fully reversed. */
 static void beam_strength(const dva_problem *p, const dva_absorber *a,
                           dva_absorber_result *r)
 {
@@ -60,8 +62,9 @@ static void beam_strength(const dva_problem *p, const dva_absorber *a,
                                 &r->fatigue_sf);
     dva_strength_yield_factor(bm->Sy, s.smax_pa, &r->yield_sf);
     r->life_cycles = r->life_hours = INFINITY;
+    double s_rev = s.sm_pa < bm->Sut ? s.sa_pa / (1.0 - s.sm_pa / bm->Sut) : INFINITY;
     if (dva_strength_sn_line_from_sut(bm->Sut, marin.se_pa, &sn) == 0
-        && dva_strength_cycles_to_failure(&sn, s.sa_pa, &r->life_cycles) == 0)
+        && dva_strength_cycles_to_failure(&sn, s_rev, &r->life_cycles) == 0)
         dva_strength_life_hours(r->life_cycles, r->dominant_hz, &r->life_hours);
 }
 
@@ -71,9 +74,10 @@ void dva_analysis_judge(const dva_problem *p, int i, const dva_pendulum *pend,
                         dva_absorber_result *out)
 {
     const dva_absorber *a = &p->abs[i];
+    dva_pendulum q = *pend; /* pend may point into *out */
     memset(out, 0, sizeof *out);
-    out->pend = *pend;
-    out->frequency_hz = dva_pendulum_frequency_hz(pend);
+    out->pend = q;
+    out->frequency_hz = dva_pendulum_frequency_hz(&q);
     out->angle_peak = angle_peak;
     out->angle_envmin = angle_envmin;
     out->dominant_hz = dominant_hz;

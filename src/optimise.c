@@ -16,9 +16,11 @@ static int omp_default_threads(void) { return 1; }
 #endif
 
 /* NLopt sees every scaled constraint (c = limit/achieved - 1 <= 0) shifted
- * by this margin, so that its final point, which may overshoot by its own
- * tolerance, still meets the true constraint c <= 0. */
-#define FEAS_MARGIN 1e-7
+ * by a margin, so that its final point, which may overshoot by its own
+ * tolerance, still meets the true constraint c <= 0; a start that ends a
+ * hair outside is repaired from there with the wider margin. */
+#define FEAS_MARGIN 1e-9
+#define REPAIR_MARGIN 1e-7
 /* Finals whose objectives agree to this (relative) are one local optimum:
  * flat directions (a beam's length under Euler-Bernoulli stiffness, which
  * enters only the beam mode and the geometry) leave many equal designs. */
@@ -57,6 +59,7 @@ typedef struct {
     double cx[DVA_MAX_VARIABLES], cf, cg[DVA_MAX_VARIABLES];
     double cc[DVA_MAX_CONSTRAINTS], ccg[DVA_MAX_CONSTRAINTS * DVA_MAX_VARIABLES];
     int cache_ok, cache_grad;
+    double margin; /* FEAS_MARGIN or REPAIR_MARGIN */
 } ws;
 
 /* ---- constraints ----------------------------------------------------- */
@@ -351,7 +354,7 @@ static void nl_constraints(unsigned m, double *result, unsigned n,
         return;
     }
     for (unsigned k = 0; k < m; k++)
-        result[k] = j->w->cc[k] + FEAS_MARGIN;
+        result[k] = j->w->cc[k] + j->w->margin;
     if (grad)
         memcpy(grad, j->w->ccg, sizeof(double) * m * n);
 }
@@ -384,23 +387,23 @@ static dva_status finish_start(ws *w, const double *u, dva_start_result *out)
     return st;
 }
 
-static dva_status run_start(ws *w, nlopt_algorithm alg, long maxeval,
-                            const double *u0, dva_start_result *out,
-                            dva_ctx *ctx)
+/* One NLopt run from u (updated in place) with constraint margin `margin`;
+ * returns NLopt's result code, or 0 after an error set on ctx. */
+static int optimise_once(ws *w, nlopt_algorithm alg, long maxeval, double *u,
+                         double margin, dva_status *st, dva_ctx *ctx)
 {
-    int n = w->n;
-    double u[DVA_MAX_VARIABLES], tol[DVA_MAX_CONSTRAINTS], f;
-    dva_status st = DVA_OK;
-    nl_job job = {w, nlopt_create(alg, (unsigned)n)};
-    if (!job.opt)
-        return dva_fail(ctx, DVA_ENOMEM, "NLopt: cannot create %s",
-                        nlopt_algorithm_to_string(alg));
+    double tol[DVA_MAX_CONSTRAINTS], f;
+    nl_job job = {w, nlopt_create(alg, (unsigned)w->n)};
+    if (!job.opt) {
+        *st = dva_fail(ctx, DVA_ENOMEM, "NLopt: cannot create %s",
+                       nlopt_algorithm_to_string(alg));
+        return 0;
+    }
     for (int k = 0; k < w->n_con; k++)
-        tol[k] = FEAS_MARGIN / 10;
-    memcpy(u, u0, sizeof(double) * n);
+        tol[k] = margin / 10;
     w->cache_ok = 0;
     w->failed = DVA_OK;
-    long e0 = w->evals;
+    w->margin = margin;
     nlopt_result r = nlopt_set_lower_bounds1(job.opt, 0.0);
     if (r > 0) r = nlopt_set_upper_bounds1(job.opt, 1.0);
     if (r > 0) r = nlopt_set_min_objective(job.opt, nl_objective, &job);
@@ -409,23 +412,36 @@ static dva_status run_start(ws *w, nlopt_algorithm alg, long maxeval,
                                              nl_constraints, &job, tol);
     if (r > 0) r = nlopt_set_xtol_rel(job.opt, w->p0->opt.xtol_rel);
     if (r > 0) r = nlopt_set_maxeval(job.opt, (int)maxeval);
-    if (r <= 0) {
-        st = dva_fail(ctx, DVA_EINPUT, "NLopt %s refused the problem (%s): "
-                      "does it take bound and inequality constraints? (LD_SLSQP, "
-                      "LN_COBYLA, LD_MMA, GN_ISRES do)",
-                      nlopt_algorithm_to_string(alg), nlopt_result_to_string(r));
-        goto done;
-    }
-    out->nlopt_result = nlopt_optimize(job.opt, u, &f);
-    if (w->failed) {
-        st = dva_fail(ctx, w->failed, "%s", w->ctx.msg);
-        goto done;
-    }
-    if ((st = finish_start(w, u, out)))
-        dva_fail(ctx, st, "%s", w->ctx.msg);
-done:
-    out->evaluations = w->evals - e0;
+    if (r <= 0)
+        *st = dva_fail(ctx, DVA_EINPUT, "NLopt %s refused the problem (%s): "
+                       "does it take bound and inequality constraints? "
+                       "(LD_SLSQP, LN_COBYLA, LD_MMA, GN_ISRES do)",
+                       nlopt_algorithm_to_string(alg), nlopt_result_to_string(r));
+    else
+        r = nlopt_optimize(job.opt, u, &f);
+    if (!*st && w->failed)
+        *st = dva_fail(ctx, w->failed, "%s", w->ctx.msg);
     nlopt_destroy(job.opt);
+    return (int)r;
+}
+
+static dva_status run_start(ws *w, nlopt_algorithm alg, long maxeval,
+                            const double *u0, dva_start_result *out,
+                            dva_ctx *ctx)
+{
+    double u[DVA_MAX_VARIABLES];
+    dva_status st = DVA_OK;
+    long e0 = w->evals;
+    memcpy(u, u0, sizeof(double) * w->n);
+    out->nlopt_result = optimise_once(w, alg, maxeval, u, FEAS_MARGIN, &st, ctx);
+    if (!st && (st = finish_start(w, u, out)))
+        dva_fail(ctx, st, "%s", w->ctx.msg);
+    if (!st && !out->feasible && out->violation < 1e-5) {
+        out->nlopt_result = optimise_once(w, alg, maxeval, u, REPAIR_MARGIN, &st, ctx);
+        if (!st && (st = finish_start(w, u, out)))
+            dva_fail(ctx, st, "%s", w->ctx.msg);
+    }
+    out->evaluations = w->evals - e0;
     return st;
 }
 
@@ -485,10 +501,10 @@ static dva_status make_starts(const dva_problem *p, const dva_opt_options *o,
 }
 
 /* Feasible finals that coincide in the unit cube are one optimum. */
-static void cluster(dva_opt_result *out)
+static void cluster(dva_opt_result *out, int *order)
 {
-    int order[4096], m = 0;
-    for (int s = 0; s < out->n_starts && m < 4096; s++)
+    int m = 0;
+    for (int s = 0; s < out->n_starts; s++)
         if (out->starts[s].feasible)
             order[m++] = s;
     /* best first; ties by start index (stable insertion sort) */
@@ -647,7 +663,12 @@ dva_status dva_optimise_run(const dva_problem *p, const dva_opt_options *o,
         for (int s = 0; s < total; s++)
             out->evaluations += out->starts[s].evaluations;
         pick_best(out);
-        cluster(out);
+        int *order = malloc(sizeof(int) * total);
+        if (order)
+            cluster(out, order);
+        else
+            st = dva_fail(ctx, DVA_ENOMEM, "out of memory");
+        free(order);
         describe_infeasible(w0, out);
     }
     ws_destroy(w0);

@@ -956,7 +956,7 @@ static dva_status parse_band(parser *P, const node *g, dva_optimize_spec *o)
     dva_status st = check_keys(P, g, "optimize.band", keys);
     if (!st) st = get_num(P, g, "optimize.band", "half_width_hz", R_POSITIVE,
                           &o->band_half_width_hz, &has);
-    if (!st) st = get_int(P, g, "optimize.band", "points", 2, 1001, &pts, &has);
+    if (!st) st = get_int(P, g, "optimize.band", "points", 2, 64, &pts, &has);
     o->band_points = (int)pts;
     return st;
 }
@@ -1047,7 +1047,7 @@ static dva_status parse_search(parser *P, const node *g, dva_optimize_spec *o)
     dva_status st = get_str(P, g, b, "algorithm", o->algorithm,
                             sizeof o->algorithm, &has);
     if (!st) st = get_int(P, g, b, "starts", 1, 100000, &starts, &has);
-    if (!st) st = get_int(P, g, b, "seed", 0, 2147483647L, &seed, &has);
+    if (!st) st = get_int(P, g, b, "seed", 1, 2147483647L, &seed, &has);
     if (!st) st = get_int(P, g, b, "max_evaluations", 1, 2000000000L,
                           &o->max_evaluations, &has);
     if (!st) st = get_num(P, g, b, "xtol_rel", R_POSITIVE, &o->xtol_rel, &has);

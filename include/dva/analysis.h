@@ -19,7 +19,8 @@ typedef struct {
     double dunkerley_frequency_hz; /* eq. (21) */
     double stress_max, stress_alt, stress_mean, endurance_limit; /* Pa */
     double fatigue_sf, yield_sf; /* eq. (46), (47) */
-    double life_cycles, life_hours; /* +inf when at or below Se */
+    double life_cycles, life_hours; /* at the Goodman-equivalent reversed
+                                       stress; +inf at or below Se */
     int n_warn;
     char warn[DVA_MAX_WARNINGS][160];
 } dva_absorber_result;
@@ -41,7 +42,8 @@ void dva_analysis_absorber(const dva_problem *p, int i, const dva_pendulum *pend
 
 /* The same figures at given angles (rad): the peak and the envelope
  * minimum of the swing, the frequency it swings at most (life) and the
- * highest excitation frequency (beam-mode warning). */
+ * highest excitation frequency (beam-mode warning). pend may point into
+ * *out (re-judging a result in place). */
 void dva_analysis_judge(const dva_problem *p, int i, const dva_pendulum *pend,
                         double angle_peak, double angle_envmin,
                         double dominant_hz, double top_hz,

@@ -52,7 +52,7 @@ int cli_take_set(int argc, char **argv, int *i, dva_override *ov, int *n);
 /* Options shared by optimize, compare and pareto. */
 typedef struct {
     const char *file, *dir;
-    int json, quiet, resume, threads;
+    int json, quiet, resume, threads, max_rows;
     dva_override set[CLI_MAX_SET];
     int n_set;
 } cli_opt_args;
@@ -86,5 +86,9 @@ int cmd_optimize(int argc, char **argv);
 void help_optimize(FILE *out);
 int cmd_compare(int argc, char **argv);
 void help_compare(FILE *out);
+int cmd_pareto(int argc, char **argv);
+void help_pareto(FILE *out);
+int cmd_sweep(int argc, char **argv);
+void help_sweep(FILE *out);
 
 #endif

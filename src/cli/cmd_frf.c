@@ -1,10 +1,12 @@
-/* dva frf FILE [--from HZ] [--to HZ] [--points N] [--input J,...] [-o FILE] */
+/* dva frf FILE [--from HZ] [--to HZ] [--points N] [--input J,...] [-o FILE]
+ *              [--plot] */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "cli.h"
 #include "dva/io.h"
+#include "dva/plot.h"
 
 #define DEG (180.0 / M_PI)
 
@@ -12,7 +14,7 @@ void help_frf(FILE *out)
 {
     fprintf(out,
         "usage: dva frf FILE [--from HZ] [--to HZ] [--points N]\n"
-        "               [--input JOINT,...] [-o OUT.csv]\n\n"
+        "               [--input JOINT,...] [-o OUT.csv [--plot]]\n\n"
         "Frequency response (the data of Gebai 2016 Figure 6): the magnitude\n"
         "in degrees per N m of every joint of the arm alone and with the\n"
         "absorbers, and of every absorber's angle, to unit in-phase moments at\n"
@@ -23,7 +25,12 @@ void help_frf(FILE *out)
         "  --to HZ          last frequency (default 15)\n"
         "  --points N       number of frequencies, >= 2 (default 1401)\n"
         "  --input J1,J2    input joints (default: every joint in excitation)\n"
-        "  -o FILE          write the CSV to FILE (atomically) instead of stdout\n");
+        "  -o FILE          write the CSV to FILE (atomically) instead of stdout\n"
+        "  --plot           also plot it (needs -o FILE.csv): FILE.gp, a gnuplot\n"
+        "                   script to restyle, rendered to FILE.svg and FILE.png\n"
+        "                   (one panel per joint, arm alone against with\n"
+        "                   absorbers, the 3-7 Hz tremor band shaded); without\n"
+        "                   gnuplot only the script is written\n");
 }
 
 typedef struct {
@@ -62,6 +69,28 @@ static dva_status write_frf(FILE *out, void *arg, dva_ctx *ctx)
     return DVA_OK;
 }
 
+/* FILE.gp beside the CSV, rendered when gnuplot is there; one note line. */
+static int plot_frf(const dva_problem *p, const char *csv)
+{
+    const char *joints[DVA_MAX_SEGMENTS], *abs[DVA_MAX_ABSORBERS];
+    for (int j = 0; j < p->arm.n_segments; j++)
+        joints[j] = p->arm.seg[j].joint;
+    for (int i = 0; i < p->n_abs; i++)
+        abs[i] = p->abs[i].name;
+    char title[256];
+    snprintf(title, sizeof title, "Frequency response: %s", p->name);
+    dva_plot_files files;
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    if (dva_plot_frf(csv, p->arm.n_segments, joints, p->n_abs, abs,
+                     p->name[0] ? title : NULL, &files, &ctx))
+        return cli_fail(&ctx);
+    char note[3 * DVA_PLOT_PATH_MAX];
+    dva_plot_note(&files, note, sizeof note);
+    cli_note("%s", note);
+    return CLI_OK;
+}
+
 /* "shoulder,elbow" -> unit moments at those joints. */
 static int parse_inputs(const dva_problem *p, const char *list,
                         double complex *F)
@@ -84,11 +113,12 @@ typedef struct {
     const char *file, *out, *inputs;
     double from, to;
     long points;
+    int plot;
 } frf_args;
 
 static int parse_args(int argc, char **argv, frf_args *a)
 {
-    *a = (frf_args){NULL, NULL, NULL, 1.0, 15.0, 1401};
+    *a = (frf_args){NULL, NULL, NULL, 1.0, 15.0, 1401, 0};
     for (int i = 1; i < argc; i++) {
         const char *v = NULL, *opt = argv[i];
         int bad = 0;
@@ -106,6 +136,8 @@ static int parse_args(int argc, char **argv, frf_args *a)
         } else if (strcmp(opt, "-o") == 0) {
             if (!(a->out = cli_optarg(argc, argv, &i)))
                 return CLI_USAGE;
+        } else if (strcmp(opt, "--plot") == 0) {
+            a->plot = 1;
         } else if (opt[0] == '-' || a->file) {
             cli_error("frf: unexpected argument \"%s\" (see dva frf --help)", opt);
             return CLI_USAGE;
@@ -120,6 +152,10 @@ static int parse_args(int argc, char **argv, frf_args *a)
     }
     if (!a->file) {
         cli_error("frf: no problem file given (see dva frf --help)");
+        return CLI_USAGE;
+    }
+    if (a->plot && !a->out) {
+        cli_error("frf: --plot needs -o FILE.csv (the plot goes beside it)");
         return CLI_USAGE;
     }
     if (!(a->from > 0 && a->to > a->from)) {
@@ -164,6 +200,8 @@ int cmd_frf(int argc, char **argv)
     dva_status st = a.out ? dva_write_atomic(a.out, write_frf, &job, &ctx)
                           : write_frf(stdout, &job, &ctx);
     rc = st ? cli_fail(&ctx) : CLI_OK;
+    if (!rc && a.plot)
+        rc = plot_frf(p, a.out);
 done:
     dva_eval_destroy(job.ev);
     free(sys);

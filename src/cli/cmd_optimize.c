@@ -78,6 +78,16 @@ int cli_optimize_args(int argc, char **argv, cli_opt_args *a, const char *cmd)
             a->quiet = 1;
         else if (strcmp(argv[i], "--resume") == 0 && strcmp(cmd, "pareto") == 0)
             a->resume = 1;
+        else if (strcmp(argv[i], "--max-rows") == 0 && strcmp(cmd, "pareto") == 0) {
+            if (!(v = cli_optarg(argc, argv, &i)))
+                return CLI_USAGE;
+            if (dva_parse_int(v, 1, 1000000, &n)) {
+                cli_error("pareto: --max-rows: expected an integer >= 1, found "
+                          "\"%s\"", v);
+                return CLI_USAGE;
+            }
+            a->max_rows = (int)n;
+        }
         else if (argv[i][0] == '-' || a->file) {
             cli_error("%s: unexpected argument \"%s\" (see dva %s --help)", cmd,
                       argv[i], cmd);

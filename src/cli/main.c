@@ -126,6 +126,10 @@ static const cli_command commands[] = {
      cmd_optimize, help_optimize},
     {"compare", "optimise each absorber alone and all together; a table",
      cmd_compare, help_compare},
+    {"pareto", "Pareto front: reduction against a swept safety limit",
+     cmd_pareto, help_pareto},
+    {"sweep", "parameter study over problem keys (analyse or optimise)",
+     cmd_sweep, help_sweep},
 };
 #define N_COMMANDS (sizeof commands / sizeof *commands)
 

@@ -1,0 +1,68 @@
+/* Plots of dva's CSV tables. Each plot function writes a readable gnuplot
+ * script beside the CSV (FILE.csv -> FILE.gp, so users can restyle it) and
+ * runs gnuplot on it, which writes FILE.svg and FILE.png. gnuplot is
+ * optional: without it the script is still written and nothing fails;
+ * callers print the note of dva_plot_note. The script runs from any
+ * directory (`gnuplot path/FILE.gp`): its file names are relative to it. */
+#ifndef DVA_PLOT_H
+#define DVA_PLOT_H
+
+#include <stddef.h>
+
+#include "dva/context.h"
+
+#define DVA_PLOT_PATH_MAX 4096
+
+/* What a plot function wrote. */
+typedef struct {
+    int rendered;                   /* 1 when gnuplot drew svg and png */
+    char script[DVA_PLOT_PATH_MAX]; /* FILE.gp */
+    char svg[DVA_PLOT_PATH_MAX];    /* FILE.svg */
+    char png[DVA_PLOT_PATH_MAX];    /* FILE.png */
+} dva_plot_files;
+
+/* 1 when an executable gnuplot is on PATH. PATH is searched on every call
+ * (no cached state), so a changed PATH is seen. */
+int dva_plot_have_gnuplot(void);
+
+/* Run `gnuplot SCRIPT` in the script's directory. Without gnuplot on PATH
+ * *rendered = 0 and DVA_OK; DVA_EIO with gnuplot's messages when it fails
+ * (a missing data file, a bad script). rendered may be NULL. */
+dva_status dva_plot_render(const char *script_path, int *rendered,
+                           dva_ctx *ctx);
+
+/* Frequency response (Gebai 2016 Figures 6 and 7) from the CSV of `dva
+ * frf`: one stacked panel per joint, |angle| per unit moment (log scale,
+ * deg per N m) of the arm alone and with the absorbers against frequency,
+ * the 3-7 Hz tremor band shaded; a last panel of the absorber angles when
+ * n_abs > 0. Columns: frequency_hz, <joint>_arm_deg, <joint>_controlled_deg,
+ * <absorber>_deg; DVA_EINPUT when one is missing. title may be NULL;
+ * files may be NULL. */
+dva_status dva_plot_frf(const char *csv_path, int n_joints,
+                        const char *const *joints, int n_abs,
+                        const char *const *absorbers, const char *title,
+                        dva_plot_files *files, dva_ctx *ctx);
+
+/* Pareto front from a sweep table with columns level, status, objective,
+ * ..., non_dominated, knee (0/1): the objective of every optimal level as
+ * points, the non-dominated ones joined by a line, the knee marked and
+ * labelled. Rows whose status is not "optimal" are not drawn. Labels may
+ * be NULL ("level", "objective"). */
+dva_status dva_plot_pareto(const char *csv_path, const char *level_label,
+                           const char *objective_label,
+                           dva_plot_files *files, dva_ctx *ctx);
+
+/* Sweep curves: each of the n_y columns against x_column, columns named by
+ * their header; log x when x is positive and spans more than two decades.
+ * title may be NULL. */
+dva_status dva_plot_sweep(const char *csv_path, const char *x_column,
+                          int n_y, const char *const *y_columns,
+                          const char *title, dva_plot_files *files,
+                          dva_ctx *ctx);
+
+/* One line for the user, without the "dva: " prefix: "plots: FILE.svg,
+ * FILE.png (script FILE.gp)" or "plots: gnuplot not found; render with:
+ * gnuplot FILE.gp". */
+void dva_plot_note(const dva_plot_files *files, char *buf, size_t n);
+
+#endif

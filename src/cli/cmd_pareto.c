@@ -1,0 +1,178 @@
+/* dva pareto FILE [-o DIR] [--resume]: epsilon-constraint front. */
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "cli.h"
+#include "dva/io.h"
+#include "dva/plot.h"
+#include "dva/study.h"
+
+void help_pareto(FILE *out)
+{
+    fprintf(out,
+        "usage: dva pareto FILE [-o DIR] [--resume] [--threads N] [--quiet]\n"
+        "                  [--max-rows N] [--set KEY=VALUE]...\n\n"
+        "Epsilon-constraint sweep of the limit named in FILE's pareto block\n"
+        "(fatigue_sf_min, yield_sf_min, max_angle_deg or max_added_mass) at\n"
+        "evenly spaced levels from `from` to `to`: at each level the objective\n"
+        "is maximised under it and every other constraint, by the problem's\n"
+        "multistart and then from the neighbouring levels' optima. Writes\n"
+        "DIR/pareto.csv, pareto.md and pareto.json (status optimal, infeasible\n"
+        "or failed per level, every joint's reduction, the achieved factors,\n"
+        "added mass, the design variables, the non-dominated rows and the knee)\n"
+        "and, with gnuplot installed, pareto.svg and pareto.png from pareto.gp.\n"
+        "Rows are written as they complete, so an interrupted run keeps them.\n\n"
+        "  -o DIR        output directory (default results/<problem name>)\n"
+        "  --resume      keep the rows of DIR/pareto.json, compute the rest\n"
+        "  --max-rows N  compute at most N new rows, then stop (resume later)\n"
+        "  --threads N   OpenMP threads (levels run in parallel; rows do not\n"
+        "                depend on the thread count)\n"
+        "  --quiet       no progress line\n");
+}
+
+typedef struct {
+    const dva_problem *p;
+    const char *dir;
+    int progress;
+    dva_ctx ctx;
+    dva_status st;
+} pareto_out;
+
+typedef struct {
+    const dva_problem *p;
+    const dva_pareto_row *rows;
+    int n;
+} rows_ref;
+
+static dva_status w_csv(FILE *f, void *a, dva_ctx *c)
+{
+    rows_ref *r = a;
+    return dva_pareto_write_csv(f, r->p, r->rows, r->n, c);
+}
+
+static dva_status w_md(FILE *f, void *a, dva_ctx *c)
+{
+    rows_ref *r = a;
+    return dva_pareto_write_md(f, r->p, r->rows, r->n, c);
+}
+
+static dva_status w_json(FILE *f, void *a, dva_ctx *c)
+{
+    rows_ref *r = a;
+    return dva_pareto_write_json(f, r->p, r->rows, r->n, c);
+}
+
+/* All three tables, each replaced atomically. */
+static dva_status write_tables(const dva_problem *p, const char *dir,
+                               dva_pareto_row *rows, int n, dva_ctx *ctx)
+{
+    char path[4096];
+    rows_ref r = {p, rows, n};
+    dva_pareto_mark(p, rows, n);
+    cli_path(path, sizeof path, dir, "pareto.csv");
+    dva_status st = dva_write_atomic(path, w_csv, &r, ctx);
+    cli_path(path, sizeof path, dir, "pareto.md");
+    if (!st)
+        st = dva_write_atomic(path, w_md, &r, ctx);
+    cli_path(path, sizeof path, dir, "pareto.json");
+    if (!st)
+        st = dva_write_atomic(path, w_json, &r, ctx);
+    return st;
+}
+
+static int on_row(const dva_pareto_row *rows, int n, int done, void *arg)
+{
+    pareto_out *o = arg;
+    int complete = 0;
+    for (int k = 0; k < n; k++)
+        complete += rows[k].status != DVA_ROW_PENDING;
+    if (!o->st)
+        o->st = write_tables(o->p, o->dir, (dva_pareto_row *)rows, n, &o->ctx);
+    if (o->progress)
+        fprintf(stderr, "\rdva: pareto: %d/%d levels (%d this run)   %s",
+                complete, n, done, complete == n ? "\n" : "");
+    return o->st != DVA_OK;
+}
+
+static void plot_front(const dva_problem *p, const char *dir)
+{
+    char path[4096], label[160], note[2 * DVA_PLOT_PATH_MAX];
+    dva_plot_files files;
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    cli_path(path, sizeof path, dir, "pareto.csv");
+    snprintf(label, sizeof label, "%s reduction %%", p->arm.seg[p->opt.joint].joint);
+    if (dva_plot_pareto(path, p->pareto.constraint, label, &files, &ctx)) {
+        cli_warn("pareto: %s", ctx.msg);
+        return;
+    }
+    dva_plot_note(&files, note, sizeof note);
+    cli_note("pareto: %s", note);
+}
+
+int cmd_pareto(int argc, char **argv)
+{
+    cli_opt_args a;
+    char dir[4096], path[4096];
+    int rc = cli_optimize_args(argc, argv, &a, "pareto"), loaded = 0;
+    if (rc)
+        return rc;
+    dva_problem *p = malloc(sizeof *p);
+    dva_pareto_row *rows = NULL;
+    pareto_out out = {p, dir, 0, {0}, DVA_OK};
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    dva_ctx_init(&out.ctx);
+    if (!p || (rc = cli_load_with(a.file, a.set, a.n_set, p)))
+        goto done;
+    if (!p->pareto.present || !p->opt.present) {
+        cli_error("pareto: %s needs pareto = { ... } and optimize = { ... } "
+                  "blocks", a.file);
+        rc = CLI_USAGE;
+        goto done;
+    }
+    if ((rc = cli_output_dir(p, a.dir, dir, sizeof dir)))
+        goto done;
+    rows = calloc(p->pareto.points, sizeof *rows);
+    if (!rows) {
+        cli_error("out of memory");
+        rc = CLI_FAIL;
+        goto done;
+    }
+    dva_pareto_levels(p, rows);
+    cli_path(path, sizeof path, dir, "pareto.json");
+    if (a.resume && dva_pareto_load_json(path, p, rows, &loaded, &ctx)) {
+        rc = cli_fail(&ctx);
+        goto done;
+    }
+    if (a.resume)
+        cli_note("pareto: resuming with %d of %d levels done", loaded,
+                 p->pareto.points);
+    out.progress = !a.quiet && isatty(STDERR_FILENO);
+    dva_pareto_options o = {a.threads, a.max_rows, on_row, &out};
+    if (dva_pareto_run(p, rows, &o, &ctx)) {
+        rc = cli_fail(&ctx);
+        goto done;
+    }
+    if (out.st || write_tables(p, dir, rows, p->pareto.points, &out.ctx)) {
+        rc = cli_fail(&out.ctx);
+        goto done;
+    }
+    int pending = 0, failed = 0;
+    for (int k = 0; k < p->pareto.points; k++) {
+        pending += rows[k].status == DVA_ROW_PENDING;
+        failed += rows[k].status == DVA_ROW_FAILED;
+    }
+    dva_pareto_write_md(stdout, p, rows, p->pareto.points, &ctx);
+    printf("\nwritten: %s/pareto.csv, pareto.md, pareto.json\n", dir);
+    if (pending)
+        cli_note("pareto: %d levels left; continue with --resume", pending);
+    else
+        plot_front(p, dir);
+    rc = failed ? CLI_FAIL : CLI_OK;
+done:
+    free(rows);
+    free(p);
+    return rc;
+}

@@ -1,0 +1,767 @@
+/* gnuplot scripts for dva's tables, and running gnuplot on them. The
+ * scripts name their files relative to themselves so a user can move,
+ * edit and rerun them. */
+#include "dva/plot.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "dva/io.h"
+
+/* Parkinsonian tremor band, Hz (Gebai 2016). */
+#define BAND_LO_HZ 3
+#define BAND_HI_HZ 7
+
+#define PLOT_W 1000
+#define PANEL_H 280
+#define NAME_BUF 512
+
+/* ---- finding and running gnuplot ------------------------------------- */
+
+/* First executable gnuplot on PATH (an empty entry is ".") into out. */
+static int find_gnuplot(char *out, size_t n)
+{
+    const char *p = getenv("PATH");
+    if (!p)
+        p = "/usr/bin:/bin";
+    for (;;) {
+        int len = (int)strcspn(p, ":");
+        int w = len ? snprintf(out, n, "%.*s/gnuplot", len, p)
+                    : snprintf(out, n, "./gnuplot");
+        struct stat sb;
+        if (w > 0 && (size_t)w < n && stat(out, &sb) == 0 &&
+            S_ISREG(sb.st_mode) && access(out, X_OK) == 0)
+            return 0;
+        if (!p[len])
+            return -1;
+        p += len + 1;
+    }
+}
+
+int dva_plot_have_gnuplot(void)
+{
+    char exe[DVA_PLOT_PATH_MAX];
+    return find_gnuplot(exe, sizeof exe) == 0;
+}
+
+/* "a/b.gp" -> "a" and "b.gp"; "b.gp" -> "." and "b.gp". */
+static const char *split_path(const char *path, char *dir, size_t n)
+{
+    const char *slash = strrchr(path, '/');
+    if (!slash)
+        snprintf(dir, n, ".");
+    else if (slash == path)
+        snprintf(dir, n, "/");
+    else
+        snprintf(dir, n, "%.*s", (int)(slash - path), path);
+    return slash ? slash + 1 : path;
+}
+
+/* Between fork and exec only async-signal-safe calls (dva may run
+ * OpenMP threads). */
+static void run_child(const char *exe, const char *dir, char *const argv[],
+                      int out_fd)
+{
+    int null = open("/dev/null", O_RDONLY | O_CLOEXEC);
+    if (null < 0 || dup2(null, 0) < 0 || dup2(out_fd, 1) < 0 ||
+        dup2(out_fd, 2) < 0)
+        _exit(126);
+    if (chdir(dir) != 0)
+        _exit(125);
+    execv(exe, argv);
+    _exit(127);
+}
+
+/* Read fd to its end, keeping the first n - 1 bytes. */
+static void drain(int fd, char *buf, size_t n)
+{
+    size_t len = 0;
+    char chunk[512];
+    for (;;) {
+        ssize_t r = read(fd, chunk, sizeof chunk);
+        if (r < 0 && errno == EINTR)
+            continue;
+        if (r <= 0)
+            break;
+        size_t take = (size_t)r < n - 1 - len ? (size_t)r : n - 1 - len;
+        memcpy(buf + len, chunk, take);
+        len += take;
+    }
+    buf[len] = '\0';
+}
+
+/* gnuplot's messages on one line: "a; b", blank and caret lines dropped. */
+static void join_lines(const char *in, char *out, size_t n)
+{
+    size_t len = 0;
+    out[0] = '\0';
+    while (*in) {
+        size_t l = strcspn(in, "\n");
+        size_t ink = strspn(in, " \t^\r");
+        if (ink < l && len + 3 < n)
+            len += (size_t)snprintf(out + len, n - len, "%s%.*s",
+                                    len ? "; " : "", (int)l, in);
+        if (len >= n)
+            len = n - 1;
+        in += l + (in[l] == '\n');
+    }
+}
+
+static dva_status spawn_failed(const char *script, dva_ctx *ctx)
+{
+    return dva_fail(ctx, DVA_EIO, "%s: cannot run gnuplot (%s)", script,
+                    strerror(errno));
+}
+
+static dva_status exit_status(const char *script, const char *dir, int ws,
+                              const char *said, dva_ctx *ctx)
+{
+    char msg[DVA_MSG_MAX / 2];
+    join_lines(said, msg, sizeof msg);
+    if (WIFEXITED(ws) && WEXITSTATUS(ws) == 125)
+        return dva_fail(ctx, DVA_EIO, "%s: cannot enter the directory", dir);
+    if (WIFEXITED(ws) && WEXITSTATUS(ws) >= 126)
+        return dva_fail(ctx, DVA_EIO, "%s: cannot run gnuplot", script);
+    if (WIFSIGNALED(ws))
+        return dva_fail(ctx, DVA_EIO, "gnuplot %s: killed by signal %d",
+                        script, WTERMSIG(ws));
+    return dva_fail(ctx, DVA_EIO, "gnuplot %s failed (exit status %d): %s",
+                    script, WEXITSTATUS(ws), msg[0] ? msg : "no message");
+}
+
+dva_status dva_plot_render(const char *script_path, int *rendered,
+                           dva_ctx *ctx)
+{
+    char exe[DVA_PLOT_PATH_MAX], dir[DVA_PLOT_PATH_MAX];
+    if (rendered)
+        *rendered = 0;
+    if (!script_path || strlen(script_path) >= sizeof dir)
+        return dva_fail(ctx, DVA_EINPUT, "plot: no script path or too long");
+    if (find_gnuplot(exe, sizeof exe) != 0)
+        return DVA_OK;
+    const char *base = split_path(script_path, dir, sizeof dir);
+    char *argv[] = {"gnuplot", (char *)base, NULL};
+    int fds[2];
+    if (pipe(fds) != 0)
+        return spawn_failed(script_path, ctx);
+    /* the child's dup2 copies survive exec; these ends do not */
+    fcntl(fds[0], F_SETFD, FD_CLOEXEC);
+    fcntl(fds[1], F_SETFD, FD_CLOEXEC);
+    pid_t pid = fork();
+    if (pid == 0)
+        run_child(exe, dir, argv, fds[1]);
+    close(fds[1]);
+    if (pid < 0) {
+        close(fds[0]);
+        return spawn_failed(script_path, ctx);
+    }
+    char said[DVA_MSG_MAX];
+    drain(fds[0], said, sizeof said);
+    close(fds[0]);
+    int ws = 0;
+    while (waitpid(pid, &ws, 0) < 0)
+        if (errno != EINTR)
+            return spawn_failed(script_path, ctx);
+    if (WIFEXITED(ws) && WEXITSTATUS(ws) == 0) {
+        if (rendered)
+            *rendered = 1;
+        return DVA_OK;
+    }
+    return exit_status(script_path, dir, ws, said, ctx);
+}
+
+/* ---- file names and the CSV header ----------------------------------- */
+
+/* File names as the script sees them: relative to its own directory. */
+typedef struct {
+    const char *data;            /* the CSV */
+    const char *script;
+    char out[DVA_PLOT_PATH_MAX]; /* the outputs, without extension */
+} plot_names;
+
+static const char *base_name(const char *path)
+{
+    const char *slash = strrchr(path, '/');
+    return slash ? slash + 1 : path;
+}
+
+/* FILE.csv (or FILE) -> FILE.gp, FILE.svg, FILE.png. */
+static dva_status plan_files(const char *csv, dva_plot_files *f,
+                             plot_names *nm, dva_ctx *ctx)
+{
+    if (!csv || !*csv)
+        return dva_fail(ctx, DVA_EINPUT, "plot: no CSV file given");
+    size_t len = strlen(csv);
+    if (len + 5 > sizeof f->script)
+        return dva_fail(ctx, DVA_EINPUT, "plot: %s: path too long", csv);
+    if (len > 4 && strcmp(csv + len - 4, ".csv") == 0)
+        len -= 4;
+    snprintf(f->script, sizeof f->script, "%.*s.gp", (int)len, csv);
+    snprintf(f->svg, sizeof f->svg, "%.*s.svg", (int)len, csv);
+    snprintf(f->png, sizeof f->png, "%.*s.png", (int)len, csv);
+    f->rendered = 0;
+    nm->data = base_name(csv);
+    nm->script = base_name(f->script);
+    const char *svg = base_name(f->svg);
+    snprintf(nm->out, sizeof nm->out, "%.*s", (int)(strlen(svg) - 4), svg);
+    return DVA_OK;
+}
+
+/* The first line of csv without its line end (caller frees *line). */
+static dva_status read_header(const char *csv, char **line, dva_ctx *ctx)
+{
+    FILE *f = fopen(csv, "r");
+    if (!f)
+        return dva_fail(ctx, DVA_EIO, "%s: cannot read (%s)", csv,
+                        strerror(errno));
+    size_t cap = 0;
+    *line = NULL;
+    ssize_t len = getline(line, &cap, f);
+    fclose(f);
+    if (len <= 0) {
+        free(*line);
+        *line = NULL;
+        return dva_fail(ctx, DVA_EINPUT, "%s: empty, expected a header line",
+                        csv);
+    }
+    (*line)[strcspn(*line, "\r\n")] = '\0';
+    return DVA_OK;
+}
+
+/* Index of the comma-separated field equal to name, or -1. */
+static int field_index(const char *line, const char *name)
+{
+    size_t n = strlen(name);
+    for (int k = 0;; k++) {
+        size_t len = strcspn(line, ",\r\n");
+        if (len == n && strncmp(line, name, n) == 0)
+            return k;
+        if (line[len] != ',')
+            return -1;
+        line += len + 1;
+    }
+}
+
+static int field_equals(const char *line, int k, const char *want)
+{
+    for (int i = 0; i < k; i++) {
+        line = strchr(line, ',');
+        if (!line)
+            return 0;
+        line++;
+    }
+    size_t len = strcspn(line, ",\r\n");
+    return len == strlen(want) && strncmp(line, want, len) == 0;
+}
+
+/* name + suffix into buf; -1 when it does not fit. */
+static int column_name(char *buf, const char *name, const char *suffix)
+{
+    int w = snprintf(buf, NAME_BUF, "%s%s", name, suffix);
+    return w < 0 || w >= NAME_BUF ? -1 : 0;
+}
+
+/* DVA_EINPUT unless the header has a column name + suffix. */
+static dva_status need_column(const char *csv, const char *header,
+                              const char *name, const char *suffix,
+                              dva_ctx *ctx)
+{
+    char col[NAME_BUF];
+    if (!name || column_name(col, name, suffix) != 0)
+        return dva_fail(ctx, DVA_EINPUT, "plot: %s: a column name is "
+                        "missing or too long", csv);
+    if (field_index(header, col) < 0)
+        return dva_fail(ctx, DVA_EINPUT, "plot: %s: no column \"%s\" (the "
+                        "header is \"%.400s\")", csv, col, header);
+    return DVA_OK;
+}
+
+/* ---- script pieces ----------------------------------------------------- */
+
+/* A gnuplot single-quoted string: ' doubled, control characters blanked. */
+static void put_str(FILE *f, const char *s)
+{
+    fputc('\'', f);
+    for (; *s; s++) {
+        if (*s == '\'')
+            fputs("''", f);
+        else
+            fputc((unsigned char)*s < 0x20 ? ' ' : *s, f);
+    }
+    fputc('\'', f);
+}
+
+/* Text inside a comment: no line breaks. */
+static void put_plain(FILE *f, const char *s)
+{
+    for (; *s; s++)
+        fputc((unsigned char)*s < 0x20 ? '?' : *s, f);
+}
+
+static void put_column(FILE *f, const char *name, const char *suffix)
+{
+    char col[NAME_BUF];
+    column_name(col, name, suffix); /* checked by need_column */
+    put_str(f, col);
+}
+
+/* what: one comment line per entry (NULL-terminated). */
+static void put_head(FILE *f, const plot_names *nm, const char *const *what)
+{
+    for (; *what; what++)
+        fprintf(f, "# %s\n", *what);
+    fputs("#\n# Render from any directory: gnuplot ", f);
+    put_plain(f, nm->script);
+    fputs("\n#   writes ", f);
+    put_plain(f, nm->out);
+    fputs(".svg and ", f);
+    put_plain(f, nm->out);
+    fputs(".png beside this script; one format only:\n"
+          "#   gnuplot -e \"formats='png'\" ", f);
+    put_plain(f, nm->script);
+    fputs("\n# Written by dva; restyle freely, the settings are grouped "
+          "below.\n\n# ---- files, relative to this script's directory\n"
+          "data = ", f);
+    put_str(f, nm->data);
+    fputs("\nout = ", f);
+    put_str(f, nm->out);
+    fputs("\nif (!exists('formats')) formats = 'svg png'\n"
+          "here = ''\n"
+          "if (exists('ARG0')) { do for [i = strlen(ARG0):1:-1] {\n"
+          "    if (here eq '' && ARG0[i:i] eq '/') { here = ARG0[1:i] } } }\n"
+          "if (strlen(here) > 0) { cd here }\n\n"
+          "# ---- style\n"
+          "set datafile separator comma\n"
+          "set grid xtics ytics back lt 1 lc rgb '#e3e3e3'\n"
+          "set border lw 1.2\n", f);
+}
+
+/* Opens the per-format loop: sets the terminal and the output. */
+static void put_loop_begin(FILE *f, int w, int h)
+{
+    fprintf(f,
+        "\n# ---- draw, once per format (svg, png)\n"
+        "do for [fmt in formats] {\n"
+        "    if (fmt eq 'svg') {\n"
+        "        set terminal svg size %d,%d dynamic noenhanced font 'Sans,11' "
+        "background rgb 'white'\n"
+        "    } else {  # png: cairo when built in, else libgd\n"
+        "        if (exists('GPVAL_TERMINALS') && "
+        "strstrt(GPVAL_TERMINALS, 'pngcairo')) {\n"
+        "            set terminal pngcairo size %d,%d noenhanced "
+        "font 'Sans,11' background rgb 'white'\n"
+        "        } else {\n"
+        "            set terminal png size %d,%d noenhanced font 'Sans,11' "
+        "background rgb 'white'\n"
+        "        }\n"
+        "    }\n"
+        "    set output out.'.'.fmt\n", w, h, w, h, w, h);
+}
+
+static void put_loop_end(FILE *f)
+{
+    fputs("    set output\n}\n", f);
+}
+
+/* Colours of the curves after the first two styles. */
+static const char *const palette[] = {
+    "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#17becf",
+};
+#define N_PALETTE ((int)(sizeof palette / sizeof *palette))
+
+/* ---- frequency response ------------------------------------------------ */
+
+typedef struct {
+    const plot_names *nm;
+    int n_joints, n_abs;
+    const char *const *joints, *const *abs;
+    const char *title;
+} frf_plot;
+
+static void put_frf_settings(FILE *f, const frf_plot *fp)
+{
+    fprintf(f,
+        "set style line 1 lc rgb '#444444' lw 2 dt 2  # arm alone\n"
+        "set style line 2 lc rgb '#1f77b4' lw 2       # with absorbers\n");
+    for (int i = 0; i < fp->n_abs; i++)
+        fprintf(f, "set style line %d lc rgb '%s' lw 2\n", 3 + i,
+                palette[i % N_PALETTE]);
+    fprintf(f,
+        "\n# ---- axes and the tremor band\n"
+        "band_lo = %d  # Hz, Parkinsonian tremor (Gebai 2016)\n"
+        "band_hi = %d\n"
+        "band_color = '#f4d03f'\n"
+        "set object 1 rect from band_lo, graph 0 to band_hi, graph 1 behind "
+        "fc rgb band_color fs solid 0.35 noborder\n"
+        "set logscale y\n"
+        "set format y '%%g'\n"
+        "set xlabel 'frequency (Hz)'\n"
+        "set autoscale xfix\n"
+        "# fixed margins align the panels; the legends sit in the right one\n"
+        "set lmargin 12\n"
+        "set rmargin 26\n"
+        "set key outside right top Left reverse\n", BAND_LO_HZ,
+        BAND_HI_HZ);
+}
+
+/* The shaded band's legend entry, ending the plot command. */
+static void put_band_key(FILE *f)
+{
+    fprintf(f, "keyentry with boxes fc rgb band_color fs solid 0.35 noborder "
+            "title 'tremor band %d-%d Hz'\n", BAND_LO_HZ, BAND_HI_HZ);
+}
+
+static void put_joint_panel(FILE *f, const char *joint)
+{
+    fputs("\n    set title ", f);
+    put_str(f, joint);
+    fputs("\n    plot data using 'frequency_hz':", f);
+    put_column(f, joint, "_arm_deg");
+    fputs(" with lines ls 1 title 'arm alone', \\\n"
+          "         data using 'frequency_hz':", f);
+    put_column(f, joint, "_controlled_deg");
+    fputs(" with lines ls 2 title 'with absorbers', \\\n         ", f);
+    put_band_key(f);
+}
+
+static void put_absorber_panel(FILE *f, const frf_plot *fp)
+{
+    fputs("\n    set title 'absorbers'\n"
+          "    set ylabel 'absorber angle (deg per N m)'\n"
+          "    plot ", f);
+    for (int i = 0; i < fp->n_abs; i++) {
+        fputs(i ? ", \\\n         data using 'frequency_hz':"
+                : "data using 'frequency_hz':", f);
+        put_column(f, fp->abs[i], "_deg");
+        fprintf(f, " with lines ls %d title ", 3 + i);
+        put_str(f, fp->abs[i]);
+    }
+    fputs(", \\\n         ", f);
+    put_band_key(f);
+}
+
+static dva_status write_frf_script(FILE *f, void *arg, dva_ctx *ctx)
+{
+    (void)ctx;
+    const frf_plot *fp = arg;
+    static const char *const what[] = {
+        "Frequency response (Gebai 2016 Figures 6 and 7): the magnitude of",
+        "each joint's angle per unit tremor moment, deg per N m, of the arm",
+        "alone against the arm with absorbers; one panel per joint, the last",
+        "panel the absorbers' own angles. Shaded: the 3-7 Hz tremor band.",
+        NULL};
+    put_head(f, fp->nm, what);
+    put_frf_settings(f, fp);
+    int panels = fp->n_joints + (fp->n_abs > 0);
+    put_loop_begin(f, PLOT_W, PANEL_H * panels + 40);
+    fprintf(f, "    set multiplot layout %d,1 title ", panels);
+    put_str(f, fp->title ? fp->title : "Frequency response");
+    fputs("\n    set ylabel 'magnitude (deg per N m)'\n", f);
+    for (int j = 0; j < fp->n_joints; j++)
+        put_joint_panel(f, fp->joints[j]);
+    if (fp->n_abs > 0)
+        put_absorber_panel(f, fp);
+    fputs("    unset multiplot\n", f);
+    put_loop_end(f);
+    return DVA_OK;
+}
+
+static dva_status check_frf(const char *csv, const frf_plot *fp,
+                            dva_ctx *ctx)
+{
+    if (fp->n_joints < 1 || !fp->joints || (fp->n_abs > 0 && !fp->abs) ||
+        fp->n_abs < 0)
+        return dva_fail(ctx, DVA_EINPUT, "plot: %s: expected at least one "
+                        "joint", csv);
+    char *header;
+    dva_status st = read_header(csv, &header, ctx);
+    if (!st)
+        st = need_column(csv, header, "frequency_hz", "", ctx);
+    for (int j = 0; !st && j < fp->n_joints; j++) {
+        st = need_column(csv, header, fp->joints[j], "_arm_deg", ctx);
+        if (!st)
+            st = need_column(csv, header, fp->joints[j], "_controlled_deg",
+                             ctx);
+    }
+    for (int i = 0; !st && i < fp->n_abs; i++)
+        st = need_column(csv, header, fp->abs[i], "_deg", ctx);
+    free(header);
+    return st;
+}
+
+/* Write the script, then render it. */
+static dva_status write_and_render(dva_plot_files *files, dva_writer w,
+                                   void *arg, dva_ctx *ctx)
+{
+    dva_status st = dva_write_atomic(files->script, w, arg, ctx);
+    return st ? st : dva_plot_render(files->script, &files->rendered, ctx);
+}
+
+dva_status dva_plot_frf(const char *csv_path, int n_joints,
+                        const char *const *joints, int n_abs,
+                        const char *const *absorbers, const char *title,
+                        dva_plot_files *files, dva_ctx *ctx)
+{
+    dva_plot_files local;
+    plot_names nm;
+    if (!files)
+        files = &local;
+    dva_status st = plan_files(csv_path, files, &nm, ctx);
+    frf_plot fp = {&nm, n_joints, n_abs, joints, absorbers, title};
+    if (!st)
+        st = check_frf(csv_path, &fp, ctx);
+    return st ? st : write_and_render(files, write_frf_script, &fp, ctx);
+}
+
+/* ---- Pareto front ------------------------------------------------------ */
+
+typedef struct {
+    const plot_names *nm;
+    const char *level_label, *objective_label;
+    int n_optimal;
+} pareto_plot;
+
+static void put_pareto_settings(FILE *f, const pareto_plot *pp)
+{
+    fputs("set style line 1 lc rgb '#1f77b4' lw 2                "
+          "# the front\n"
+          "set style line 2 lc rgb '#1f77b4' pt 6 ps 1.3 lw 1.5  "
+          "# optimal levels\n"
+          "set style line 3 lc rgb '#d62728' pt 7 ps 2.6         "
+          "# the knee\n\n"
+          "# ---- what is drawn: optimal rows only\n"
+          "optimal(y) = strcol('status') eq 'optimal' ? y : NaN\n"
+          "knee(y) = strcol('status') eq 'optimal' && column('knee') == 1 "
+          "? y : NaN\n"
+          "# the front goes through a table first, as a NaN row would break "
+          "its line\n# (appended to an empty block: gnuplot makes none from "
+          "no rows)\n"
+          "$front << EOD\nEOD\n"
+          "set table $front append separator comma\n"
+          "plot data using 'level':'objective' with table if "
+          "(strcol('status') eq 'optimal' && column('non_dominated') == 1)\n"
+          "unset table\n\n"
+          "# ---- axes\n"
+          "set xlabel ", f);
+    put_str(f, pp->level_label ? pp->level_label : "level");
+    fputs("\nset ylabel ", f);
+    put_str(f, pp->objective_label ? pp->objective_label : "objective");
+    fputs("\nset title 'Pareto front'\n"
+          "set offsets graph 0.03, graph 0.03, graph 0.12, graph 0.05\n"
+          "set key outside right top Left reverse\n", f);
+    if (pp->n_optimal == 0)
+        fputs("# no optimal level in the data: fixed axes, so gnuplot can "
+              "draw them empty\nset yrange [0:100]\n"
+              "set label 1 'no optimal level' at graph 0.5, graph 0.5 "
+              "center\n", f);
+}
+
+static dva_status write_pareto_script(FILE *f, void *arg, dva_ctx *ctx)
+{
+    (void)ctx;
+    const pareto_plot *pp = arg;
+    static const char *const what[] = {
+        "Pareto front of a sweep: the objective optimised at each level of",
+        "the swept limit. Circles: every optimal level; line: the",
+        "non-dominated levels; the large dot labelled \"knee\": the level",
+        "farthest from the chord between the front's ends. Levels that are",
+        "infeasible or failed are not drawn.",
+        NULL};
+    put_head(f, pp->nm, what);
+    put_pareto_settings(f, pp);
+    put_loop_begin(f, PLOT_W, 600);
+    fputs("    plot $front using 1:2 with lines ls 1 title 'non-dominated', "
+          "\\\n"
+          "         data using 'level':(optimal(column('objective'))) "
+          "with points ls 2 title 'optimal levels', \\\n"
+          "         data using 'level':(knee(column('objective'))) "
+          "with points ls 3 title 'knee', \\\n"
+          "         data using 'level':(knee(column('objective'))):('knee') "
+          "with labels offset 0,1.6 notitle\n", f);
+    put_loop_end(f);
+    return DVA_OK;
+}
+
+/* Rows of csv whose status is "optimal". */
+static int count_optimal(const char *csv, int status_col)
+{
+    FILE *f = fopen(csv, "r");
+    if (!f)
+        return 0;
+    char *line = NULL;
+    size_t cap = 0;
+    int n = 0, first = 1;
+    while (getline(&line, &cap, f) > 0) {
+        if (!first && field_equals(line, status_col, "optimal"))
+            n++;
+        first = 0;
+    }
+    free(line);
+    fclose(f);
+    return n;
+}
+
+static dva_status check_pareto(const char *csv, pareto_plot *pp,
+                               dva_ctx *ctx)
+{
+    static const char *const cols[] = {"level", "status", "objective",
+                                       "non_dominated", "knee"};
+    char *header;
+    dva_status st = read_header(csv, &header, ctx);
+    for (int i = 0; !st && i < (int)(sizeof cols / sizeof *cols); i++)
+        st = need_column(csv, header, cols[i], "", ctx);
+    if (!st)
+        pp->n_optimal = count_optimal(csv, field_index(header, "status"));
+    free(header);
+    return st;
+}
+
+dva_status dva_plot_pareto(const char *csv_path, const char *level_label,
+                           const char *objective_label,
+                           dva_plot_files *files, dva_ctx *ctx)
+{
+    dva_plot_files local;
+    plot_names nm;
+    if (!files)
+        files = &local;
+    dva_status st = plan_files(csv_path, files, &nm, ctx);
+    pareto_plot pp = {&nm, level_label, objective_label, 0};
+    if (!st)
+        st = check_pareto(csv_path, &pp, ctx);
+    return st ? st : write_and_render(files, write_pareto_script, &pp, ctx);
+}
+
+/* ---- sweep curves ------------------------------------------------------ */
+
+typedef struct {
+    const plot_names *nm;
+    const char *x;
+    int n_y;
+    const char *const *y;
+    const char *title;
+} sweep_plot;
+
+static void put_sweep_settings(FILE *f, const sweep_plot *sp)
+{
+    for (int i = 0; i < sp->n_y; i++)
+        fprintf(f, "set style line %d lc rgb '%s' lw 2 pt 7 ps 0.7\n", 1 + i,
+                i == 0 ? "#1f77b4" : palette[(i - 1) % N_PALETTE]);
+    fputs("\n# ---- axes: log x when x is positive over more than two "
+          "decades\nstats data using ", f);
+    put_str(f, sp->x);
+    fputs(" nooutput\n"
+          "if (STATS_min > 0 && STATS_max > 100 * STATS_min) "
+          "{ set logscale x }\n"
+          "set xlabel ", f);
+    put_str(f, sp->x);
+    if (sp->n_y == 1) {
+        fputs("\nset ylabel ", f);
+        put_str(f, sp->y[0]);
+    }
+    fputs("\nset title ", f);
+    put_str(f, sp->title ? sp->title : "Sweep");
+    fputs("\nset offsets graph 0.02, graph 0.02, graph 0.05, graph 0.05\n"
+          "set key outside right top Left reverse\n", f);
+}
+
+static dva_status write_sweep_script(FILE *f, void *arg, dva_ctx *ctx)
+{
+    (void)ctx;
+    const sweep_plot *sp = arg;
+    static const char *const what[] = {
+        "Sweep: each result column against the swept value.", NULL};
+    put_head(f, sp->nm, what);
+    put_sweep_settings(f, sp);
+    put_loop_begin(f, PLOT_W, 600);
+    fputs("    plot ", f);
+    for (int i = 0; i < sp->n_y; i++) {
+        if (i)
+            fputs(", \\\n         ", f);
+        fputs("data using ", f);
+        put_str(f, sp->x);
+        fputc(':', f);
+        put_str(f, sp->y[i]);
+        fprintf(f, " with linespoints ls %d title ", 1 + i);
+        put_str(f, sp->y[i]);
+    }
+    fputc('\n', f);
+    put_loop_end(f);
+    return DVA_OK;
+}
+
+static dva_status check_sweep(const char *csv, const sweep_plot *sp,
+                              dva_ctx *ctx)
+{
+    if (sp->n_y < 1 || !sp->y)
+        return dva_fail(ctx, DVA_EINPUT, "plot: %s: expected at least one "
+                        "y column", csv);
+    char *header;
+    dva_status st = read_header(csv, &header, ctx);
+    if (!st)
+        st = need_column(csv, header, sp->x, "", ctx);
+    for (int i = 0; !st && i < sp->n_y; i++)
+        st = need_column(csv, header, sp->y[i], "", ctx);
+    free(header);
+    return st;
+}
+
+dva_status dva_plot_sweep(const char *csv_path, const char *x_column,
+                          int n_y, const char *const *y_columns,
+                          const char *title, dva_plot_files *files,
+                          dva_ctx *ctx)
+{
+    dva_plot_files local;
+    plot_names nm;
+    if (!files)
+        files = &local;
+    dva_status st = plan_files(csv_path, files, &nm, ctx);
+    sweep_plot sp = {&nm, x_column, n_y, y_columns, title};
+    if (!st)
+        st = check_sweep(csv_path, &sp, ctx);
+    return st ? st : write_and_render(files, write_sweep_script, &sp, ctx);
+}
+
+/* ---- the note for the user --------------------------------------------- */
+
+/* path for a POSIX shell: as is when plain, else single-quoted. */
+static void shell_word(const char *path, char *out, size_t n)
+{
+    if (strspn(path, "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                     "0123456789._/-+,=:@%") == strlen(path)) {
+        snprintf(out, n, "%s", path);
+        return;
+    }
+    size_t len = 0;
+    out[len++] = '\'';
+    for (; *path && len + 5 < n; path++) {
+        if (*path == '\'') {
+            memcpy(out + len, "'\\''", 4);
+            len += 4;
+        } else
+            out[len++] = *path;
+    }
+    out[len++] = '\'';
+    out[len] = '\0';
+}
+
+void dva_plot_note(const dva_plot_files *files, char *buf, size_t n)
+{
+    if (!buf || n == 0)
+        return;
+    if (files->rendered) {
+        snprintf(buf, n, "plots: %s, %s (script %s)", files->svg, files->png,
+                 files->script);
+        return;
+    }
+    char word[DVA_PLOT_PATH_MAX];
+    shell_word(files->script, word, sizeof word);
+    snprintf(buf, n, "plots: gnuplot not found; render with: gnuplot %s",
+             word);
+}

@@ -1,0 +1,601 @@
+#include "dva/study.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <jansson.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "dva/report.h"
+
+#define DEG (180.0 / M_PI)
+
+/* Copy a message into a row's (shorter) buffer, cut if need be. */
+static void set_message(char *dst, size_t n, const char *src)
+{
+    size_t len = strlen(src);
+    if (len >= n)
+        len = n - 1;
+    memcpy(dst, src, len);
+    dst[len] = '\0';
+}
+
+/* ---- levels ------------------------------------------------------------ */
+
+void dva_pareto_levels(const dva_problem *p, dva_pareto_row *rows)
+{
+    const dva_pareto_spec *s = &p->pareto;
+    for (int k = 0; k < s->points; k++) {
+        double level = s->from + (s->to - s->from) * k / (s->points - 1);
+        if (rows[k].status == DVA_ROW_PENDING || rows[k].level != level) {
+            memset(&rows[k], 0, sizeof rows[k]);
+            rows[k].level = level;
+        }
+    }
+}
+
+void dva_pareto_level_problem(const dva_problem *p, double level,
+                              dva_problem *out)
+{
+    dva_limits *L = &out->opt.limits;
+    const char *c = p->pareto.constraint;
+    *out = *p;
+    if (strcmp(c, "fatigue_sf_min") == 0) {
+        L->has_fatigue_sf_min = 1;
+        L->fatigue_sf_min = level;
+    } else if (strcmp(c, "yield_sf_min") == 0) {
+        L->has_yield_sf_min = 1;
+        L->yield_sf_min = level;
+    } else if (strcmp(c, "max_angle_deg") == 0) {
+        L->has_max_angle = 1;
+        L->max_angle = level / DEG;
+    } else {
+        L->has_max_added_mass = 1;
+        L->max_added_mass = level;
+    }
+}
+
+/* ---- one level --------------------------------------------------------- */
+
+/* The row of a finished optimisation r of level problem q. */
+static void fill_row(const dva_problem *q, const dva_opt_result *r,
+                     dva_pareto_row *row, dva_ctx *ctx)
+{
+    dva_problem *bp = malloc(sizeof *bp);
+    dva_analysis *an = malloc(sizeof *an);
+    double c[DVA_MAX_CONSTRAINTS];
+    if (!bp || !an || dva_optimise_best(q, r, bp, an, c, ctx)) {
+        row->status = DVA_ROW_FAILED;
+        set_message(row->message, sizeof row->message,
+                    bp && an ? ctx->msg : "out of memory");
+        goto done;
+    }
+    const dva_start_result *b = &r->starts[r->best];
+    row->status = r->feasible ? DVA_ROW_OPTIMAL : DVA_ROW_INFEASIBLE;
+    if (!r->feasible)
+        set_message(row->message, sizeof row->message, r->least_violated);
+    row->objective = b->objective;
+    memcpy(row->x, b->x, sizeof row->x);
+    memcpy(row->reduction, an->resp.reduction, sizeof row->reduction);
+    row->fatigue_sf = row->yield_sf = INFINITY;
+    row->max_angle_deg = 0.0;
+    for (int i = 0; i < an->sys.n_abs; i++) {
+        const dva_absorber_result *x = &an->abs[i];
+        row->max_angle_deg = fmax(row->max_angle_deg, x->angle_peak * DEG);
+        if (x->has_beam) {
+            row->fatigue_sf = fmin(row->fatigue_sf, x->fatigue_sf);
+            row->yield_sf = fmin(row->yield_sf, x->yield_sf);
+        }
+    }
+    row->added_mass = dva_optimise_added_mass(bp);
+done:
+    free(an);
+    free(bp);
+}
+
+/* Optimise level problem q from its own multistart (warm = NULL) or from
+ * the warm starts only; *r gets the result. */
+static dva_status solve_level(const dva_problem *q, const double *warm,
+                              int n_warm, dva_opt_result *r, dva_ctx *ctx)
+{
+    dva_problem *w = malloc(sizeof *w);
+    if (!w)
+        return dva_fail(ctx, DVA_ENOMEM, "out of memory");
+    *w = *q;
+    if (warm)
+        w->opt.starts = 0;
+    dva_opt_options o = {1, warm ? n_warm : 0, warm, NULL, NULL};
+    dva_status st = dva_optimise_run(w, &o, r, ctx);
+    free(w);
+    return st;
+}
+
+/* Is a better than b (feasible first, then objective)? */
+static int better(const dva_opt_result *a, const dva_opt_result *b)
+{
+    if (a->best < 0)
+        return 0;
+    if (b->best < 0)
+        return 1;
+    const dva_start_result *x = &a->starts[a->best], *y = &b->starts[b->best];
+    if (x->feasible != y->feasible)
+        return x->feasible;
+    return x->feasible ? x->objective > y->objective : x->violation < y->violation;
+}
+
+/* ---- the sweep --------------------------------------------------------- */
+
+typedef struct {
+    dva_opt_result r1;  /* the level's own multistart */
+    int need;
+    char msg[256];      /* why it failed, if it did */
+} level_work;
+
+static int default_threads(int t)
+{
+#ifdef _OPENMP
+    return t > 0 ? t : omp_get_max_threads();
+#else
+    (void)t;
+    return 1;
+#endif
+}
+
+/* Pass 1: the multistart of every level a pending row needs (itself and
+ * its neighbours, for their warm starts). */
+static dva_status pass_one(const dva_problem *p, dva_pareto_row *rows,
+                           level_work *lw, int threads, dva_ctx *ctx)
+{
+    int n = p->pareto.points;
+    dva_status st = DVA_OK;
+    for (int k = 0; k < n; k++)
+        for (int d = -1; d <= 1; d++)
+            if (k + d >= 0 && k + d < n && rows[k + d].status == DVA_ROW_PENDING)
+                lw[k].need = 1;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+    for (int k = 0; k < n; k++) {
+        if (!lw[k].need)
+            continue;
+        dva_problem *q = malloc(sizeof *q);
+        dva_ctx c;
+        dva_ctx_init(&c);
+        dva_status s = q ? DVA_OK : DVA_ENOMEM;
+        if (q) {
+            dva_pareto_level_problem(p, rows[k].level, q);
+            s = solve_level(q, NULL, 0, &lw[k].r1, &c);
+        }
+        if (s)
+            set_message(lw[k].msg, sizeof lw[k].msg, q ? c.msg : "out of memory");
+        if (s && s != DVA_ECOMPUTE) {
+#pragma omp critical(dva_pareto)
+            if (!st)
+                st = dva_fail(ctx, s, "%s", lw[k].msg);
+        }
+        free(q);
+    }
+    return st;
+}
+
+/* The feasible pass-1 optima of level k's neighbours, as warm starts. */
+static int neighbour_starts(const dva_problem *p, const level_work *lw, int k,
+                            double *warm)
+{
+    int n = p->pareto.points, m = 0, nv = p->opt.n_var;
+    for (int d = -1; d <= 1; d += 2) {
+        const dva_opt_result *r = k + d >= 0 && k + d < n ? &lw[k + d].r1 : NULL;
+        if (r && r->best >= 0 && r->feasible)
+            memcpy(warm + nv * m++, r->starts[r->best].x, sizeof(double) * nv);
+    }
+    return m;
+}
+
+/* Pass 2: each pending level polished from its neighbours; the better of
+ * that and its own multistart is its row. */
+static void pass_two(const dva_problem *p, dva_pareto_row *rows,
+                     level_work *lw, const dva_pareto_options *o, int threads)
+{
+    int n = p->pareto.points, done = 0, stop = 0;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+    for (int k = 0; k < n; k++) {
+        int skip;
+#pragma omp critical(dva_pareto)
+        skip = stop || rows[k].status != DVA_ROW_PENDING;
+        if (skip)
+            continue;
+        dva_problem *q = malloc(sizeof *q);
+        double warm[2 * DVA_MAX_VARIABLES];
+        dva_opt_result r2 = {0};
+        dva_pareto_row row = rows[k];
+        dva_ctx c;
+        dva_ctx_init(&c);
+        if (!q) {
+            row.status = DVA_ROW_FAILED;
+            snprintf(row.message, sizeof row.message, "out of memory");
+        } else {
+            dva_pareto_level_problem(p, row.level, q);
+            int m = neighbour_starts(p, lw, k, warm);
+            dva_status s = m ? solve_level(q, warm, m, &r2, &c) : DVA_OK;
+            const dva_opt_result *use = !s && better(&r2, &lw[k].r1) ? &r2 : &lw[k].r1;
+            if (use->best < 0) {
+                row.status = DVA_ROW_FAILED;
+                set_message(row.message, sizeof row.message,
+                            lw[k].msg[0] ? lw[k].msg : c.msg[0] ? c.msg
+                            : "the optimisation failed");
+            } else
+                fill_row(q, use, &row, &c);
+        }
+        dva_opt_result_clear(&r2);
+        free(q);
+#pragma omp critical(dva_pareto)
+        {
+            rows[k] = row;
+            done++;
+            if (o->on_row && o->on_row(rows, n, done, o->arg))
+                stop = 1;
+            if (o->max_new_rows > 0 && done >= o->max_new_rows)
+                stop = 1;
+        }
+    }
+}
+
+dva_status dva_pareto_run(const dva_problem *p, dva_pareto_row *rows,
+                          const dva_pareto_options *o, dva_ctx *ctx)
+{
+    static const dva_pareto_options none = {0};
+    int n = p->pareto.points;
+    if (!o)
+        o = &none;
+    if (!p->pareto.present || !p->opt.present)
+        return dva_fail(ctx, DVA_EINPUT, "%s: needs pareto = { ... } and "
+                        "optimize = { ... } blocks", p->path);
+    level_work *lw = calloc(n, sizeof *lw);
+    if (!lw)
+        return dva_fail(ctx, DVA_ENOMEM, "out of memory");
+    int threads = default_threads(o->threads);
+    dva_status st = pass_one(p, rows, lw, threads, ctx);
+    if (!st)
+        pass_two(p, rows, lw, o, threads);
+    for (int k = 0; k < n; k++)
+        dva_opt_result_clear(&lw[k].r1);
+    free(lw);
+    dva_pareto_mark(p, rows, n);
+    return st;
+}
+
+/* ---- front ------------------------------------------------------------- */
+
+/* The safety measure of a row, larger is safer. */
+static double safety(const dva_problem *p, const dva_pareto_row *r)
+{
+    const char *c = p->pareto.constraint;
+    if (strcmp(c, "fatigue_sf_min") == 0)
+        return r->fatigue_sf;
+    if (strcmp(c, "yield_sf_min") == 0)
+        return r->yield_sf;
+    if (strcmp(c, "max_angle_deg") == 0)
+        return -r->max_angle_deg;
+    return -r->added_mass;
+}
+
+static int dominates(const dva_problem *p, const dva_pareto_row *a,
+                     const dva_pareto_row *b)
+{
+    double sa = safety(p, a), sb = safety(p, b), tol = 1e-9;
+    return a->objective >= b->objective - tol && sa >= sb - tol
+        && (a->objective > b->objective + tol || sa > sb + tol);
+}
+
+void dva_pareto_mark(const dva_problem *p, dva_pareto_row *rows, int n)
+{
+    int front[10000], m = 0;
+    for (int k = 0; k < n; k++) {
+        rows[k].non_dominated = rows[k].knee = 0;
+        if (rows[k].status != DVA_ROW_OPTIMAL)
+            continue;
+        int dom = 0;
+        for (int j = 0; j < n && !dom; j++)
+            dom = j != k && rows[j].status == DVA_ROW_OPTIMAL
+               && dominates(p, &rows[j], &rows[k]);
+        rows[k].non_dominated = !dom;
+        if (!dom && m < 10000)
+            front[m++] = k;
+    }
+    if (m < 3)
+        return;
+    /* the front in level order; its ends span the chord */
+    double s0 = safety(p, &rows[front[0]]), s1 = safety(p, &rows[front[m - 1]]);
+    double f0 = rows[front[0]].objective, f1 = rows[front[m - 1]].objective;
+    double ds = s1 - s0, df = f1 - f0, best = 0.0;
+    if (ds == 0 || df == 0 || !isfinite(ds) || !isfinite(df))
+        return;
+    int knee = -1;
+    for (int i = 1; i < m - 1; i++) {
+        double u = (safety(p, &rows[front[i]]) - s0) / ds;
+        double v = (rows[front[i]].objective - f0) / df;
+        double d = fabs(u - v) / sqrt(2.0); /* distance to the line u = v */
+        if (d > best) {
+            best = d;
+            knee = front[i];
+        }
+    }
+    if (knee >= 0)
+        rows[knee].knee = 1;
+}
+
+/* ---- tables ------------------------------------------------------------ */
+
+static const char *status_name(dva_row_status s)
+{
+    static const char *const names[] = {"pending", "optimal", "infeasible",
+                                        "failed"};
+    return names[s];
+}
+
+static void csv_real(FILE *f, double v)
+{
+    if (isfinite(v))
+        fprintf(f, ",%.17g", v);
+    else
+        fprintf(f, ",%s", isnan(v) ? "" : v > 0 ? "inf" : "-inf");
+}
+
+dva_status dva_pareto_write_csv(FILE *f, const dva_problem *p,
+                                const dva_pareto_row *rows, int n,
+                                dva_ctx *ctx)
+{
+    fprintf(f, "level,status,objective");
+    for (int j = 0; j < p->arm.n_segments; j++)
+        fprintf(f, ",%s_reduction_pct", p->arm.seg[j].joint);
+    fprintf(f, ",fatigue_sf,yield_sf,max_angle_deg,added_mass_kg");
+    for (int i = 0; i < p->opt.n_var; i++)
+        fprintf(f, ",%s.%s", p->abs[p->opt.var[i].absorber].name, p->opt.var[i].key);
+    fprintf(f, ",non_dominated,knee\n");
+    for (int k = 0; k < n; k++) {
+        const dva_pareto_row *r = &rows[k];
+        int ok = r->status == DVA_ROW_OPTIMAL || r->status == DVA_ROW_INFEASIBLE;
+        if (r->status == DVA_ROW_PENDING)
+            continue;
+        fprintf(f, "%.17g,%s", r->level, status_name(r->status));
+        csv_real(f, ok ? r->objective : NAN);
+        for (int j = 0; j < p->arm.n_segments; j++)
+            csv_real(f, ok ? r->reduction[j] : NAN);
+        csv_real(f, ok ? r->fatigue_sf : NAN);
+        csv_real(f, ok ? r->yield_sf : NAN);
+        csv_real(f, ok ? r->max_angle_deg : NAN);
+        csv_real(f, ok ? r->added_mass : NAN);
+        for (int i = 0; i < p->opt.n_var; i++)
+            csv_real(f, ok ? r->x[i] : NAN);
+        fprintf(f, ",%d,%d\n", r->non_dominated, r->knee);
+    }
+    return ferror(f) ? dva_fail(ctx, DVA_EIO, "cannot write the Pareto CSV") : DVA_OK;
+}
+
+static void md_real(FILE *f, double v, int digits)
+{
+    if (isfinite(v))
+        fprintf(f, " %.*f |", digits, v);
+    else
+        fprintf(f, " %s |", isnan(v) ? "" : "inf");
+}
+
+dva_status dva_pareto_write_md(FILE *f, const dva_problem *p,
+                               const dva_pareto_row *rows, int n,
+                               dva_ctx *ctx)
+{
+    fprintf(f, "# %s: Pareto front of %s reduction against %s\n\n", p->name,
+            p->arm.seg[p->opt.joint].joint, p->pareto.constraint);
+    fprintf(f, "Epsilon-constraint sweep by `dva pareto`: at each level of %s "
+            "the objective is maximised under it and every other constraint "
+            "of the problem. `*` marks the non-dominated rows, `knee` the "
+            "front's knee.\n\n", p->pareto.constraint);
+    fprintf(f, "| level | status | objective %% |");
+    for (int j = 0; j < p->arm.n_segments; j++)
+        fprintf(f, " %s %% |", p->arm.seg[j].joint);
+    fprintf(f, " fatigue SF | yield SF | max angle deg | added mass kg |");
+    for (int i = 0; i < p->opt.n_var; i++)
+        fprintf(f, " %s.%s |", p->abs[p->opt.var[i].absorber].name, p->opt.var[i].key);
+    fprintf(f, " front |\n|");
+    for (int c = 0; c < 8 + p->arm.n_segments + p->opt.n_var; c++)
+        fprintf(f, "---:|");
+    fprintf(f, "\n");
+    for (int k = 0; k < n; k++) {
+        const dva_pareto_row *r = &rows[k];
+        int ok = r->status == DVA_ROW_OPTIMAL || r->status == DVA_ROW_INFEASIBLE;
+        if (r->status == DVA_ROW_PENDING)
+            continue;
+        fprintf(f, "| %.6g | %s |", r->level, status_name(r->status));
+        md_real(f, ok ? r->objective : NAN, 3);
+        for (int j = 0; j < p->arm.n_segments; j++)
+            md_real(f, ok ? r->reduction[j] : NAN, 3);
+        md_real(f, ok ? r->fatigue_sf : NAN, 4);
+        md_real(f, ok ? r->yield_sf : NAN, 4);
+        md_real(f, ok ? r->max_angle_deg : NAN, 3);
+        md_real(f, ok ? r->added_mass : NAN, 4);
+        for (int i = 0; i < p->opt.n_var; i++)
+            md_real(f, ok ? r->x[i] : NAN, 6);
+        fprintf(f, " %s%s |\n", r->non_dominated ? "*" : "", r->knee ? " knee" : "");
+    }
+    for (int k = 0; k < n; k++)
+        if (rows[k].status == DVA_ROW_INFEASIBLE || rows[k].status == DVA_ROW_FAILED)
+            fprintf(f, "\n- level %.6g, %s: %s", rows[k].level,
+                    status_name(rows[k].status), rows[k].message);
+    fprintf(f, "\n");
+    return ferror(f) ? dva_fail(ctx, DVA_EIO, "cannot write the Pareto table") : DVA_OK;
+}
+
+static json_t *row_json(const dva_problem *p, const dva_pareto_row *r)
+{
+    json_t *o = json_object(), *red = json_object(), *vars = json_array();
+    int wrist = dva_problem_joint(p, "wrist");
+    json_object_set_new(o, "level", json_real(r->level));
+    json_object_set_new(o, "status", json_string(status_name(r->status)));
+    json_object_set_new(o, "message", json_string(r->message));
+    json_object_set_new(o, "objective", dva_report_real(r->objective));
+    json_object_set_new(o, "wrist_reduction_pct",
+                        wrist >= 0 ? dva_report_real(r->reduction[wrist]) : json_null());
+    for (int j = 0; j < p->arm.n_segments; j++)
+        json_object_set_new(red, p->arm.seg[j].joint, dva_report_real(r->reduction[j]));
+    json_object_set_new(o, "reduction_pct", red);
+    json_object_set_new(o, "fatigue_sf", dva_report_real(r->fatigue_sf));
+    json_object_set_new(o, "yield_sf", dva_report_real(r->yield_sf));
+    json_object_set_new(o, "max_angle_deg", dva_report_real(r->max_angle_deg));
+    json_object_set_new(o, "added_mass_kg", dva_report_real(r->added_mass));
+    for (int i = 0; i < p->opt.n_var; i++) {
+        json_t *v = json_object();
+        json_object_set_new(v, "absorber", json_string(p->abs[p->opt.var[i].absorber].name));
+        json_object_set_new(v, "key", json_string(p->opt.var[i].key));
+        json_object_set_new(v, "value", dva_report_real(r->x[i]));
+        json_array_append_new(vars, v);
+    }
+    json_object_set_new(o, "variables", vars);
+    json_object_set_new(o, "non_dominated", json_boolean(r->non_dominated));
+    json_object_set_new(o, "knee", json_boolean(r->knee));
+    return o;
+}
+
+static json_t *sweep_json(const dva_problem *p)
+{
+    json_t *o = json_object();
+    json_object_set_new(o, "constraint", json_string(p->pareto.constraint));
+    json_object_set_new(o, "from", json_real(p->pareto.from));
+    json_object_set_new(o, "to", json_real(p->pareto.to));
+    json_object_set_new(o, "points", json_integer(p->pareto.points));
+    json_object_set_new(o, "n_variables", json_integer(p->opt.n_var));
+    return o;
+}
+
+dva_status dva_pareto_write_json(FILE *f, const dva_problem *p,
+                                 const dva_pareto_row *rows, int n,
+                                 dva_ctx *ctx)
+{
+    json_t *doc = json_object(), *arr = json_array();
+    json_object_set_new(doc, "name", json_string(p->name));
+    json_object_set_new(doc, "sweep", sweep_json(p));
+    for (int k = 0; k < n; k++)
+        if (rows[k].status != DVA_ROW_PENDING)
+            json_array_append_new(arr, row_json(p, &rows[k]));
+    json_object_set_new(doc, "rows", arr);
+    dva_status st = dva_report_dump_json(doc, f, ctx);
+    json_decref(doc);
+    return st;
+}
+
+/* A JSON number or null (non-finite) back into a double. */
+static double real_of(const json_t *v, double if_null)
+{
+    return json_is_number(v) ? json_number_value(v) : if_null;
+}
+
+static dva_status load_row(const dva_problem *p, json_t *o, dva_pareto_row *rows,
+                           const char *path, dva_ctx *ctx)
+{
+    double level = real_of(json_object_get(o, "level"), NAN);
+    const char *st = json_string_value(json_object_get(o, "status"));
+    int k = -1;
+    for (int i = 0; i < p->pareto.points; i++)
+        if (rows[i].level == level)
+            k = i;
+    if (k < 0 || !st)
+        return dva_fail(ctx, DVA_EINPUT, "%s: a row (level %.17g) is not of "
+                        "this sweep", path, level);
+    dva_pareto_row *r = &rows[k];
+    r->status = strcmp(st, "optimal") == 0 ? DVA_ROW_OPTIMAL
+              : strcmp(st, "infeasible") == 0 ? DVA_ROW_INFEASIBLE : DVA_ROW_FAILED;
+    const char *msg = json_string_value(json_object_get(o, "message"));
+    set_message(r->message, sizeof r->message, msg ? msg : "");
+    r->objective = real_of(json_object_get(o, "objective"), NAN);
+    json_t *red = json_object_get(o, "reduction_pct"), *vars = json_object_get(o, "variables");
+    for (int j = 0; j < p->arm.n_segments; j++)
+        r->reduction[j] = real_of(json_object_get(red, p->arm.seg[j].joint), NAN);
+    r->fatigue_sf = real_of(json_object_get(o, "fatigue_sf"), INFINITY);
+    r->yield_sf = real_of(json_object_get(o, "yield_sf"), INFINITY);
+    r->max_angle_deg = real_of(json_object_get(o, "max_angle_deg"), NAN);
+    r->added_mass = real_of(json_object_get(o, "added_mass_kg"), NAN);
+    for (int i = 0; i < p->opt.n_var; i++)
+        r->x[i] = real_of(json_object_get(json_array_get(vars, i), "value"), NAN);
+    return DVA_OK;
+}
+
+dva_status dva_pareto_load_json(const char *path, const dva_problem *p,
+                                dva_pareto_row *rows, int *loaded,
+                                dva_ctx *ctx)
+{
+    json_error_t err;
+    *loaded = 0;
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return DVA_OK;
+    json_t *doc = json_loadf(f, 0, &err);
+    fclose(f);
+    if (!doc)
+        return dva_fail(ctx, DVA_EINPUT, "%s:%d: not a Pareto JSON file (%s)",
+                        path, err.line, err.text);
+    json_t *mine = sweep_json(p);
+    int same = json_equal(mine, json_object_get(doc, "sweep"))
+        && json_is_string(json_object_get(doc, "name"))
+        && strcmp(json_string_value(json_object_get(doc, "name")), p->name) == 0;
+    json_decref(mine);
+    dva_status st = same ? DVA_OK
+        : dva_fail(ctx, DVA_EINPUT, "%s: written for another problem or sweep; "
+                   "refusing to resume (remove it or use another -o DIR)", path);
+    size_t i;
+    json_t *o;
+    json_array_foreach(json_object_get(doc, "rows"), i, o) {
+        if (st)
+            break;
+        st = load_row(p, o, rows, path, ctx);
+        *loaded += !st;
+    }
+    json_decref(doc);
+    return st;
+}
+
+/* ---- parameter sweeps -------------------------------------------------- */
+
+int dva_sweep_parse_axis(const char *arg, dva_sweep_axis *ax, dva_ctx *ctx)
+{
+    char buf[1024], *eq, *parts[5], *save;
+    int np = 0;
+    snprintf(buf, sizeof buf, "%s", arg);
+    if (!(eq = strchr(buf, '=')) || !strchr(eq, ':'))
+        return 0;
+    *eq = '\0';
+    for (char *t = strtok_r(eq + 1, ":", &save); t && np < 5; t = strtok_r(NULL, ":", &save))
+        parts[np++] = t;
+    long n;
+    memset(ax, 0, sizeof *ax);
+    if ((np != 3 && np != 4) || dva_parse_double(parts[0], &ax->from)
+        || dva_parse_double(parts[1], &ax->to)
+        || dva_parse_int(parts[2], 2, 100000, &n)
+        || (np == 4 && strcmp(parts[3], "log") != 0)) {
+        dva_fail(ctx, DVA_EINPUT, "--set %s: expected KEY[,KEY]=FROM:TO:N[:log] "
+                 "with N >= 2", arg);
+        return -1;
+    }
+    ax->n = (int)n;
+    ax->log = np == 4;
+    if (ax->log && !(ax->from > 0 && ax->to > 0)) {
+        dva_fail(ctx, DVA_EINPUT, "--set %s: a log axis needs FROM, TO > 0", arg);
+        return -1;
+    }
+    for (char *t = strtok_r(buf, ",", &save); t; t = strtok_r(NULL, ",", &save)) {
+        if (ax->n_keys == DVA_SWEEP_MAX_KEYS || strlen(t) >= sizeof ax->keys[0]) {
+            dva_fail(ctx, DVA_EINPUT, "--set %s: at most %d keys of < 128 "
+                     "characters", arg, DVA_SWEEP_MAX_KEYS);
+            return -1;
+        }
+        strcpy(ax->keys[ax->n_keys++], t);
+    }
+    return 1;
+}
+
+double dva_sweep_value(const dva_sweep_axis *ax, int k)
+{
+    double t = (double)k / (ax->n - 1);
+    if (ax->log)
+        return exp(log(ax->from) + t * (log(ax->to) - log(ax->from)));
+    return ax->from + t * (ax->to - ax->from);
+}

@@ -1,0 +1,463 @@
+/* Unit tests for dva/absorber.h: physical (beam + tip block) absorbers.
+ *
+ * Every expected value is derived independently of the library: the
+ * paper's tables (Gebai et al. 2016, Tables 2-4, eq. 20 and 25, with the
+ * known deviations of the project's docs/MODEL.md copied here as numbers),
+ * or a closed form evaluated in the test from the Table 2 dimensions and
+ * eq. (24) material constants written out below (eq. 21-23, 3EI/a^3 for
+ * Euler-Bernoulli, the inverse of the pendulum frequency formula). */
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <gsl/gsl_errno.h>
+
+#include "dva/absorber.h"
+#include "dva/problem.h"
+#include "dva/strength.h"
+
+#ifndef DVA_SOURCE_ROOT
+#define DVA_SOURCE_ROOT "."
+#endif
+
+#define PI 3.14159265358979323846
+#define PHYSICAL DVA_SOURCE_ROOT "/problems/gebai2016-physical-dual.cfg"
+#define DUAL DVA_SOURCE_ROOT "/problems/gebai2016-dual.cfg"
+
+/* ---- the paper's numbers, copied (Table 2, eq. 24, Tables 3-4) --------- */
+
+static const double E_STEEL = 189.6e9, RHO_STEEL = 7800.0, RHO_CU = 8900.0;
+/* Table 2 (cm in the paper; m here): beam L x H x B, block L x H x B */
+static const double BEAM_L[2] = {0.090, 0.075}, BEAM_W[2] = {0.024, 0.018};
+static const double BEAM_T = 0.0003;
+static const double TIP_L[2] = {0.0224, 0.024}, TIP_W[2] = {0.023, 0.020},
+                    TIP_H[2] = {0.023, 0.020};
+/* eq. (25): mass positions as printed */
+static const double A_PAPER[2] = {0.0776, 0.0531};
+/* Table 3 and Table 4 */
+static const double MA_T3[2] = {0.105239, 0.085044};   /* kg */
+static const double KA_T3[2] = {0.3184, 0.2662};       /* N m / rad */
+static const double KAX_T4[2] = {52.78, 94.11};        /* N / m */
+/* eq. (20): the arm's first two natural frequencies */
+static const double F_ARM[2] = {3.564, 5.296};
+
+static void assert_close(double got, double want, double tol, const char *what)
+{
+    if (!(fabs(got - want) <= tol))
+        fail_msg("%s: got %.15g, want %.15g (diff %.3g, tol %.3g)", what, got,
+                 want, got - want, tol);
+}
+
+static void assert_rel(double got, double want, double rel, const char *what)
+{
+    assert_close(got, want, fabs(want) * rel, what);
+}
+
+static dva_problem *load_problem(const char *path)
+{
+    dva_problem *p = malloc(sizeof *p);
+    assert_non_null(p);
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    if (dva_problem_load(path, p, &ctx) != DVA_OK)
+        fail_msg("loading %s: %s", path, dva_ctx_message(&ctx));
+    return p;
+}
+
+static void use_model(dva_absorber *abs, const char *name)
+{
+    const dva_strength_stiffness_model *m = NULL;
+    assert_int_equal(dva_strength_stiffness_find(name, &m), 0);
+    assert_non_null(m);
+    abs->stiffness_model = m;
+}
+
+/* Hand formulas from the Table 2 numbers. */
+static double inertia_of(int i) { return BEAM_W[i] * pow(BEAM_T, 3) / 12.0; }
+static double tip_mass_of(int i) { return RHO_CU * TIP_L[i] * TIP_W[i] * TIP_H[i]; }
+static double beam_mass_of(int i) { return RHO_STEEL * BEAM_L[i] * BEAM_W[i] * BEAM_T; }
+
+/* eq. (23): k_x = 6EI / (a^2 (3L - a)); k_a = k_x a^2 (eq. 37). */
+static double ka_gebai(int i, double a)
+{
+    return 6 * E_STEEL * inertia_of(i) / (3 * BEAM_L[i] - a);
+}
+
+/* eq. (22) beam mode, rad/s */
+static double omega_beam(int i)
+{
+    return 3.5160 * sqrt(E_STEEL * inertia_of(i)
+                         / (beam_mass_of(i) * pow(BEAM_L[i], 3)));
+}
+
+/* eq. (21)-(23): the paper's Dunkerley frequency, Hz, at mass position a */
+static double dunkerley_gebai_hz(int i, double a)
+{
+    double wm2 = ka_gebai(i, a) / (tip_mass_of(i) * a * a);
+    double wb = omega_beam(i);
+    return 1.0 / sqrt(1.0 / (wb * wb) + 1.0 / wm2) / (2 * PI);
+}
+
+/* ---- Tables 3 and 4 from Table 2 ------------------------------------- */
+
+static void test_tables_3_4_from_table_2(void **state)
+{
+    (void)state;
+    dva_problem *p = load_problem(PHYSICAL);
+    assert_int_equal(p->n_abs, 2);
+    for (int i = 0; i < 2; i++) {
+        dva_absorber *abs = &p->abs[i];
+        assert_int_equal(abs->form, DVA_ABSORBER_BEAM);
+        assert_close(abs->mass_position, A_PAPER[i], 1e-12, "mass position");
+        use_model(abs, "gebai2016");
+        dva_pendulum pd;
+        dva_absorber_pendulum(abs, p->mat, &pd);
+        double a = A_PAPER[i];
+        /* the paper's tables (0.3-1.0 % off: docs/MODEL.md) */
+        assert_rel(pd.stiffness, KA_T3[i], 0.015, "k_a vs Table 3");
+        assert_rel(pd.stiffness / (pd.arm * pd.arm), KAX_T4[i], 0.015,
+                   "k_ax vs Table 4");
+        /* eq. (23) and (37) by hand */
+        assert_rel(pd.stiffness, ka_gebai(i, a), 1e-12, "k_a vs eq. (23)");
+        assert_close(pd.arm, a, 1e-15, "arm = mass position");
+        assert_close(pd.inertia, 0.0, 0.0, "point block");
+        assert_true(abs->use_beta);
+        assert_rel(pd.damping, 0.0002 * pd.stiffness, 1e-12, "c_a = 0.0002 k_a");
+        /* tip block: copper density x Table 2 volume, and Table 3's m_a */
+        assert_rel(pd.mass, tip_mass_of(i), 1e-12, "block mass by hand");
+        assert_rel(dva_absorber_tip_mass(abs, p->mat), tip_mass_of(i), 1e-12,
+                   "dva_absorber_tip_mass");
+        assert_rel(pd.mass, MA_T3[i], 0.005, "m_a vs Table 3");
+        /* Euler-Bernoulli: k_x = 3EI/a^3, so k_a = 3EI/a */
+        use_model(abs, "euler-bernoulli");
+        dva_absorber_pendulum(abs, p->mat, &pd);
+        assert_rel(pd.stiffness, 3 * E_STEEL * inertia_of(i) / a, 1e-12,
+                   "k_a Euler-Bernoulli");
+    }
+    /* the hand numbers themselves: 8900 kg/m^3 x 2.24 x 2.3 x 2.3 cm^3 */
+    assert_close(tip_mass_of(0), 0.10546144, 1e-10, "block 1 arithmetic");
+    assert_close(tip_mass_of(1), 0.08544, 1e-10, "block 2 arithmetic");
+    free(p);
+}
+
+/* ---- tuning ------------------------------------------------------------ */
+
+static void arm_modes(const dva_problem *p, double *f)
+{
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    if (dva_problem_arm_frequencies(p, f, &ctx) != DVA_OK)
+        fail_msg("arm frequencies: %s", dva_ctx_message(&ctx));
+    assert_close(f[0], F_ARM[0], 1e-3, "eq. (20) mode 1");
+    assert_close(f[1], F_ARM[1], 1e-3, "eq. (20) mode 2");
+}
+
+static dva_status tune(dva_absorber *abs, const dva_material *mats,
+                       const char *key, double lo, double hi, double hz,
+                       dva_tune_frequency kind, dva_ctx *ctx)
+{
+    dva_ctx_init(ctx);
+    return dva_absorber_tune(abs, mats, key, lo, hi, hz, kind, ctx);
+}
+
+/* The paper's way (eq. 21-23, Dunkerley) gives a3 = 7.70 cm, a5 = 5.28 cm
+ * (docs/MODEL.md, known inconsistency 2; the paper prints 7.76 and 5.31). */
+static void test_tune_paper_dunkerley(void **state)
+{
+    (void)state;
+    static const double a_want[2] = {0.0770, 0.0528};
+    dva_problem *p = load_problem(PHYSICAL);
+    double f[DVA_MAX_SEGMENTS];
+    arm_modes(p, f);
+    for (int i = 0; i < 2; i++) {
+        dva_absorber *abs = &p->abs[i];
+        use_model(abs, "gebai2016");
+        dva_ctx ctx;
+        dva_status st = tune(abs, p->mat, "mass_position", TIP_L[i] / 2,
+                             BEAM_L[i] - TIP_L[i] / 2, f[i], DVA_TUNE_DUNKERLEY,
+                             &ctx);
+        if (st != DVA_OK)
+            fail_msg("tune: %s", dva_ctx_message(&ctx));
+        /* 2-decimal rounding in cm: +-0.005 cm = 5e-5 m */
+        assert_close(abs->mass_position, a_want[i], 5e-5, "a3 / a5");
+        assert_rel(dva_absorber_frequency_hz(abs, p->mat, DVA_TUNE_DUNKERLEY),
+                   f[i], 1e-9, "tuned frequency on target");
+        /* eq. (21)-(23) by hand at the tuned position */
+        assert_rel(dunkerley_gebai_hz(i, abs->mass_position), f[i], 1e-9,
+                   "hand Dunkerley at the tuned position");
+    }
+    free(p);
+}
+
+/* Pendulum frequency, Euler-Bernoulli: f = sqrt(3EI/(m a^3)) / 2 pi, so
+ * a = (3EI / (m (2 pi f)^2))^(1/3) in closed form. */
+static void test_tune_pendulum_closed_form(void **state)
+{
+    (void)state;
+    dva_problem *p = load_problem(PHYSICAL);
+    double f[DVA_MAX_SEGMENTS];
+    arm_modes(p, f);
+    /* absorber 2 reaches mode 2; absorber 1 cannot reach mode 1 on its
+     * beam (see the unreachable test), so it gets 4.5 Hz */
+    const double target[2] = {4.5, f[1]};
+    for (int i = 0; i < 2; i++) {
+        dva_absorber *abs = &p->abs[i];
+        double w = 2 * PI * target[i];
+        double a = cbrt(3 * E_STEEL * inertia_of(i) / (tip_mass_of(i) * w * w));
+        assert_true(a > TIP_L[i] / 2 && a < BEAM_L[i] - TIP_L[i] / 2);
+        dva_ctx ctx;
+        dva_status st = tune(abs, p->mat, "mass_position", TIP_L[i] / 2,
+                             BEAM_L[i] - TIP_L[i] / 2, target[i],
+                             DVA_TUNE_PENDULUM, &ctx);
+        if (st != DVA_OK)
+            fail_msg("tune: %s", dva_ctx_message(&ctx));
+        assert_rel(abs->mass_position, a, 1e-9, "closed-form mass position");
+        assert_rel(dva_absorber_frequency_hz(abs, p->mat, DVA_TUNE_PENDULUM),
+                   target[i], 1e-9, "on target");
+        dva_pendulum pd;
+        dva_absorber_pendulum(abs, p->mat, &pd);
+        assert_rel(dva_pendulum_frequency_hz(&pd), target[i], 1e-9,
+                   "dva_pendulum_frequency_hz agrees");
+    }
+    /* the paper's stiffness model, pendulum frequency, on the arm modes:
+     * 6EI/(3L - a) = m w^2 a^2 checked by hand at the answer */
+    dva_problem *q = load_problem(PHYSICAL);
+    for (int i = 0; i < 2; i++) {
+        dva_absorber *abs = &q->abs[i];
+        use_model(abs, "gebai2016");
+        dva_ctx ctx;
+        if (tune(abs, q->mat, "mass_position", TIP_L[i] / 2,
+                 BEAM_L[i] - TIP_L[i] / 2, f[i], DVA_TUNE_PENDULUM, &ctx))
+            fail_msg("tune: %s", dva_ctx_message(&ctx));
+        double a = abs->mass_position, w = 2 * PI * f[i];
+        assert_rel(tip_mass_of(i) * w * w * a * a, ka_gebai(i, a), 1e-8,
+                   "eq. (23) balance at the tuned position");
+    }
+    free(q);
+    free(p);
+}
+
+/* beam.width and beam.thickness: k_a = 3 E w t^3 / (12 a), so for the
+ * pendulum frequency w = 4 m a^3 omega^2 / (E t^3) and
+ * t = (4 m a^3 omega^2 / (E w))^(1/3). */
+static void test_tune_width_thickness(void **state)
+{
+    (void)state;
+    dva_problem *p = load_problem(PHYSICAL);
+    double f[DVA_MAX_SEGMENTS];
+    arm_modes(p, f);
+    for (int i = 0; i < 2; i++) {
+        double om = 2 * PI * f[i], a = A_PAPER[i], m = tip_mass_of(i);
+        double w_want = 4 * m * a * a * a * om * om / (E_STEEL * pow(BEAM_T, 3));
+        double t_want = cbrt(4 * m * a * a * a * om * om / (E_STEEL * BEAM_W[i]));
+        dva_ctx ctx;
+
+        dva_problem *q = load_problem(PHYSICAL);
+        if (tune(&q->abs[i], q->mat, "beam.width", 1e-3, 0.1, f[i],
+                 DVA_TUNE_PENDULUM, &ctx))
+            fail_msg("tune width: %s", dva_ctx_message(&ctx));
+        assert_rel(q->abs[i].beam_width, w_want, 1e-9, "closed-form width");
+        assert_rel(dva_absorber_frequency_hz(&q->abs[i], q->mat,
+                                             DVA_TUNE_PENDULUM),
+                   f[i], 1e-9, "width: on target");
+        assert_close(q->abs[i].beam_thickness, BEAM_T, 0.0, "thickness untouched");
+        /* Dunkerley: the beam mode moves with the width too */
+        if (tune(&q->abs[i], q->mat, "beam.width", 1e-3, 0.1, f[i],
+                 DVA_TUNE_DUNKERLEY, &ctx))
+            fail_msg("tune width (Dunkerley): %s", dva_ctx_message(&ctx));
+        assert_rel(dva_absorber_frequency_hz(&q->abs[i], q->mat,
+                                             DVA_TUNE_DUNKERLEY),
+                   f[i], 1e-9, "width (Dunkerley): on target");
+        /* Dunkerley is a lower bound, so it needs a wider beam */
+        assert_true(q->abs[i].beam_width > w_want);
+        free(q);
+
+        q = load_problem(PHYSICAL);
+        if (tune(&q->abs[i], q->mat, "beam.thickness", 1e-5, 0.01, f[i],
+                 DVA_TUNE_PENDULUM, &ctx))
+            fail_msg("tune thickness: %s", dva_ctx_message(&ctx));
+        assert_rel(q->abs[i].beam_thickness, t_want, 1e-9, "closed-form thickness");
+        assert_rel(dva_absorber_frequency_hz(&q->abs[i], q->mat,
+                                             DVA_TUNE_PENDULUM),
+                   f[i], 1e-9, "thickness: on target");
+        assert_close(q->abs[i].beam_width, BEAM_W[i], 0.0, "width untouched");
+        if (tune(&q->abs[i], q->mat, "beam.thickness", 1e-5, 0.01, f[i],
+                 DVA_TUNE_DUNKERLEY, &ctx))
+            fail_msg("tune thickness (Dunkerley): %s", dva_ctx_message(&ctx));
+        assert_rel(dva_absorber_frequency_hz(&q->abs[i], q->mat,
+                                             DVA_TUNE_DUNKERLEY),
+                   f[i], 1e-9, "thickness (Dunkerley): on target");
+        free(q);
+    }
+    free(p);
+}
+
+/* Absorber 1 with Euler-Bernoulli stiffness cannot reach mode 1 by moving
+ * its block: the pendulum frequency sqrt(3EI/(m a^3))/2pi at the far end of
+ * the beam (a = L - tip/2 = 7.88 cm) is 3.883 Hz > 3.564 Hz. */
+static void test_tune_unreachable(void **state)
+{
+    (void)state;
+    dva_problem *p = load_problem(PHYSICAL);
+    double f[DVA_MAX_SEGMENTS];
+    arm_modes(p, f);
+    dva_absorber *abs = &p->abs[0];
+    double lo = TIP_L[0] / 2, hi = BEAM_L[0] - TIP_L[0] / 2;
+    double k3 = 3 * E_STEEL * inertia_of(0), m = tip_mass_of(0);
+    double f_lo = sqrt(k3 / (m * lo * lo * lo)) / (2 * PI);
+    double f_hi = sqrt(k3 / (m * hi * hi * hi)) / (2 * PI);
+    assert_true(f_hi > f[0]);
+    dva_ctx ctx;
+    assert_int_equal(tune(abs, p->mat, "mass_position", lo, hi, f[0],
+                          DVA_TUNE_PENDULUM, &ctx),
+                     DVA_EINPUT);
+    const char *msg = dva_ctx_message(&ctx);
+    char want[64];
+    snprintf(want, sizeof want, "%.6g to %.6g Hz", f_lo, f_hi);
+    if (!strstr(msg, want))
+        fail_msg("message \"%s\" lacks the reachable range \"%s\"", msg, want);
+    snprintf(want, sizeof want, "%.6g", f[0]);
+    assert_non_null(strstr(msg, want));
+    assert_non_null(strstr(msg, "absorber1"));
+    assert_non_null(strstr(msg, "mass_position"));
+    /* not a tunable key, and a pendulum-form absorber */
+    assert_int_equal(tune(abs, p->mat, "tip.length", 0.001, 0.05, f[0],
+                          DVA_TUNE_PENDULUM, &ctx),
+                     DVA_EINPUT);
+    assert_non_null(strstr(dva_ctx_message(&ctx), "tip.length"));
+    dva_problem *q = load_problem(DUAL);
+    assert_int_equal(tune(&q->abs[0], q->mat, "mass_position", 0.01, 0.1, f[0],
+                          DVA_TUNE_PENDULUM, &ctx),
+                     DVA_EINPUT);
+    free(q);
+    free(p);
+}
+
+/* docs/MODEL.md, known inconsistency 2: absorber 1 at a = 7.70 cm (the
+ * paper's tuning) built
+ * with Euler-Bernoulli stiffness sits at about 3.98 Hz (Dunkerley), not
+ * 3.564 Hz; its pendulum frequency is sqrt(3EI/(m a^3))/2pi. */
+static void test_model_item2_detuned(void **state)
+{
+    (void)state;
+    dva_problem *p = load_problem(PHYSICAL);
+    dva_absorber *abs = &p->abs[0];
+    assert_non_null(abs->stiffness_model);
+    assert_string_equal(abs->stiffness_model->name, "euler-bernoulli");
+    abs->mass_position = 0.0770;
+    double fd = dva_absorber_frequency_hz(abs, p->mat, DVA_TUNE_DUNKERLEY);
+    assert_close(fd, 3.98, 0.01, "MODEL.md inconsistency 2");
+    double a = 0.0770;
+    double fp = sqrt(3 * E_STEEL * inertia_of(0) / (tip_mass_of(0) * a * a * a))
+              / (2 * PI);
+    assert_rel(dva_absorber_frequency_hz(abs, p->mat, DVA_TUNE_PENDULUM), fp,
+               1e-12, "pendulum frequency closed form");
+    double wb = omega_beam(0), wp = 2 * PI * fp;
+    assert_rel(fd, 1.0 / sqrt(1.0 / (wb * wb) + 1.0 / (wp * wp)) / (2 * PI),
+               1e-12, "Dunkerley closed form");
+    free(p);
+}
+
+/* ---- dva_absorber_field ---------------------------------------------- */
+
+static void check_field(dva_absorber *abs, const char *key, const double *member)
+{
+    double *x = dva_absorber_field(abs, key);
+    if (x != member)
+        fail_msg("key %s: pointer %p, member at %p", key, (void *)x,
+                 (const void *)member);
+    *x = 1234.5678;
+    assert_true(*member == 1234.5678);
+}
+
+static void test_field_beam(void **state)
+{
+    (void)state;
+    dva_problem *p = load_problem(PHYSICAL);
+    dva_absorber *a = &p->abs[0];
+    assert_true(a->use_beta);
+    assert_true(a->tip_material >= 0);
+    check_field(a, "position", &a->position);
+    check_field(a, "beam.length", &a->beam_length);
+    check_field(a, "beam.width", &a->beam_width);
+    check_field(a, "beam.thickness", &a->beam_thickness);
+    check_field(a, "tip.length", &a->tip_length);
+    check_field(a, "tip.width", &a->tip_width);
+    check_field(a, "tip.height", &a->tip_height);
+    check_field(a, "mass_position", &a->mass_position);
+    check_field(a, "beta", &a->beta);
+    /* beta in use: damping is refused, and the other way round */
+    assert_null(dva_absorber_field(a, "damping"));
+    a->use_beta = 0;
+    assert_null(dva_absorber_field(a, "beta"));
+    check_field(a, "damping", &a->damping);
+    /* a block given by material has no tip.mass; given by mass it has */
+    assert_null(dva_absorber_field(a, "tip.mass"));
+    a->tip_material = -1;
+    check_field(a, "tip.mass", &a->tip_mass);
+    /* the other form's keys and unknown keys */
+    assert_null(dva_absorber_field(a, "pendulum.mass"));
+    assert_null(dva_absorber_field(a, "pendulum.stiffness"));
+    assert_null(dva_absorber_field(a, "stiffness"));
+    assert_null(dva_absorber_field(a, "beam"));
+    assert_null(dva_absorber_field(a, ""));
+    free(p);
+}
+
+static void test_field_pendulum(void **state)
+{
+    (void)state;
+    dva_problem *p = load_problem(DUAL);
+    dva_absorber *a = &p->abs[1];
+    assert_int_equal(a->form, DVA_ABSORBER_PENDULUM);
+    assert_true(a->use_beta);
+    /* the file's values read through the pointers (Table 3) */
+    assert_close(*dva_absorber_field(a, "pendulum.mass"), MA_T3[1], 0.0, "mass");
+    assert_close(*dva_absorber_field(a, "pendulum.stiffness"), KA_T3[1], 0.0,
+                 "stiffness");
+    check_field(a, "position", &a->position);
+    check_field(a, "pendulum.mass", &a->mass);
+    check_field(a, "pendulum.arm", &a->arm);
+    check_field(a, "pendulum.stiffness", &a->stiffness);
+    check_field(a, "pendulum.inertia", &a->inertia);
+    check_field(a, "pendulum.beta", &a->beta);
+    assert_null(dva_absorber_field(a, "pendulum.damping"));
+    a->use_beta = 0;
+    assert_null(dva_absorber_field(a, "pendulum.beta"));
+    check_field(a, "pendulum.damping", &a->damping);
+    assert_null(dva_absorber_field(a, "beam.length"));
+    assert_null(dva_absorber_field(a, "mass_position"));
+    assert_null(dva_absorber_field(a, "mass"));
+    assert_null(dva_absorber_field(a, "beta"));
+    /* the names listed for messages include every key checked above */
+    const char *names = dva_absorber_field_names(DVA_ABSORBER_PENDULUM);
+    assert_non_null(strstr(names, "pendulum.inertia"));
+    assert_null(strstr(names, "beam."));
+    names = dva_absorber_field_names(DVA_ABSORBER_BEAM);
+    assert_non_null(strstr(names, "mass_position"));
+    assert_null(strstr(names, "pendulum."));
+    free(p);
+}
+
+int main(void)
+{
+    gsl_set_error_handler_off();
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_tables_3_4_from_table_2),
+        cmocka_unit_test(test_tune_paper_dunkerley),
+        cmocka_unit_test(test_tune_pendulum_closed_form),
+        cmocka_unit_test(test_tune_width_thickness),
+        cmocka_unit_test(test_tune_unreachable),
+        cmocka_unit_test(test_model_item2_detuned),
+        cmocka_unit_test(test_field_beam),
+        cmocka_unit_test(test_field_pendulum),
+    };
+    return cmocka_run_group_tests_name("absorber", tests, NULL, NULL);
+}

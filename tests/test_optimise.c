@@ -1,0 +1,552 @@
+/* Unit tests for dva/optimise.h. Every expected value is derived in the test
+ * itself: a fine grid search over the design box, a re-analysis of the
+ * reported design after a file round trip, a brute-force frequency loop, or
+ * a hand computation of masses. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include <complex.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include <gsl/gsl_errno.h>
+
+#include "dva/analysis.h"
+#include "dva/optimise.h"
+#include "dva/problem.h"
+#include "dva/response.h"
+
+#define SINGLE DVA_SOURCE_ROOT "/tests/data/single-absorber.cfg"
+#define DESIGN DVA_SOURCE_ROOT "/problems/gebai2016-design.cfg"
+
+static void assert_close(double got, double want, double tol)
+{
+    if (!(fabs(got - want) <= tol))
+        fail_msg("got %.15g, want %.15g (tol %.3g)", got, want, tol);
+}
+
+static dva_problem *load(const char *path)
+{
+    dva_problem *p = malloc(sizeof *p);
+    dva_ctx ctx;
+    assert_non_null(p);
+    dva_ctx_init(&ctx);
+    if (dva_problem_load(path, p, &ctx) != DVA_OK)
+        fail_msg("%s: %s", path, dva_ctx_message(&ctx));
+    return p;
+}
+
+static dva_opt_result *run(const dva_problem *p, int threads)
+{
+    dva_opt_result *r = calloc(1, sizeof *r);
+    dva_opt_options o = {.threads = threads};
+    dva_ctx ctx;
+    assert_non_null(r);
+    dva_ctx_init(&ctx);
+    if (dva_optimise_run(p, &o, r, &ctx) != DVA_OK)
+        fail_msg("dva_optimise_run: %s", dva_ctx_message(&ctx));
+    assert_int_equal(r->n_starts, p->opt.starts);
+    assert_in_range(r->best, 0, r->n_starts - 1);
+    return r;
+}
+
+static void result_free(dva_opt_result *r)
+{
+    dva_opt_result_clear(r);
+    free(r);
+}
+
+/* Objective and feasibility (every c <= 0) at x. */
+static int eval_at(const dva_problem *p, const double *x, double *f, double *c,
+                   int *n_con)
+{
+    double cc[DVA_MAX_CONSTRAINTS];
+    int n = 0;
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    if (!c)
+        c = cc;
+    if (dva_optimise_evaluate(p, x, f, c, &n, &ctx) != DVA_OK)
+        fail_msg("dva_optimise_evaluate: %s", dva_ctx_message(&ctx));
+    if (n_con)
+        *n_con = n;
+    for (int k = 0; k < n; k++)
+        if (!(c[k] <= 0.0))
+            return 0;
+    return 1;
+}
+
+/* ---- 1. two variables: the optimiser against a fine grid ------------- */
+
+typedef struct {
+    double lo[2], hi[2], h[2];
+    int n;
+    double best, x[2];
+    int found;
+} grid2;
+
+/* Best feasible point of an n x n grid over [lo, hi] (bounds included). */
+static void grid_search(const dva_problem *p, grid2 *g)
+{
+    g->found = 0;
+    g->best = -INFINITY;
+    for (int d = 0; d < 2; d++)
+        g->h[d] = (g->hi[d] - g->lo[d]) / (g->n - 1);
+    for (int i = 0; i < g->n; i++)
+        for (int j = 0; j < g->n; j++) {
+            double x[2] = {i == g->n - 1 ? g->hi[0] : g->lo[0] + i * g->h[0],
+                           j == g->n - 1 ? g->hi[1] : g->lo[1] + j * g->h[1]};
+            double f;
+            if (eval_at(p, x, &f, NULL, NULL) && f > g->best) {
+                g->best = f;
+                g->x[0] = x[0];
+                g->x[1] = x[1];
+                g->found = 1;
+            }
+        }
+}
+
+/* A finer grid over +-2 cells of g's best, clipped to the variable bounds. */
+static void refine(const dva_problem *p, const grid2 *g, grid2 *fine, int n)
+{
+    for (int d = 0; d < 2; d++) {
+        fine->lo[d] = fmax(p->opt.var[d].min, g->x[d] - 2 * g->h[d]);
+        fine->hi[d] = fmin(p->opt.var[d].max, g->x[d] + 2 * g->h[d]);
+    }
+    fine->n = n;
+    grid_search(p, fine);
+}
+
+/* The single-absorber problem (block position and beta free, fatigue
+ * factor >= 1.5): the optimum has the fatigue limit and beta's upper bound
+ * both active, a vertex of the feasible set, so it is unique. */
+static void test_matches_fine_grid(void **state)
+{
+    (void)state;
+    dva_problem *p = load(SINGLE);
+    assert_int_equal(p->opt.n_var, 2);
+    grid2 g0 = {.lo = {p->opt.var[0].min, p->opt.var[1].min},
+                .hi = {p->opt.var[0].max, p->opt.var[1].max}, .n = 400};
+    grid2 g1, g2;
+    grid_search(p, &g0);
+    assert_true(g0.found);
+    refine(p, &g0, &g1, 101);
+    refine(p, &g1, &g2, 101);
+    assert_true(g2.found);
+    assert_true(g2.best >= g1.best && g1.best >= g0.best);
+    print_message("grid stages: %.10g (%.8g, %.8g); %.10g (%.8g, %.8g)\n",
+                  g0.best, g0.x[0], g0.x[1], g1.best, g1.x[0], g1.x[1]);
+    print_message("grid: %.10g at (%.8g, %.8g), cell (%.2g, %.2g)\n", g2.best,
+                  g2.x[0], g2.x[1], g2.h[0], g2.h[1]);
+
+    /* Local slope of the objective around the grid optimum (its feasible
+     * or not neighbours one final cell away): how much better than the
+     * grid's best a point within one cell may be. */
+    double slack = 0.0;
+    for (int d = 0; d < 2; d++)
+        for (int s = -1; s <= 1; s += 2) {
+            double x[2] = {g2.x[0], g2.x[1]}, f;
+            x[d] = fmin(p->opt.var[d].max, fmax(p->opt.var[d].min,
+                                                x[d] + s * g2.h[d]));
+            eval_at(p, x, &f, NULL, NULL);
+            slack = fmax(slack, fabs(f - g2.best));
+        }
+
+    dva_opt_result *r = run(p, 1);
+    const dva_start_result *b = &r->starts[r->best];
+    print_message("optimiser: %.10g at (%.8g, %.8g), %d optima, slack %.2g\n",
+                  b->objective, b->x[0], b->x[1], r->n_optima, slack);
+    assert_true(r->feasible);
+    assert_true(b->feasible);
+    /* no worse than any feasible grid point (the optimiser's safety margin
+     * of at most 1e-7 on the scaled constraint costs some 1e-6 percent) */
+    assert_true(b->objective >= g2.best - 1e-5);
+    /* and no better than the grid's best allows within one fine cell */
+    assert_true(b->objective <= g2.best + 2 * slack + 1e-9);
+    /* the same design to 1e-4 of each variable's range (the final grid's
+     * cells are some 1e-6 of the range; along the active fatigue limit the
+     * best grid point may sit a few cells off the vertex) */
+    for (int d = 0; d < 2; d++)
+        assert_close(b->x[d], g2.x[d], 1e-4 * (p->opt.var[d].max - p->opt.var[d].min));
+    /* the reported objective is the evaluator's at the reported x */
+    double f;
+    assert_true(eval_at(p, b->x, &f, NULL, NULL));
+    assert_true(f == b->objective);
+    /* the best optimum is the best start's */
+    assert_true(r->n_optima >= 1);
+    assert_true(r->optima[0].objective == b->objective);
+    result_free(r);
+    free(p);
+}
+
+/* ---- 2. the reported optimum is feasible when re-analysed -------------- */
+
+static void test_best_feasible_reanalysed(void **state)
+{
+    (void)state;
+    dva_problem *p = load(DESIGN);
+    p->opt.starts = 8;
+    dva_opt_result *r = run(p, 0);
+    assert_true(r->feasible);
+    const dva_start_result *b = &r->starts[r->best];
+
+    dva_problem *bp = malloc(sizeof *bp), *q = malloc(sizeof *q);
+    dva_analysis *a = malloc(sizeof *a), *a2 = malloc(sizeof *a2);
+    double c[DVA_MAX_CONSTRAINTS];
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    assert_true(bp && q && a && a2);
+    if (dva_optimise_best(p, r, bp, a, c, &ctx) != DVA_OK)
+        fail_msg("dva_optimise_best: %s", dva_ctx_message(&ctx));
+    for (int k = 0; k < r->n_con; k++)
+        if (!(c[k] <= 0.0))
+            fail_msg("constraint %s: %g", r->con_name[k], c[k]);
+
+    /* write the best design, load it back, analyse it afresh */
+    char path[] = "/tmp/dva-test-optimise-XXXXXX";
+    int fd = mkstemp(path);
+    assert_true(fd >= 0);
+    FILE *f = fdopen(fd, "w");
+    assert_non_null(f);
+    assert_int_equal(dva_problem_write(bp, f, &ctx), DVA_OK);
+    assert_int_equal(fclose(f), 0);
+    if (dva_problem_load(path, q, &ctx) != DVA_OK)
+        fail_msg("reload: %s", dva_ctx_message(&ctx));
+    unlink(path);
+    if (dva_analysis_run(q, a2, &ctx) != DVA_OK)
+        fail_msg("analysis: %s", dva_ctx_message(&ctx));
+
+    /* the file holds the reported design exactly */
+    for (int k = 0; k < p->opt.n_var; k++) {
+        const dva_variable *v = &p->opt.var[k];
+        double got = *dva_absorber_field(&q->abs[v->absorber], v->key);
+        if (got != b->x[k])
+            fail_msg("%s: %.17g written, %.17g reported", v->key, got, b->x[k]);
+    }
+    const dva_limits *L = &q->opt.limits;
+    assert_true(L->has_fatigue_sf_min && L->has_yield_sf_min);
+    for (int i = 0; i < q->n_abs; i++) {
+        const dva_absorber *ab = &q->abs[i];
+        const dva_absorber_result *ar = &a2->abs[i];
+        assert_true(ar->has_beam);
+        if (!(ar->fatigue_sf >= L->fatigue_sf_min))
+            fail_msg("%s fatigue_sf %.17g < %g", ab->name, ar->fatigue_sf,
+                     L->fatigue_sf_min);
+        if (!(ar->yield_sf >= L->yield_sf_min))
+            fail_msg("%s yield_sf %.17g < %g", ab->name, ar->yield_sf,
+                     L->yield_sf_min);
+        /* the block lies on the beam, the beam on its host */
+        assert_true(ab->mass_position - ab->tip_length / 2 >= 0.0);
+        assert_true(ab->mass_position + ab->tip_length / 2 <= ab->beam_length);
+        assert_true(ab->position + ab->beam_length
+                    <= q->arm.seg[ab->segment].length);
+        /* the same figures as dva_optimise_best's own analysis */
+        assert_true(ar->fatigue_sf == a->abs[i].fatigue_sf);
+    }
+    double red = a2->resp.reduction[q->opt.joint];
+    if (red != b->objective)
+        fail_msg("re-analysed reduction %.17g, reported %.17g", red, b->objective);
+    assert_true(a->resp.reduction[p->opt.joint] == b->objective);
+
+    free(bp);
+    free(q);
+    free(a);
+    free(a2);
+    result_free(r);
+    free(p);
+}
+
+/* ---- 3. the same outcome for any thread count ------------------------ */
+
+static void test_threads_deterministic(void **state)
+{
+    (void)state;
+    dva_problem *p = load(DESIGN);
+    dva_opt_result *r1 = run(p, 1);
+    for (int t = 2; t <= 3; t++) {
+        dva_opt_result *rt = run(p, t);
+        assert_int_equal(rt->n_starts, r1->n_starts);
+        assert_memory_equal(rt->starts, r1->starts,
+                            sizeof(dva_start_result) * r1->n_starts);
+        assert_int_equal(rt->best, r1->best);
+        assert_int_equal(rt->feasible, r1->feasible);
+        assert_int_equal(rt->evaluations, r1->evaluations);
+        assert_int_equal(rt->n_optima, r1->n_optima);
+        assert_memory_equal(rt->optima, r1->optima,
+                            sizeof(dva_local_optimum) * r1->n_optima);
+        result_free(rt);
+    }
+    /* the starts do not all end alike, or the comparison says little */
+    int differ = 0;
+    for (int s = 1; s < r1->n_starts; s++)
+        differ += r1->starts[s].evaluations != r1->starts[0].evaluations;
+    assert_true(differ > 0);
+    result_free(r1);
+    free(p);
+}
+
+/* ---- 4. contradictory constraints ------------------------------------ */
+
+static void check_infeasible(const dva_problem *p, const char *name)
+{
+    dva_opt_result *r = run(p, 1);
+    const dva_start_result *b = &r->starts[r->best];
+    assert_int_equal(r->feasible, 0);
+    for (int s = 0; s < r->n_starts; s++)
+        assert_int_equal(r->starts[s].feasible, 0);
+    assert_in_range(b->worst, 0, r->n_con - 1);
+    assert_true(b->violation > 0.0);
+    if (!strstr(r->con_name[b->worst], name) || !strstr(r->least_violated, name))
+        fail_msg("least violated \"%s\" (%s), want \"%s\"", r->least_violated,
+                 r->con_name[b->worst], name);
+    /* re-evaluated: that constraint is the worst and is violated */
+    double f, c[DVA_MAX_CONSTRAINTS];
+    int n;
+    assert_false(eval_at(p, b->x, &f, c, &n));
+    assert_int_equal(n, r->n_con);
+    assert_true(c[b->worst] == b->violation);
+    print_message("%s\n", r->least_violated);
+    for (int k = 0; k < n; k++)
+        assert_true(c[k] <= c[b->worst]);
+    result_free(r);
+}
+
+static void test_infeasible_yield(void **state)
+{
+    (void)state;
+    dva_problem *p = load(SINGLE);
+    p->opt.limits.has_yield_sf_min = 1;
+    p->opt.limits.yield_sf_min = 1e6;
+    /* no point of a 40 x 40 grid meets it */
+    for (int i = 0; i < 40; i++)
+        for (int j = 0; j < 40; j++) {
+            double x[2], f;
+            for (int d = 0; d < 2; d++)
+                x[d] = p->opt.var[d].min
+                     + (p->opt.var[d].max - p->opt.var[d].min) * (d ? j : i) / 39;
+            assert_false(eval_at(p, x, &f, NULL, NULL));
+        }
+    check_infeasible(p, "yield_sf");
+    free(p);
+}
+
+static void test_infeasible_mass(void **state)
+{
+    (void)state;
+    dva_problem *p = load(SINGLE);
+    /* device + copper block + steel beam, none of them a variable here */
+    double fixed = 0.052 + 8900.0 * 0.0224 * 0.023 * 0.023
+                 + 7800.0 * 0.090 * 0.024 * 0.0003;
+    assert_close(dva_optimise_added_mass(p), fixed, 1e-12);
+    p->opt.limits.has_max_added_mass = 1;
+    p->opt.limits.max_added_mass = 0.1;
+    check_infeasible(p, "added mass");
+    free(p);
+}
+
+/* ---- 5. seeds --------------------------------------------------------- */
+
+static void test_seed(void **state)
+{
+    (void)state;
+    dva_problem *p = load(SINGLE);
+    /* same seed, same run */
+    dva_opt_result *a = run(p, 1), *a2 = run(p, 1);
+    assert_memory_equal(a->starts, a2->starts, sizeof(dva_start_result) * a->n_starts);
+    result_free(a2);
+    /* other seeds: the same best design */
+    for (unsigned long seed = 2; seed <= 3; seed++) {
+        p->opt.seed = seed;
+        dva_opt_result *b = run(p, 1);
+        assert_true(b->feasible);
+        assert_close(b->starts[b->best].objective, a->starts[a->best].objective,
+                     1e-7 * fabs(a->starts[a->best].objective));
+        for (int k = 0; k < 2; k++)
+            assert_close(b->starts[b->best].x[k], a->starts[a->best].x[k],
+                         1e-6 * (p->opt.var[k].max - p->opt.var[k].min));
+        result_free(b);
+    }
+    result_free(a);
+
+    /* Start points: a local search cut short at 20 evaluations ends near
+     * where it began. Start 0 is the file's design under any seed; the
+     * others move with the seed, and repeat with it. */
+    strcpy(p->opt.algorithm, "LN_COBYLA");
+    p->opt.max_evaluations = 20L * p->opt.starts;
+    dva_opt_result *s[3];
+    for (int k = 0; k < 3; k++) {
+        p->opt.seed = k == 2 ? 1 : (unsigned long)k + 1;
+        s[k] = run(p, 1);
+    }
+    assert_memory_equal(s[0]->starts, s[2]->starts,
+                        sizeof(dva_start_result) * s[0]->n_starts);
+    assert_memory_equal(&s[0]->starts[0], &s[1]->starts[0], sizeof(dva_start_result));
+    for (int i = 1; i < s[0]->n_starts; i++)
+        if (s[0]->starts[i].x[0] == s[1]->starts[i].x[0]
+            && s[0]->starts[i].x[1] == s[1]->starts[i].x[1])
+            fail_msg("start %d ends at the same point under seeds 1 and 2", i);
+    for (int k = 0; k < 3; k++)
+        result_free(s[k]);
+    free(p);
+}
+
+/* ---- 6. subproblems --------------------------------------------------- */
+
+static void test_subproblem(void **state)
+{
+    (void)state;
+    dva_problem *p = load(DESIGN), *sub = malloc(sizeof *sub);
+    dva_analysis *an = malloc(sizeof *an);
+    assert_true(sub && an);
+    assert_int_equal(p->n_abs, 2);
+    assert_int_equal(p->opt.n_var, 8);
+    for (int keep = 0; keep < 2; keep++) {
+        int mask[2] = {keep == 0, keep == 1};
+        dva_optimise_subproblem(p, mask, sub);
+        assert_int_equal(sub->n_abs, 1);
+        assert_memory_equal(&sub->abs[0], &p->abs[keep], sizeof(dva_absorber));
+        assert_int_equal(sub->opt.n_var, 4);
+        for (int k = 0; k < 4; k++) {
+            const dva_variable *v = &sub->opt.var[k], *w = &p->opt.var[4 * keep + k];
+            assert_int_equal(w->absorber, keep);
+            assert_int_equal(v->absorber, 0);
+            assert_string_equal(v->key, w->key);
+            assert_true(v->min == w->min && v->max == w->max);
+        }
+        /* it evaluates as a one-absorber problem: 2 limits + 3 geometry
+         * constraints, the objective that of its own analysis */
+        double x[4], f;
+        int n;
+        for (int k = 0; k < 4; k++)
+            x[k] = *dva_absorber_field(&sub->abs[0], sub->opt.var[k].key);
+        eval_at(sub, x, &f, NULL, &n);
+        assert_int_equal(n, 5);
+        dva_ctx ctx;
+        dva_ctx_init(&ctx);
+        assert_int_equal(dva_analysis_run(sub, an, &ctx), DVA_OK);
+        assert_close(f, an->resp.reduction[sub->opt.joint], 1e-9);
+    }
+    free(an);
+    free(sub);
+    free(p);
+}
+
+/* ---- 7. added mass ---------------------------------------------------- */
+
+static void test_added_mass(void **state)
+{
+    (void)state;
+    dva_problem *p = load(DESIGN), *q = malloc(sizeof *q);
+    assert_non_null(q);
+    double blocks = 8900.0 * (0.0224 * 0.023 * 0.023 + 0.024 * 0.020 * 0.020);
+    double beams = 7800.0 * (0.090 * 0.024 * 0.0003 + 0.075 * 0.018 * 0.0003);
+    assert_close(dva_optimise_added_mass(p), 0.052 + blocks + beams, 1e-12);
+    /* a design moves the beams' mass only */
+    double x[8] = {0.1, 0.03, 0.05, 0.01, 0.05, 0.01, 0.03, 0.01};
+    dva_optimise_apply(p, x, q);
+    beams = 7800.0 * (0.1 * 0.03 * 0.0003 + 0.05 * 0.01 * 0.0003);
+    assert_close(dva_optimise_added_mass(q), 0.052 + blocks + beams, 1e-12);
+    /* no absorber, no device */
+    q->n_abs = 0;
+    assert_close(dva_optimise_added_mass(q), 0.0, 0.0);
+    free(q);
+    free(p);
+}
+
+/* ---- 8. the band measure ---------------------------------------------- */
+
+/* Worst reduction over the band, by brute force with dva_eval_solve. */
+static double band_brute(const dva_problem *p, const dva_system *sys)
+{
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    dva_eval *ev = dva_eval_create(sys, &ctx);
+    if (!ev)
+        fail_msg("dva_eval_create: %s", dva_ctx_message(&ctx));
+    int j = p->opt.joint, n = p->opt.band_points;
+    double hw = p->opt.band_half_width_hz, worst = INFINITY;
+    for (int k = 0; k < sys->exc.n_freq; k++)
+        for (int m = 0; m < n; m++) {
+            double w = sys->exc.omega[k] + 2 * M_PI * hw * (2.0 * m / (n - 1) - 1.0);
+            double complex x0[DVA_MAX_SEGMENTS], x[DVA_MAX_DOF];
+            assert_int_equal(dva_eval_solve(ev, w, sys->exc.force[k], x0, x, &ctx),
+                             DVA_OK);
+            worst = fmin(worst, 100.0 * (1.0 - cabs(x[j]) / cabs(x0[j])));
+        }
+    dva_eval_destroy(ev);
+    return worst;
+}
+
+static void check_band(const char *path)
+{
+    dva_problem *p = load(path);
+    dva_system *sys = malloc(sizeof *sys);
+    dva_analysis *an = malloc(sizeof *an);
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    assert_true(sys && an);
+    double x[DVA_MAX_VARIABLES], fb;
+    for (int k = 0; k < p->opt.n_var; k++)
+        x[k] = *dva_absorber_field(&p->abs[p->opt.var[k].absorber],
+                                   p->opt.var[k].key);
+    assert_int_equal(dva_problem_system(p, sys, &ctx), DVA_OK);
+    assert_int_equal(dva_analysis_run(p, an, &ctx), DVA_OK);
+    assert_true(sys->exc.n_freq >= 2);
+    int j = p->opt.joint;
+
+    p->opt.measure = DVA_MEASURE_BAND;
+    assert_int_equal(p->opt.band_points % 2, 1);
+    eval_at(p, x, &fb, NULL, NULL);
+    /* the band holds each excitation frequency: no better than the
+     * reduction there (from the analysis's own response) */
+    for (int k = 0; k < an->resp.n_freq; k++) {
+        double single = 100.0 * (1.0 - cabs(an->resp.X[k][j])
+                                 / cabs(an->resp.X0[k][j]));
+        if (!(fb <= single + 1e-9))
+            fail_msg("%s: band %.12g > %.12g at %g Hz", path, fb, single,
+                     an->exc_hz[k]);
+    }
+    assert_close(fb, band_brute(p, sys), 1e-9);
+    print_message("%s: band %.10g, at the excitation frequencies %.10g, %.10g\n",
+                  path, fb, 100.0 * (1.0 - cabs(an->resp.X[0][j]) / cabs(an->resp.X0[0][j])),
+                  100.0 * (1.0 - cabs(an->resp.X[1][j]) / cabs(an->resp.X0[1][j])));
+
+    /* an even band (centre left out), wider */
+    p->opt.band_points = 4;
+    p->opt.band_half_width_hz = 0.5;
+    eval_at(p, x, &fb, NULL, NULL);
+    assert_close(fb, band_brute(p, sys), 1e-9);
+    free(an);
+    free(sys);
+    free(p);
+}
+
+static void test_band_measure(void **state)
+{
+    (void)state;
+    check_band(SINGLE);
+    check_band(DESIGN);
+}
+
+int main(void)
+{
+    gsl_set_error_handler_off();
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_matches_fine_grid),
+        cmocka_unit_test(test_best_feasible_reanalysed),
+        cmocka_unit_test(test_threads_deterministic),
+        cmocka_unit_test(test_infeasible_yield),
+        cmocka_unit_test(test_infeasible_mass),
+        cmocka_unit_test(test_seed),
+        cmocka_unit_test(test_subproblem),
+        cmocka_unit_test(test_added_mass),
+        cmocka_unit_test(test_band_measure),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

@@ -1,0 +1,393 @@
+/* Unit tests for dva/plot.h: the scripts written, and, when gnuplot is on
+ * PATH, the SVG and PNG it renders from them. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "dva/plot.h"
+
+/* A fresh temporary directory per test (state). */
+static int make_dir(void **state)
+{
+    char *dir = strdup("/tmp/dva-test-plot-XXXXXX");
+    if (!dir || !mkdtemp(dir)) {
+        free(dir);
+        return -1;
+    }
+    *state = dir;
+    return 0;
+}
+
+/* Remove the files the tests write, then the directory. */
+static int remove_dir(void **state)
+{
+    static const char *const names[] = {
+        "frf.csv", "frf.gp", "frf.svg", "frf.png", "pareto.csv", "pareto.gp",
+        "pareto.svg", "pareto.png", "sweep.csv", "sweep.gp", "sweep.svg",
+        "sweep.png", "bad.gp", "bad.svg", "none.csv", "none.gp", "none.svg",
+        "none.png"};
+    char path[4096];
+    for (size_t i = 0; i < sizeof names / sizeof *names; i++) {
+        snprintf(path, sizeof path, "%s/%s", (char *)*state, names[i]);
+        remove(path);
+    }
+    rmdir(*state);
+    free(*state);
+    return 0;
+}
+
+static void join(char *out, const char *dir, const char *name)
+{
+    snprintf(out, 4096, "%s/%s", dir, name);
+}
+
+static void write_text(const char *path, const char *text)
+{
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fputs(text, f);
+    assert_int_equal(fclose(f), 0);
+}
+
+/* The whole file, NUL-terminated (caller frees). */
+static char *slurp(const char *path, long *size)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        fail_msg("%s: missing", path);
+    fseek(f, 0, SEEK_END);
+    long n = ftell(f);
+    rewind(f);
+    char *buf = malloc((size_t)n + 1);
+    assert_non_null(buf);
+    assert_int_equal(fread(buf, 1, (size_t)n, f), (size_t)n);
+    buf[n] = '\0';
+    fclose(f);
+    if (size)
+        *size = n;
+    return buf;
+}
+
+static void assert_contains(const char *text, const char *want)
+{
+    if (!strstr(text, want))
+        fail_msg("expected \"%s\" in the script", want);
+}
+
+/* When gnuplot drew the plot: both images there, an SVG and a PNG. */
+static void assert_rendered(const dva_plot_files *f)
+{
+    if (!dva_plot_have_gnuplot()) {
+        assert_int_equal(f->rendered, 0);
+        return;
+    }
+    assert_int_equal(f->rendered, 1);
+    long n = 0;
+    char *svg = slurp(f->svg, &n);
+    assert_true(n > 0);
+    assert_true(strncmp(svg, "<?xml", 5) == 0 || strstr(svg, "<svg"));
+    free(svg);
+    char *png = slurp(f->png, &n);
+    assert_true(n > 8);
+    assert_memory_equal(png, "\x89PNG", 4);
+    free(png);
+}
+
+/* A small response: a resonance at 5 Hz, halved by the absorber. */
+static void write_frf_csv(const char *path)
+{
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fputs("frequency_hz,shoulder_arm_deg,shoulder_controlled_deg,"
+          "elbow_arm_deg,elbow_controlled_deg,a1_deg\n", f);
+    for (int k = 0; k <= 56; k++) {
+        double hz = 1.0 + 0.25 * k, r = 1.0 / (0.05 + (hz - 5) * (hz - 5));
+        fprintf(f, "%g,%g,%g,%g,%g,%g\n", hz, r, r / 2, 2 * r, r, 3 * r);
+    }
+    assert_int_equal(fclose(f), 0);
+}
+
+static const char *const joints[] = {"shoulder", "elbow"};
+static const char *const absorbers[] = {"a1"};
+
+static void test_frf(void **state)
+{
+    char csv[4096];
+    join(csv, *state, "frf.csv");
+    write_frf_csv(csv);
+    dva_plot_files f;
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    dva_status st = dva_plot_frf(csv, 2, joints, 1, absorbers, "test's frf",
+                                 &f, &ctx);
+    if (st)
+        fail_msg("%s", ctx.msg);
+    char want[4096];
+    join(want, *state, "frf.gp");
+    assert_string_equal(f.script, want);
+    char *gp = slurp(f.script, NULL);
+    assert_contains(gp, "data = 'frf.csv'");
+    assert_contains(gp, "'frequency_hz':'shoulder_arm_deg'");
+    assert_contains(gp, "'frequency_hz':'elbow_controlled_deg'");
+    assert_contains(gp, "'frequency_hz':'a1_deg'");
+    assert_contains(gp, "band_lo = 3");
+    assert_contains(gp, "band_hi = 7");
+    assert_contains(gp, "rect from band_lo, graph 0 to band_hi, graph 1");
+    assert_contains(gp, "tremor band 3-7 Hz");
+    assert_contains(gp, "title 'arm alone'");
+    assert_contains(gp, "title 'with absorbers'");
+    assert_contains(gp, "set logscale y");
+    assert_contains(gp, "multiplot layout 3,1 title 'test''s frf'");
+    free(gp);
+    assert_rendered(&f);
+}
+
+static void test_frf_missing_column(void **state)
+{
+    char csv[4096];
+    join(csv, *state, "frf.csv");
+    write_frf_csv(csv);
+    static const char *const wrong[] = {"wrist"};
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    assert_int_equal(dva_plot_frf(csv, 1, wrong, 0, NULL, NULL, NULL, &ctx),
+                     DVA_EINPUT);
+    assert_non_null(strstr(ctx.msg, "wrist_arm_deg"));
+    assert_int_equal(dva_plot_frf(csv, 0, joints, 0, NULL, NULL, NULL, &ctx),
+                     DVA_EINPUT);
+    join(csv, *state, "none.csv");
+    assert_int_equal(dva_plot_frf(csv, 2, joints, 0, NULL, NULL, NULL, &ctx),
+                     DVA_EIO);
+}
+
+static const char pareto_csv[] =
+    "level,status,objective,fatigue_sf,non_dominated,knee\n"
+    "1.0,optimal,80,1.0,1,0\n"
+    "1.5,optimal,70,1.5,0,0\n"
+    "2.0,optimal,75,2.0,1,0\n"
+    "2.5,infeasible,nan,nan,0,0\n"
+    "3.0,optimal,60,3.0,1,1\n"
+    "3.5,failed,nan,nan,0,0\n"
+    "4.0,optimal,30,4.0,1,0\n";
+
+static void test_pareto(void **state)
+{
+    char csv[4096];
+    join(csv, *state, "pareto.csv");
+    write_text(csv, pareto_csv);
+    dva_plot_files f;
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    if (dva_plot_pareto(csv, "fatigue safety factor, minimum",
+                        "tremor reduction (%)", &f, &ctx))
+        fail_msg("%s", ctx.msg);
+    char *gp = slurp(f.script, NULL);
+    assert_contains(gp, "strcol('status') eq 'optimal'");
+    assert_contains(gp, "column('non_dominated') == 1");
+    assert_contains(gp, "column('knee') == 1");
+    assert_contains(gp, "'level':'objective'");
+    assert_contains(gp, "with labels");
+    assert_contains(gp, "set xlabel 'fatigue safety factor, minimum'");
+    assert_null(strstr(gp, "no optimal level"));
+    free(gp);
+    assert_rendered(&f);
+}
+
+/* No optimal row: still a plot (empty axes), not a gnuplot error. */
+static void test_pareto_no_optimal(void **state)
+{
+    char csv[4096];
+    join(csv, *state, "none.csv");
+    write_text(csv, "level,status,objective,non_dominated,knee\n"
+                    "1,infeasible,nan,0,0\n2,failed,nan,0,0\n");
+    dva_plot_files f;
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    if (dva_plot_pareto(csv, NULL, NULL, &f, &ctx))
+        fail_msg("%s", ctx.msg);
+    char *gp = slurp(f.script, NULL);
+    assert_contains(gp, "no optimal level");
+    free(gp);
+    assert_rendered(&f);
+}
+
+static void test_pareto_missing_column(void **state)
+{
+    char csv[4096];
+    join(csv, *state, "pareto.csv");
+    write_text(csv, "level,status,objective\n1,optimal,50\n");
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    assert_int_equal(dva_plot_pareto(csv, NULL, NULL, NULL, &ctx),
+                     DVA_EINPUT);
+    assert_non_null(strstr(ctx.msg, "non_dominated"));
+}
+
+static void write_sweep_csv(const char *path, double x0, double ratio)
+{
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fputs("mass_kg,reduction_pct,angle_deg\n", f);
+    for (int k = 0; k < 7; k++) {
+        double x = x0;
+        for (int i = 0; i < k; i++)
+            x *= ratio;
+        fprintf(f, "%g,%g,%g\n", x, 10.0 * k, 5.0 + k);
+    }
+    assert_int_equal(fclose(f), 0);
+}
+
+static void test_sweep(void **state)
+{
+    char csv[4096];
+    join(csv, *state, "sweep.csv");
+    write_sweep_csv(csv, 0.001, 10.0); /* six decades */
+    static const char *const ys[] = {"reduction_pct", "angle_deg"};
+    dva_plot_files f;
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    if (dva_plot_sweep(csv, "mass_kg", 2, ys, "mass sweep", &f, &ctx))
+        fail_msg("%s", ctx.msg);
+    char *gp = slurp(f.script, NULL);
+    assert_contains(gp, "data using 'mass_kg':'reduction_pct'");
+    assert_contains(gp, "data using 'mass_kg':'angle_deg'");
+    assert_contains(gp, "STATS_max > 100 * STATS_min");
+    assert_contains(gp, "set logscale x");
+    free(gp);
+    assert_rendered(&f);
+    /* the log x decision is gnuplot's: its svg has a 0.01 tick */
+    if (f.rendered) {
+        char *svg = slurp(f.svg, NULL);
+        assert_non_null(strstr(svg, "<text> 0.01</text>"));
+        free(svg);
+    }
+    static const char *const missing[] = {"nope"};
+    assert_int_equal(dva_plot_sweep(csv, "mass_kg", 1, missing, NULL, NULL,
+                                    &ctx), DVA_EINPUT);
+    assert_int_equal(dva_plot_sweep(csv, "mass_kg", 0, ys, NULL, NULL, &ctx),
+                     DVA_EINPUT);
+}
+
+/* gnuplot exits non-zero on a missing data file: render reports it. */
+static void test_render_missing_data(void **state)
+{
+    if (!dva_plot_have_gnuplot())
+        skip();
+    char csv[4096];
+    join(csv, *state, "frf.csv");
+    write_frf_csv(csv);
+    dva_plot_files f;
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    assert_int_equal(dva_plot_frf(csv, 2, joints, 0, NULL, NULL, &f, &ctx),
+                     DVA_OK);
+    assert_int_equal(remove(csv), 0);
+    int rendered = 1;
+    assert_int_equal(dva_plot_render(f.script, &rendered, &ctx), DVA_EIO);
+    assert_int_equal(rendered, 0);
+    assert_non_null(strstr(ctx.msg, "frf.csv"));
+}
+
+static void test_render_bad_script(void **state)
+{
+    if (!dva_plot_have_gnuplot())
+        skip();
+    char gp[4096];
+    join(gp, *state, "bad.gp");
+    write_text(gp, "set terminal svg\nset output 'bad.svg'\nplot 1 +\n");
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    assert_int_equal(dva_plot_render(gp, NULL, &ctx), DVA_EIO);
+    assert_non_null(strstr(ctx.msg, "bad.gp"));
+}
+
+/* Without gnuplot on PATH: the script, no images, no error, the note. */
+static void test_without_gnuplot(void **state)
+{
+    const char *old = getenv("PATH");
+    char *saved = old ? strdup(old) : NULL;
+    assert_int_equal(setenv("PATH", *state, 1), 0); /* no gnuplot there */
+    assert_int_equal(dva_plot_have_gnuplot(), 0);
+    char csv[4096];
+    join(csv, *state, "frf.csv");
+    write_frf_csv(csv);
+    dva_plot_files f;
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    dva_status st = dva_plot_frf(csv, 2, joints, 1, absorbers, NULL, &f,
+                                 &ctx);
+    int rendered = 1;
+    dva_status st2 = dva_plot_render(f.script, &rendered, &ctx);
+    if (saved)
+        setenv("PATH", saved, 1);
+    else
+        unsetenv("PATH");
+    free(saved);
+    assert_int_equal(st, DVA_OK);
+    assert_int_equal(st2, DVA_OK);
+    assert_int_equal(f.rendered, 0);
+    assert_int_equal(rendered, 0);
+    struct stat sb;
+    assert_int_equal(stat(f.script, &sb), 0);
+    assert_int_not_equal(stat(f.svg, &sb), 0);
+    char note[16384], want[8192];
+    dva_plot_note(&f, note, sizeof note);
+    snprintf(want, sizeof want,
+             "plots: gnuplot not found; render with: gnuplot %s", f.script);
+    assert_string_equal(note, want);
+}
+
+static void test_paths(void **state)
+{
+    char csv[4096];
+    join(csv, *state, "sweep.data");
+    write_text(csv, "x,y\n1,2\n2,3\n");
+    static const char *const ys[] = {"y"};
+    dva_plot_files f;
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    assert_int_equal(dva_plot_sweep(csv, "x", 1, ys, NULL, &f, &ctx), DVA_OK);
+    char want[4096];
+    join(want, *state, "sweep.data.gp");
+    assert_string_equal(f.script, want);
+    char *gp = slurp(f.script, NULL);
+    assert_contains(gp, "out = 'sweep.data'");
+    free(gp);
+    join(want, *state, "sweep.data.svg");
+    assert_string_equal(f.svg, want);
+    remove(csv);
+    remove(f.script);
+    remove(f.svg);
+    remove(f.png);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test_setup_teardown(test_frf, make_dir, remove_dir),
+        cmocka_unit_test_setup_teardown(test_frf_missing_column, make_dir,
+                                        remove_dir),
+        cmocka_unit_test_setup_teardown(test_pareto, make_dir, remove_dir),
+        cmocka_unit_test_setup_teardown(test_pareto_no_optimal, make_dir,
+                                        remove_dir),
+        cmocka_unit_test_setup_teardown(test_pareto_missing_column, make_dir,
+                                        remove_dir),
+        cmocka_unit_test_setup_teardown(test_sweep, make_dir, remove_dir),
+        cmocka_unit_test_setup_teardown(test_render_missing_data, make_dir,
+                                        remove_dir),
+        cmocka_unit_test_setup_teardown(test_render_bad_script, make_dir,
+                                        remove_dir),
+        cmocka_unit_test_setup_teardown(test_without_gnuplot, make_dir,
+                                        remove_dir),
+        cmocka_unit_test_setup_teardown(test_paths, make_dir, remove_dir),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
