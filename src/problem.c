@@ -1316,13 +1316,19 @@ static dva_status apply_override(config_t *cfg, const dva_override *ov,
         if (config_setting_type(s) != CONFIG_TYPE_GROUP)
             return dva_fail(ctx, DVA_EINPUT, "--set %s: \"%s\" is not a key "
                             "of a group", ov->key, comp);
+        /* an integer literal stays an integer (starts, points, seed) */
+        long iv;
+        int integer = numeric && dva_parse_int(ov->value, -2147483647L,
+                                               2147483647L, &iv) == 0;
         if (c)
             config_setting_remove(s, comp);
-        c = config_setting_add(s, comp, numeric ? CONFIG_TYPE_FLOAT
-                                                : CONFIG_TYPE_STRING);
-        if (!c || (numeric ? config_setting_set_float(c, v)
-                           : config_setting_set_string(c, ov->value))
-                      != CONFIG_TRUE)
+        c = config_setting_add(s, comp, integer ? CONFIG_TYPE_INT
+                               : numeric ? CONFIG_TYPE_FLOAT : CONFIG_TYPE_STRING);
+        int ok = !c ? CONFIG_FALSE
+               : integer ? config_setting_set_int(c, (int)iv)
+               : numeric ? config_setting_set_float(c, v)
+               : config_setting_set_string(c, ov->value);
+        if (ok != CONFIG_TRUE)
             return dva_fail(ctx, DVA_EINPUT, "--set %s: cannot set", ov->key);
         return DVA_OK;
     }

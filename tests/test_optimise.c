@@ -419,14 +419,15 @@ static void test_subproblem(void **state)
             assert_string_equal(v->key, w->key);
             assert_true(v->min == w->min && v->max == w->max);
         }
-        /* it evaluates as a one-absorber problem: 2 limits + 3 geometry
-         * constraints, the objective that of its own analysis */
+        /* it evaluates as a one-absorber problem: the file's 3 limits
+         * (fatigue, yield, beam mode) + 3 geometry constraints, the
+         * objective that of its own analysis */
         double x[4], f;
         int n;
         for (int k = 0; k < 4; k++)
             x[k] = *dva_absorber_field(&sub->abs[0], sub->opt.var[k].key);
         eval_at(sub, x, &f, NULL, &n);
-        assert_int_equal(n, 5);
+        assert_int_equal(n, 6);
         dva_ctx ctx;
         dva_ctx_init(&ctx);
         assert_int_equal(dva_analysis_run(sub, an, &ctx), DVA_OK);

@@ -1,0 +1,64 @@
+# Pareto front of a sweep: the objective optimised at each level of
+# the swept limit. Circles: every optimal level; line: the
+# non-dominated levels; the large dot labelled "knee": the level
+# farthest from the chord between the front's ends. Levels that are
+# infeasible or failed are not drawn.
+#
+# Render from any directory: gnuplot pareto.gp
+#   writes pareto.svg and pareto.png beside this script; one format only:
+#   gnuplot -e "formats='png'" pareto.gp
+# Written by dva; restyle freely, the settings are grouped below.
+
+# ---- files, relative to this script's directory
+data = 'pareto.csv'
+out = 'pareto'
+if (!exists('formats')) formats = 'svg png'
+here = ''
+if (exists('ARG0')) { do for [i = strlen(ARG0):1:-1] {
+    if (here eq '' && ARG0[i:i] eq '/') { here = ARG0[1:i] } } }
+if (strlen(here) > 0) { cd here }
+
+# ---- style
+set datafile separator comma
+set grid xtics ytics back lt 1 lc rgb '#e3e3e3'
+set border lw 1.2
+set style line 1 lc rgb '#1f77b4' lw 2                # the front
+set style line 2 lc rgb '#1f77b4' pt 6 ps 1.3 lw 1.5  # optimal levels
+set style line 3 lc rgb '#d62728' pt 7 ps 2.6         # the knee
+
+# ---- what is drawn: optimal rows only
+optimal(y) = strcol('status') eq 'optimal' ? y : NaN
+knee(y) = strcol('status') eq 'optimal' && column('knee') == 1 ? y : NaN
+# the front goes through a table first, as a NaN row would break its line
+# (appended to an empty block: gnuplot makes none from no rows)
+$front << EOD
+EOD
+set table $front append separator comma
+plot data using 'level':'objective' with table if (strcol('status') eq 'optimal' && column('non_dominated') == 1)
+unset table
+
+# ---- axes
+set xlabel 'fatigue_sf_min'
+set ylabel 'wrist reduction %'
+set title 'Pareto front'
+set offsets graph 0.03, graph 0.03, graph 0.12, graph 0.05
+set key outside right top Left reverse
+
+# ---- draw, once per format (svg, png)
+do for [fmt in formats] {
+    if (fmt eq 'svg') {
+        set terminal svg size 1000,600 dynamic noenhanced font 'Sans,11' background rgb 'white'
+    } else {  # png: cairo when built in, else libgd
+        if (exists('GPVAL_TERMINALS') && strstrt(GPVAL_TERMINALS, 'pngcairo')) {
+            set terminal pngcairo size 1000,600 noenhanced font 'Sans,11' background rgb 'white'
+        } else {
+            set terminal png size 1000,600 noenhanced font 'Sans,11' background rgb 'white'
+        }
+    }
+    set output out.'.'.fmt
+    plot $front using 1:2 with lines ls 1 title 'non-dominated', \
+         data using 'level':(optimal(column('objective'))) with points ls 2 title 'optimal levels', \
+         data using 'level':(knee(column('objective'))) with points ls 3 title 'knee', \
+         data using 'level':(knee(column('objective'))):('knee') with labels offset 0,1.6 notitle
+    set output
+}
