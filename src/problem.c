@@ -263,6 +263,30 @@ static dva_status get_damping(parser *P, const node *g, const char *base,
     return DVA_OK;
 }
 
+/* A list of groups with lo to hi entries, each parsed by elem(P, group,
+ * "base[i]", i): the shape every list of the format shares. */
+typedef dva_status (*elem_fn)(parser *P, const node *g, const char *path,
+                              int i);
+
+static dva_status parse_list(parser *P, const node *l, const char *base,
+                             int lo, int hi, const char *what, elem_fn elem)
+{
+    int n = config_setting_length(l);
+    if (n < lo || n > hi)
+        return fail_at(P, l, base, "expected %d to %d %s, found %d", lo, hi,
+                       what, n);
+    for (int i = 0; i < n; i++) {
+        char path[256];
+        node *g;
+        dva_status st = list_group(P, l, base, i, &g, path, sizeof path);
+        if (!st)
+            st = elem(P, g, path, i);
+        if (st)
+            return st;
+    }
+    return DVA_OK;
+}
+
 /* ---- name lookups ------------------------------------------------------ */
 
 int dva_problem_joint(const dva_problem *p, const char *name)
@@ -337,30 +361,20 @@ static dva_status parse_segment(parser *P, const node *g, const char *path,
     return st;
 }
 
-static dva_status parse_segments(parser *P, const node *l, const char *base)
+static dva_status segment_elem(parser *P, const node *g, const char *path,
+                               int i)
 {
     dva_arm *arm = &P->p->arm;
-    int n = config_setting_length(l);
-    if (n < 1 || n > DVA_MAX_SEGMENTS)
-        return fail_at(P, l, base, "expected 1 to %d segments, found %d",
-                       DVA_MAX_SEGMENTS, n);
-    for (int i = 0; i < n; i++) {
-        char path[256];
-        node *g;
-        dva_status st = list_group(P, l, base, i, &g, path, sizeof path);
-        if (!st)
-            st = parse_segment(P, g, path, &arm->seg[i]);
-        if (st)
-            return st;
-        for (int j = 0; j < i; j++)
-            if (strcmp(arm->seg[j].name, arm->seg[i].name) == 0
-                || strcmp(arm->seg[j].joint, arm->seg[i].joint) == 0)
-                return fail_at(P, g, path, "expected unique segment and joint "
-                               "names, found \"%s\"/\"%s\" twice",
-                               arm->seg[i].name, arm->seg[i].joint);
+    dva_status st = parse_segment(P, g, path, &arm->seg[i]);
+    for (int j = 0; !st && j < i; j++)
+        if (strcmp(arm->seg[j].name, arm->seg[i].name) == 0
+            || strcmp(arm->seg[j].joint, arm->seg[i].joint) == 0)
+            return fail_at(P, g, path, "expected unique segment and joint "
+                           "names, found \"%s\"/\"%s\" twice",
+                           arm->seg[i].name, arm->seg[i].joint);
+    if (!st)
         arm->n_segments = i + 1;
-    }
-    return DVA_OK;
+    return st;
 }
 
 /* spans: consecutive joints, proximal to distal (eq. 13: biceps spans
@@ -412,28 +426,18 @@ static dva_status parse_muscle(parser *P, const node *g, const char *path,
     return st;
 }
 
-static dva_status parse_muscles(parser *P, const node *l, const char *base)
+static dva_status muscle_elem(parser *P, const node *g, const char *path,
+                              int i)
 {
     dva_arm *arm = &P->p->arm;
-    int n = config_setting_length(l);
-    if (n < 1 || n > DVA_MAX_MUSCLES)
-        return fail_at(P, l, base, "expected 1 to %d muscles, found %d",
-                       DVA_MAX_MUSCLES, n);
-    for (int i = 0; i < n; i++) {
-        char path[256];
-        node *g;
-        dva_status st = list_group(P, l, base, i, &g, path, sizeof path);
-        if (!st)
-            st = parse_muscle(P, g, path, &arm->mus[i]);
-        if (st)
-            return st;
-        for (int j = 0; j < i; j++)
-            if (strcmp(arm->mus[j].name, arm->mus[i].name) == 0)
-                return fail_at(P, g, path, "expected unique muscle names, "
-                               "found \"%s\" twice", arm->mus[i].name);
+    dva_status st = parse_muscle(P, g, path, &arm->mus[i]);
+    for (int j = 0; !st && j < i; j++)
+        if (strcmp(arm->mus[j].name, arm->mus[i].name) == 0)
+            return fail_at(P, g, path, "expected unique muscle names, "
+                           "found \"%s\" twice", arm->mus[i].name);
+    if (!st)
         arm->n_muscles = i + 1;
-    }
-    return DVA_OK;
+    return st;
 }
 
 static dva_status parse_posture(parser *P, const node *g, const char *base)
@@ -488,11 +492,13 @@ static dva_status parse_arm(parser *P, const node *g)
     }
     st = get_node(P, g, "arm", "segments", CONFIG_TYPE_LIST,
                   "a list ( { ... }, ... ) of segments", &segs, 1);
-    if (!st) st = parse_segments(P, segs, "arm.segments");
+    if (!st) st = parse_list(P, segs, "arm.segments", 1, DVA_MAX_SEGMENTS,
+                             "segments", segment_elem);
     if (!st) st = parse_posture(P, g, "arm");
     if (!st) st = get_node(P, g, "arm", "muscles", CONFIG_TYPE_LIST,
                            "a list ( { ... }, ... ) of muscles", &mus, 1);
-    if (!st) st = parse_muscles(P, mus, "arm.muscles");
+    if (!st) st = parse_list(P, mus, "arm.muscles", 1, DVA_MAX_MUSCLES,
+                             "muscles", muscle_elem);
     return st;
 }
 
@@ -542,23 +548,13 @@ static dva_status parse_harmonic(parser *P, const node *g, const char *path,
     return st;
 }
 
-static dva_status parse_excitation(parser *P, const node *l)
+static dva_status harmonic_elem(parser *P, const node *g, const char *path,
+                                int i)
 {
-    int n = config_setting_length(l);
-    if (n < 1 || n > DVA_MAX_HARMONICS)
-        return fail_at(P, l, "excitation", "expected 1 to %d harmonics, found %d",
-                       DVA_MAX_HARMONICS, n);
-    for (int i = 0; i < n; i++) {
-        char path[256];
-        node *g;
-        dva_status st = list_group(P, l, "excitation", i, &g, path, sizeof path);
-        if (!st)
-            st = parse_harmonic(P, g, path, &P->p->exc[i]);
-        if (st)
-            return st;
+    dva_status st = parse_harmonic(P, g, path, &P->p->exc[i]);
+    if (!st)
         P->p->n_exc = i + 1;
-    }
-    return DVA_OK;
+    return st;
 }
 
 /* position along segment seg: inside it, [0, length]. */
@@ -650,26 +646,16 @@ static dva_status parse_material(parser *P, const node *g, const char *path,
     return DVA_OK;
 }
 
-static dva_status parse_materials(parser *P, const node *l)
+static dva_status material_elem(parser *P, const node *g, const char *path,
+                                int i)
 {
-    int n = config_setting_length(l);
-    if (n > DVA_MAX_MATERIALS)
-        return fail_at(P, l, "materials", "expected at most %d materials, "
-                       "found %d", DVA_MAX_MATERIALS, n);
-    for (int i = 0; i < n; i++) {
-        char path[256];
-        node *g;
-        dva_status st = list_group(P, l, "materials", i, &g, path, sizeof path);
-        if (!st)
-            st = parse_material(P, g, path, &P->p->mat[i]);
-        if (st)
-            return st;
-        if (material_index(P->p, P->p->mat[i].name) >= 0)
-            return fail_at(P, g, path, "expected unique material names, found "
-                           "\"%s\" twice", P->p->mat[i].name);
+    dva_status st = parse_material(P, g, path, &P->p->mat[i]);
+    if (!st && material_index(P->p, P->p->mat[i].name) >= 0)
+        return fail_at(P, g, path, "expected unique material names, found "
+                       "\"%s\" twice", P->p->mat[i].name);
+    if (!st)
         P->p->n_mat = i + 1;
-    }
-    return DVA_OK;
+    return st;
 }
 
 static dva_status parse_fatigue(parser *P, const node *g)
@@ -880,26 +866,16 @@ static dva_status parse_absorber(parser *P, const node *g, const char *path,
     return parse_beam_form(P, g, path, a);
 }
 
-static dva_status parse_absorbers(parser *P, const node *l)
+static dva_status absorber_elem(parser *P, const node *g, const char *path,
+                                int i)
 {
-    int n = config_setting_length(l);
-    if (n > DVA_MAX_ABSORBERS)
-        return fail_at(P, l, "absorbers", "expected at most %d absorbers, "
-                       "found %d", DVA_MAX_ABSORBERS, n);
-    for (int i = 0; i < n; i++) {
-        char path[256];
-        node *g;
-        dva_status st = list_group(P, l, "absorbers", i, &g, path, sizeof path);
-        if (!st)
-            st = parse_absorber(P, g, path, &P->p->abs[i]);
-        if (st)
-            return st;
-        if (dva_problem_absorber(P->p, P->p->abs[i].name) >= 0)
-            return fail_at(P, g, path, "expected unique absorber names, found "
-                           "\"%s\" twice", P->p->abs[i].name);
+    dva_status st = parse_absorber(P, g, path, &P->p->abs[i]);
+    if (!st && dva_problem_absorber(P->p, P->p->abs[i].name) >= 0)
+        return fail_at(P, g, path, "expected unique absorber names, found "
+                       "\"%s\" twice", P->p->abs[i].name);
+    if (!st)
         P->p->n_abs = i + 1;
-    }
-    return DVA_OK;
+    return st;
 }
 
 /* ---- optimize and pareto ---------------------------------------------- */
@@ -990,30 +966,20 @@ static dva_status parse_variable(parser *P, const node *g, const char *path,
     return DVA_OK;
 }
 
-static dva_status parse_variables(parser *P, const node *l, dva_optimize_spec *o)
+static dva_status variable_elem(parser *P, const node *g, const char *path,
+                                int i)
 {
-    const char *base = "optimize.variables";
-    int n = config_setting_length(l);
-    if (n < 1 || n > DVA_MAX_VARIABLES)
-        return fail_at(P, l, base, "expected 1 to %d variables, found %d",
-                       DVA_MAX_VARIABLES, n);
-    for (int i = 0; i < n; i++) {
-        char path[256];
-        node *g;
-        dva_status st = list_group(P, l, base, i, &g, path, sizeof path);
-        if (!st)
-            st = parse_variable(P, g, path, &o->var[i]);
-        if (st)
-            return st;
-        for (int j = 0; j < i; j++)
-            if (o->var[j].absorber == o->var[i].absorber
-                && strcmp(o->var[j].key, o->var[i].key) == 0)
-                return fail_at(P, g, path, "expected each variable once, found "
-                               "%s of \"%s\" twice", o->var[i].key,
-                               P->p->abs[o->var[i].absorber].name);
+    dva_optimize_spec *o = &P->p->opt;
+    dva_status st = parse_variable(P, g, path, &o->var[i]);
+    for (int j = 0; !st && j < i; j++)
+        if (o->var[j].absorber == o->var[i].absorber
+            && strcmp(o->var[j].key, o->var[i].key) == 0)
+            return fail_at(P, g, path, "expected each variable once, found "
+                           "%s of \"%s\" twice", o->var[i].key,
+                           P->p->abs[o->var[i].absorber].name);
+    if (!st)
         o->n_var = i + 1;
-    }
-    return DVA_OK;
+    return st;
 }
 
 static dva_status parse_constraints(parser *P, const node *g, dva_limits *c)
@@ -1080,7 +1046,8 @@ static dva_status parse_optimize(parser *P, const node *g)
     if (!st && band) st = parse_band(P, band, o);
     if (!st) st = get_node(P, g, "optimize", "variables", CONFIG_TYPE_LIST,
                            "a list ( { ... }, ... ) of variables", &vars, 1);
-    if (!st) st = parse_variables(P, vars, o);
+    if (!st) st = parse_list(P, vars, "optimize.variables", 1,
+                             DVA_MAX_VARIABLES, "variables", variable_elem);
     if (!st) st = get_node(P, g, "optimize", "constraints", CONFIG_TYPE_GROUP,
                            "a group { ... }", &cons, 0);
     if (!st && cons) st = parse_constraints(P, cons, &o->limits);
@@ -1164,20 +1131,24 @@ static dva_status parse_root(parser *P, const node *root)
     if (!st) st = parse_arm(P, arm);
     if (!st) st = get_node(P, root, "", "excitation", CONFIG_TYPE_LIST,
                            "a list ( { ... }, ... ) of harmonics", &exc, 1);
-    if (!st) st = parse_excitation(P, exc);
+    if (!st) st = parse_list(P, exc, "excitation", 1, DVA_MAX_HARMONICS,
+                             "harmonics", harmonic_elem);
     if (!st) st = get_node(P, root, "", "device", CONFIG_TYPE_GROUP,
                            "a group { ... }", &dev, 0);
     if (!st && dev) st = parse_device(P, dev);
     if (!st) st = get_node(P, root, "", "materials", CONFIG_TYPE_LIST,
                            "a list ( { ... }, ... ) of materials", &mats, 0);
-    if (!st && mats) st = parse_materials(P, mats);
+    if (!st && mats) st = parse_list(P, mats, "materials", 0,
+                                     DVA_MAX_MATERIALS, "materials",
+                                     material_elem);
     strcpy(p->fatigue_method, "fully-reversed");
     if (!st) st = get_node(P, root, "", "fatigue", CONFIG_TYPE_GROUP,
                            "a group { ... }", &fat, 0);
     if (!st && fat) st = parse_fatigue(P, fat);
     if (!st) st = get_node(P, root, "", "absorbers", CONFIG_TYPE_LIST,
                            "a list ( { ... }, ... ) of absorbers", &abs, 0);
-    if (!st && abs) st = parse_absorbers(P, abs);
+    if (!st && abs) st = parse_list(P, abs, "absorbers", 0, DVA_MAX_ABSORBERS,
+                                    "absorbers", absorber_elem);
     if (!st) st = check_topology(P, root);
     if (!st) st = get_node(P, root, "", "optimize", CONFIG_TYPE_GROUP,
                            "a group { ... }", &opt, 0);
