@@ -118,10 +118,13 @@ dva_status dva_analysis_run(const dva_problem *p, dva_analysis *out,
         return st;
     const dva_system *s = &out->sys;
     int n = s->arm.n_segments, nd = n + s->n_abs;
-    if ((st = dva_problem_arm_frequencies(p, out->arm_hz, ctx)))
+    dva_model_arm_matrices(&s->arm, M, K, C, n);
+    if ((st = dva_model_natural_frequencies(M, K, n, out->arm_hz,
+                                            out->arm_modes, ctx)))
         return st;
     dva_model_assemble(&s->arm, &s->device, s->pend, s->n_abs, M, K, C);
-    if ((st = dva_model_natural_frequencies(M, K, nd, out->ctl_hz, NULL, ctx)))
+    if ((st = dva_model_natural_frequencies(M, K, nd, out->ctl_hz,
+                                            out->ctl_modes, ctx)))
         return st;
     for (int k = 0; k < s->exc.n_freq; k++)
         out->exc_hz[k] = s->exc.omega[k] / (2 * M_PI);

@@ -250,8 +250,14 @@ dva_status dva_model_natural_frequencies(const double *M, const double *K,
             for (int c = 0; c < n; c++)
                 vmv += gsl_matrix_get(V, r, j) * M[r * n + c]
                      * gsl_matrix_get(V, c, j);
+        /* and sign it so that its largest component is positive */
+        double big = 0.0;
         for (int r = 0; modes && r < n; r++)
-            modes[r * n + j] = gsl_matrix_get(V, r, j) / sqrt(vmv);
+            if (fabs(gsl_matrix_get(V, r, j)) > fabs(big))
+                big = gsl_matrix_get(V, r, j);
+        for (int r = 0; modes && r < n; r++)
+            modes[r * n + j] = gsl_matrix_get(V, r, j) / sqrt(vmv)
+                             * (big < 0 ? -1.0 : 1.0);
     }
 done:
     gsl_eigen_gensymmv_free(w);

@@ -81,6 +81,19 @@ static json_t *joint_json(const dva_problem *p, const dva_response *r, int j)
     return o;
 }
 
+/* Modes as rows: mode j's components over the n coordinates. */
+static json_t *modes_json(const double *modes, int n)
+{
+    json_t *all = json_array();
+    for (int j = 0; j < n; j++) {
+        json_t *m = json_array();
+        for (int r = 0; r < n; r++)
+            json_array_append_new(m, json_real(modes[r * n + j]));
+        json_array_append_new(all, m);
+    }
+    return all;
+}
+
 json_t *dva_report_analysis_json(const dva_problem *p, const dva_analysis *a)
 {
     const dva_response *r = &a->resp;
@@ -93,6 +106,10 @@ json_t *dva_report_analysis_json(const dva_problem *p, const dva_analysis *a)
     json_object_set_new(nf, "arm", reals(a->arm_hz, r->n_arm, 1));
     json_object_set_new(nf, "controlled", reals(a->ctl_hz, r->n_dof, 1));
     json_object_set_new(doc, "natural_frequencies_hz", nf);
+    json_t *ms = json_object();
+    json_object_set_new(ms, "arm", modes_json(a->arm_modes, r->n_arm));
+    json_object_set_new(ms, "controlled", modes_json(a->ctl_modes, r->n_dof));
+    json_object_set_new(doc, "mode_shapes", ms); /* M-normalised, rad */
     for (int j = 0; j < r->n_arm; j++)
         json_array_append_new(joints, joint_json(p, r, j));
     json_object_set_new(doc, "joints", joints);
@@ -152,6 +169,13 @@ void dva_report_analysis_text(const dva_problem *p, const dva_analysis *a,
     fprintf(out, " Hz\n\nnatural frequencies\n");
     print_freqs(out, "arm", a->arm_hz, r->n_arm);
     print_freqs(out, "controlled", a->ctl_hz, r->n_dof);
+    fprintf(out, "\n  arm mode shapes (M-normalised, rad):\n");
+    for (int j = 0; j < r->n_arm; j++) {
+        fprintf(out, "    mode %d:", j + 1);
+        for (int k = 0; k < r->n_arm; k++)
+            fprintf(out, " %s %+.4f", p->arm.seg[k].joint, a->arm_modes[k * r->n_arm + j]);
+        fprintf(out, "\n");
+    }
     fprintf(out, "\n  %-12s %14s %14s %11s\n", "joint", "uncontrolled",
             "controlled", "reduction");
     for (int j = 0; j < r->n_arm; j++)

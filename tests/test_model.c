@@ -497,7 +497,13 @@ static void test_modes_are_eigenvectors(void **state)
         for (int r = 0; r < 5; r++)
             for (int c = 0; c < 5; c++)
                 mm[i] += V[r * 5 + i] * M[r * 5 + c] * V[c * 5 + i];
-        assert_true(mm[i] > 0);
+        /* model.h: M-normalised, largest component positive */
+        assert_close(mm[i], 1.0, 1e-12, "v^T M v");
+        double big = 0;
+        for (int r = 0; r < 5; r++)
+            if (fabs(V[r * 5 + i]) > fabs(big))
+                big = V[r * 5 + i];
+        assert_true(big > 0);
     }
     for (int j = 0; j < 5; j++) {
         double lam = pow(2 * PI * f[j], 2), vnorm = 0;

@@ -15,7 +15,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <gsl/gsl_complex_math.h>
 #include <gsl/gsl_errno.h>
+#include <gsl/gsl_linalg.h>
 
 #include "dva/analysis.h"
 #include "dva/problem.h"
@@ -705,7 +707,7 @@ static void test_eval_run_does_not_allocate(void **state)
     dva_response *r = malloc(sizeof *r);
     before = n_alloc;
     dva_eval *ev = make_eval(s);
-    assert_true(n_alloc > before); /* GSL workspaces: seen through GSL */
+    assert_true(n_alloc > before); /* the workspace itself: seen */
     dva_ctx ctx;
     dva_ctx_init(&ctx);
     double complex F[3] = {1, 1, 0}, x0[3], x[5];
@@ -718,26 +720,59 @@ static void test_eval_run_does_not_allocate(void **state)
                          DVA_OK);
     }
     long during = n_alloc - before;
-    /* Known library bug (see the report): GSL >= 2.7's
-     * gsl_linalg_complex_LU_decomp allocates its pivot vector (3 mallocs:
-     * vector, block, data) on every call, and response.c calls it once per
-     * frequency in dva_eval_run and once per system in dva_eval_solve:
-     * here 50 x (2 + 2) LU decompositions. That exact count is reported as a
-     * skip; any other non-zero count fails. */
-    long n_lu = 50 * (r->n_freq + 2);
-    if (during == 3 * n_lu) {
-        print_message("KNOWN BUG: %ld allocations in %ld LU decompositions "
-                      "(gsl_linalg_complex_LU_decomp allocates)\n", during,
-                      n_lu);
-        dva_eval_destroy(ev);
-        free(r);
-        free(s);
-        free(p);
-        skip();
-    }
     assert_int_equal(during, 0);
     dva_eval_destroy(ev);
     free(r);
+    free(s);
+    free(p);
+}
+
+/* ---- 7b: the solver against GSL's complex LU ---------------------------- */
+
+/* dva's own elimination against gsl_linalg_complex_LU_decomp/solve on the
+ * dual system, built here from dva_model_assemble, at frequencies around
+ * every resonance and with a complex right-hand side. */
+static void test_solver_matches_gsl_lu(void **state)
+{
+    (void)state;
+    dva_problem *p = load_problem(DUAL);
+    dva_system *s = problem_system(p);
+    dva_eval *ev = make_eval(s);
+    double M[25], K[25], C[25];
+    dva_model_assemble(&s->arm, &s->device, s->pend, s->n_abs, M, K, C);
+    gsl_matrix_complex *A = gsl_matrix_complex_alloc(5, 5);
+    gsl_vector_complex *b = gsl_vector_complex_alloc(5), *x = gsl_vector_complex_alloc(5);
+    gsl_permutation *perm = gsl_permutation_alloc(5);
+    double complex F[3] = {1.0 - 0.5 * I, 0.25 + 2.0 * I, -0.75};
+    const double hz[] = {0.5, 3.1894, 3.564, 3.7889, 5.0124, 5.296, 5.4995,
+                         12.4744, 30.0};
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    for (size_t k = 0; k < sizeof hz / sizeof *hz; k++) {
+        double w = 2 * PI * hz[k];
+        double complex xd[5];
+        int sig;
+        for (int r = 0; r < 5; r++) {
+            for (int c = 0; c < 5; c++)
+                gsl_matrix_complex_set(A, r, c, gsl_complex_rect(
+                    K[r * 5 + c] - w * w * M[r * 5 + c], w * C[r * 5 + c]));
+            double complex f = r < 3 ? F[r] : 0;
+            gsl_vector_complex_set(b, r, gsl_complex_rect(creal(f), cimag(f)));
+        }
+        assert_int_equal(gsl_linalg_complex_LU_decomp(A, perm, &sig), GSL_SUCCESS);
+        assert_int_equal(gsl_linalg_complex_LU_solve(A, perm, b, x), GSL_SUCCESS);
+        assert_int_equal(dva_eval_solve(ev, w, F, NULL, xd, &ctx), DVA_OK);
+        for (int r = 0; r < 5; r++) {
+            gsl_complex g = gsl_vector_complex_get(x, r);
+            double complex gx = GSL_REAL(g) + I * GSL_IMAG(g);
+            assert_true(cabs(xd[r] - gx) <= 1e-11 * cabs(gx) + 1e-300);
+        }
+    }
+    gsl_permutation_free(perm);
+    gsl_vector_complex_free(x);
+    gsl_vector_complex_free(b);
+    gsl_matrix_complex_free(A);
+    dva_eval_destroy(ev);
     free(s);
     free(p);
 }
@@ -823,6 +858,7 @@ int main(void)
         cmocka_unit_test(test_same_frequency_opposite_phase_cancels),
         cmocka_unit_test(test_same_frequency_different_joints_superpose),
         cmocka_unit_test(test_eval_run_does_not_allocate),
+        cmocka_unit_test(test_solver_matches_gsl_lu),
         cmocka_unit_test(test_phase_rotates_only),
         cmocka_unit_test(test_eval_create_rejects_bad_systems),
     };

@@ -30,6 +30,8 @@ typedef struct {
     dva_response resp;
     double arm_hz[DVA_MAX_SEGMENTS];  /* natural frequencies, arm alone */
     double ctl_hz[DVA_MAX_DOF];       /* with device and absorbers */
+    double arm_modes[DVA_MAX_SEGMENTS * DVA_MAX_SEGMENTS]; /* n x n, column j */
+    double ctl_modes[DVA_MAX_DOF * DVA_MAX_DOF];           /* nd x nd */
     double exc_hz[DVA_MAX_FREQ];
     dva_absorber_result abs[DVA_MAX_ABSORBERS];
 } dva_analysis;

@@ -126,7 +126,7 @@ void dva_model_assemble(const dva_arm *arm, const dva_device *dev,
 
 /* Undamped natural frequencies (Hz, ascending) of K x = w^2 M x with GSL's
  * generalised symmetric-definite solver; modes (n x n, column j = mode j,
- * M-normalised) may be NULL. Allocates its GSL workspace; DVA_ECOMPUTE when
+ * M-normalised, largest component positive) may be NULL. Allocates its GSL workspace; DVA_ECOMPUTE when
  * M is not positive definite or GSL fails. */
 dva_status dva_model_natural_frequencies(const double *M, const double *K,
                                          int n, double *freq_hz, double *modes,

@@ -1,9 +1,10 @@
 /* Steady-state harmonic response of the arm with and without absorbers.
  *
- * Solves (K - w^2 M + j w C) X = F (Gebai 2016 eq. 26) with GSL's complex
- * LU at every excitation frequency. The evaluator is a workspace made once
- * and reused: dva_eval_run touches no allocator, so an optimiser may call it
- * millions of times. */
+ * Solves (K - w^2 M + j w C) X = F (Gebai 2016 eq. 26) at every excitation
+ * frequency by complex Gaussian elimination with partial pivoting (GSL 2.7's
+ * complex LU allocates on every call; the tests check ours against it).
+ * The evaluator is a workspace made once and reused: dva_eval_run touches
+ * no allocator, so an optimiser may call it millions of times. */
 #ifndef DVA_RESPONSE_H
 #define DVA_RESPONSE_H
 
@@ -44,7 +45,7 @@ typedef struct {
     double reduction[DVA_MAX_SEGMENTS]; /* eq. (39) on peaks, percent */
 } dva_response;
 
-typedef struct dva_eval dva_eval; /* opaque: GSL workspaces inside */
+typedef struct dva_eval dva_eval; /* opaque: matrices and solver scratch */
 
 /* Make an evaluator for sys (copied) and solve the arm-alone response once.
  * Returns NULL with a message on ctx when the system is invalid or the

@@ -26,24 +26,27 @@ void help_analyze(FILE *out)
 }
 
 typedef struct {
-    const char *name;
+    char name[DVA_NAME_MAX];
     double peak_deg, min_deg;
 } given_angles;
 
-/* "absorber1=61.45:42.97" */
+/* "absorber1=61.45:42.97": 0 on success, -1 when malformed. */
 static int parse_angles(const char *arg, given_angles *g)
 {
-    char buf[256];
-    snprintf(buf, sizeof buf, "%s", arg);
-    char *eq = strchr(buf, '='), *colon = eq ? strchr(eq, ':') : NULL;
-    if (!eq || !colon)
+    const char *eq = strchr(arg, '=');
+    const char *colon = eq ? strchr(eq, ':') : NULL;
+    char peak[64], low[64];
+    if (!eq || !colon || eq == arg || (size_t)(eq - arg) >= sizeof g->name
+        || (size_t)(colon - eq - 1) >= sizeof peak || strlen(colon + 1) >= sizeof low)
         return -1;
-    *eq = *colon = '\0';
-    g->name = arg;
-    if (dva_parse_double(eq + 1, &g->peak_deg) || dva_parse_double(colon + 1, &g->min_deg)
+    memcpy(g->name, arg, eq - arg);
+    g->name[eq - arg] = '\0';
+    memcpy(peak, eq + 1, colon - eq - 1);
+    peak[colon - eq - 1] = '\0';
+    strcpy(low, colon + 1);
+    if (dva_parse_double(peak, &g->peak_deg) || dva_parse_double(low, &g->min_deg)
         || g->min_deg < 0 || g->peak_deg < g->min_deg)
         return -1;
-    ((char *)arg)[eq - buf] = '\0';
     return 0;
 }
 
