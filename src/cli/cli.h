@@ -6,6 +6,7 @@
 
 #include "dva/context.h"
 #include "dva/optimise.h"
+#include "dva/plot.h"
 #include "dva/problem.h"
 
 /* Exit statuses (README): 0 success, 1 failure while computing, 2 bad usage
@@ -25,6 +26,9 @@ extern int cli_quiet;
 void cli_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 void cli_warn(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 void cli_note(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+
+/* The one-line note on what a plot function wrote (or how to render it). */
+void cli_plot_note(const char *cmd, const dva_plot_files *files);
 
 /* Exit status for a library status, printing ctx's message. */
 int cli_fail(const dva_ctx *ctx);

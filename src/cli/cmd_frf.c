@@ -85,9 +85,7 @@ static int plot_frf(const dva_problem *p, const char *csv)
     if (dva_plot_frf(csv, p->arm.n_segments, joints, p->n_abs, abs,
                      p->name[0] ? title : NULL, &files, &ctx))
         return cli_fail(&ctx);
-    char note[3 * DVA_PLOT_PATH_MAX];
-    dva_plot_note(&files, note, sizeof note);
-    cli_note("%s", note);
+    cli_plot_note("frf", &files);
     return CLI_OK;
 }
 

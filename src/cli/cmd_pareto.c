@@ -97,7 +97,7 @@ static int on_row(const dva_pareto_row *rows, int n, int done, void *arg)
 
 static void plot_front(const dva_problem *p, const char *dir)
 {
-    char path[4096], label[160], note[2 * DVA_PLOT_PATH_MAX];
+    char path[4096], label[160];
     dva_plot_files files;
     dva_ctx ctx;
     dva_ctx_init(&ctx);
@@ -107,8 +107,7 @@ static void plot_front(const dva_problem *p, const char *dir)
         cli_warn("pareto: %s", ctx.msg);
         return;
     }
-    dva_plot_note(&files, note, sizeof note);
-    cli_note("pareto: %s", note);
+    cli_plot_note("pareto", &files);
 }
 
 int cmd_pareto(int argc, char **argv)

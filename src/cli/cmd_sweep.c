@@ -258,7 +258,7 @@ static dva_status write_md(FILE *f, void *arg, dva_ctx *ctx)
 
 static void plot_sweep(const sweep_table *t, const dva_problem *p, const char *dir)
 {
-    char path[4096], note[2 * DVA_PLOT_PATH_MAX];
+    char path[4096];
     const char *ys[DVA_MAX_SEGMENTS];
     int n = 0;
     dva_plot_files files;
@@ -271,8 +271,7 @@ static void plot_sweep(const sweep_table *t, const dva_problem *p, const char *d
         cli_warn("sweep: %s", ctx.msg);
         return;
     }
-    dva_plot_note(&files, note, sizeof note);
-    cli_note("sweep: %s", note);
+    cli_plot_note("sweep", &files);
 }
 
 int cmd_sweep(int argc, char **argv)

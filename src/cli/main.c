@@ -6,6 +6,7 @@
 #include <gsl/gsl_errno.h>
 
 #include "cli.h"
+#include "dva/plot.h"
 
 #ifndef DVA_VERSION
 #define DVA_VERSION "unknown"
@@ -44,6 +45,13 @@ void cli_note(const char *fmt, ...)
     va_start(ap, fmt);
     vmessage("", fmt, ap);
     va_end(ap);
+}
+
+void cli_plot_note(const char *cmd, const dva_plot_files *files)
+{
+    char note[3 * DVA_PLOT_PATH_MAX];
+    dva_plot_note(files, note, sizeof note);
+    cli_note("%s: %s", cmd, note);
 }
 
 int cli_exit_status(dva_status st)
