@@ -197,17 +197,23 @@ static int neighbour_starts(const dva_problem *p, const level_work *lw, int k,
 static void pass_two(const dva_problem *p, dva_pareto_row *rows,
                      level_work *lw, const dva_pareto_options *o, int threads)
 {
-    int n = p->pareto.points, done = 0, stop = 0;
+    int n = p->pareto.points, done = 0, stop = 0, started = 0;
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
     for (int k = 0; k < n; k++) {
         int skip;
+        /* claim the row before solving it, so that at most max_new_rows
+         * rows are started whatever the thread count */
 #pragma omp critical(dva_pareto)
-        skip = stop || rows[k].status != DVA_ROW_PENDING;
+        {
+            skip = stop || rows[k].status != DVA_ROW_PENDING
+                || (o->max_new_rows > 0 && started >= o->max_new_rows);
+            started += !skip;
+        }
         if (skip)
             continue;
         dva_problem *q = malloc(sizeof *q);
         double warm[2 * DVA_MAX_VARIABLES];
-        dva_opt_result r2 = {0};
+        dva_opt_result r2 = {.best = -1}; /* no polish yet */
         dva_pareto_row row = rows[k];
         dva_ctx c;
         dva_ctx_init(&c);
@@ -234,8 +240,6 @@ static void pass_two(const dva_problem *p, dva_pareto_row *rows,
             rows[k] = row;
             done++;
             if (o->on_row && o->on_row(rows, n, done, o->arg))
-                stop = 1;
-            if (o->max_new_rows > 0 && done >= o->max_new_rows)
                 stop = 1;
         }
     }
@@ -305,7 +309,14 @@ void dva_pareto_mark(const dva_problem *p, dva_pareto_row *rows, int n)
     }
     if (m < 3)
         return;
-    /* the front in level order; its ends span the chord */
+    /* the front ordered by safety; its extreme points span the chord */
+    for (int a = 1; a < m; a++)
+        for (int b = a; b > 0 && safety(p, &rows[front[b]])
+                                     < safety(p, &rows[front[b - 1]]); b--) {
+            int t = front[b];
+            front[b] = front[b - 1];
+            front[b - 1] = t;
+        }
     double s0 = safety(p, &rows[front[0]]), s1 = safety(p, &rows[front[m - 1]]);
     double f0 = rows[front[0]].objective, f1 = rows[front[m - 1]].objective;
     double ds = s1 - s0, df = f1 - f0, best = 0.0;
@@ -588,6 +599,11 @@ int dva_sweep_parse_axis(const char *arg, dva_sweep_axis *ax, dva_ctx *ctx)
             return -1;
         }
         strcpy(ax->keys[ax->n_keys++], t);
+    }
+    if (ax->n_keys == 0) {
+        dva_fail(ctx, DVA_EINPUT, "--set %s: expected KEY[,KEY]=FROM:TO:N[:log], "
+                 "found no key", arg);
+        return -1;
     }
     return 1;
 }

@@ -1,0 +1,1033 @@
+/* End-to-end tests of the dva command: the binary is run with fork/execv,
+ * its stdout and stderr captured to files in a scratch directory, its exit
+ * status checked, and its outputs (JSON with jansson, CSV by hand) checked
+ * against identities and against a second command (an analysis of the
+ * written best.cfg, an uninterrupted run against a resumed one). */
+#define _XOPEN_SOURCE 700 /* nftw */
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include <dirent.h>
+#include <errno.h>
+#include <fcntl.h>
+#include <ftw.h>
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <jansson.h>
+
+#define DVA DVA_BUILD_ROOT "/src/cli/dva"
+#define DUAL DVA_SOURCE_ROOT "/problems/gebai2016-dual.cfg"
+#define PHYS DVA_SOURCE_ROOT "/problems/gebai2016-physical-dual.cfg"
+#define DESIGN DVA_SOURCE_ROOT "/problems/gebai2016-design.cfg"
+
+static char scratch[] = "/tmp/dva-cli-XXXXXX";
+
+/* ---- helpers ------------------------------------------------------------ */
+
+static void path_in(char *out, size_t n, const char *a, const char *b)
+{
+    if (snprintf(out, n, "%s/%s", a, b) >= (int)n)
+        fail_msg("path too long: %s/%s", a, b);
+}
+
+/* A fresh directory scratch/name; its path in out. */
+static void subdir(char *out, size_t n, const char *name)
+{
+    path_in(out, n, scratch, name);
+    if (mkdir(out, 0777) != 0)
+        fail_msg("mkdir %s: %s", out, strerror(errno));
+}
+
+typedef struct {
+    long fsize;   /* > 0: RLIMIT_FSIZE for the child, SIGXFSZ ignored */
+    int wait;     /* 0: return the pid at once (run in the background) */
+} run_opts;
+
+/* Run dva with argv (argv[0] = "dva", NULL-terminated), stdout to out and
+ * stderr to err; the exit status (128 + signal when killed), or the pid. */
+static int run_with(const run_opts *o, const char *out, const char *err,
+                    char *const argv[])
+{
+    fflush(NULL);
+    pid_t pid = fork();
+    assert_true(pid >= 0);
+    if (pid == 0) {
+        int fo = open(out, O_WRONLY | O_CREAT | O_TRUNC, 0666);
+        int fe = open(err, O_WRONLY | O_CREAT | O_TRUNC, 0666);
+        int fi = open("/dev/null", O_RDONLY);
+        if (fo < 0 || fe < 0 || fi < 0 || dup2(fo, 1) < 0 || dup2(fe, 2) < 0
+            || dup2(fi, 0) < 0)
+            _exit(126);
+        if (o->fsize > 0) {
+            struct rlimit rl = {(rlim_t)o->fsize, (rlim_t)o->fsize};
+            signal(SIGXFSZ, SIG_IGN); /* writes fail with EFBIG instead */
+            if (setrlimit(RLIMIT_FSIZE, &rl) != 0)
+                _exit(126);
+        }
+        execv(DVA, argv);
+        _exit(127);
+    }
+    if (!o->wait)
+        return (int)pid;
+    int ws = 0;
+    assert_int_equal(waitpid(pid, &ws, 0), pid);
+    return WIFEXITED(ws) ? WEXITSTATUS(ws) : 128 + WTERMSIG(ws);
+}
+
+#define MAX_ARGS 32
+
+/* run("name", "arg", ..., NULL): output in scratch/name.out, .err. */
+static int run(const char *name, ...)
+{
+    char *argv[MAX_ARGS], out[512], err[512];
+    int n = 0;
+    va_list ap;
+    argv[n++] = "dva";
+    va_start(ap, name);
+    for (char *a; (a = va_arg(ap, char *)) && n < MAX_ARGS - 1;)
+        argv[n++] = a;
+    va_end(ap);
+    argv[n] = NULL;
+    snprintf(out, sizeof out, "%s/%s.out", scratch, name);
+    snprintf(err, sizeof err, "%s/%s.err", scratch, name);
+    run_opts o = {0, 1};
+    return run_with(&o, out, err, argv);
+}
+
+/* The whole file (NUL-terminated, caller frees), or NULL. */
+static char *slurp(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return NULL;
+    size_t cap = 4096, n = 0;
+    char *buf = malloc(cap);
+    for (size_t r; buf && (r = fread(buf + n, 1, cap - n - 1, f)) > 0;) {
+        n += r;
+        if (n + 1 == cap)
+            buf = realloc(buf, cap *= 2);
+    }
+    fclose(f);
+    if (buf)
+        buf[n] = '\0';
+    return buf;
+}
+
+/* scratch/name.out or .err */
+static char *output(const char *name, const char *ext)
+{
+    char path[512];
+    snprintf(path, sizeof path, "%s/%s.%s", scratch, name, ext);
+    char *s = slurp(path);
+    if (!s)
+        fail_msg("cannot read %s", path);
+    return s;
+}
+
+static void assert_contains(const char *hay, const char *needle)
+{
+    if (!strstr(hay, needle))
+        fail_msg("\"%s\" not found in:\n%s", needle, hay);
+}
+
+/* Exit status want, else fail showing the command's stderr. */
+static void assert_status(int got, int want, const char *name)
+{
+    if (got != want) {
+        char *e = output(name, "err");
+        fail_msg("%s: exit status %d, want %d; stderr:\n%s", name, got, want, e);
+    }
+}
+
+static json_t *json_file(const char *path)
+{
+    json_error_t e;
+    json_t *j = json_load_file(path, 0, &e);
+    if (!j)
+        fail_msg("%s:%d: %s", path, e.line, e.text);
+    return j;
+}
+
+static json_t *json_output(const char *name)
+{
+    char path[512];
+    snprintf(path, sizeof path, "%s/%s.out", scratch, name);
+    return json_file(path);
+}
+
+static json_t *get(json_t *o, const char *key)
+{
+    json_t *v = json_object_get(o, key);
+    if (!v)
+        fail_msg("no key \"%s\"", key);
+    return v;
+}
+
+static double num(json_t *o, const char *key)
+{
+    json_t *v = get(o, key);
+    if (!json_is_number(v))
+        fail_msg("key \"%s\" is not a number", key);
+    return json_number_value(v);
+}
+
+static void assert_rel(double got, double want, double rel, const char *what)
+{
+    if (!(fabs(got - want) <= rel * fabs(want)))
+        fail_msg("%s: got %.17g, want %.17g (rel %.3g)", what, got, want, rel);
+}
+
+/* ---- CSV: a header and rows of comma-separated fields ------------------- */
+
+#define CSV_MAX_COLS 128
+#define CSV_MAX_ROWS 4096
+
+typedef struct {
+    char *text;
+    int n_cols, n_rows;
+    char *head[CSV_MAX_COLS];
+    char **cell; /* n_rows x CSV_MAX_COLS */
+} csv;
+
+/* Fields of line, cut in place; empty fields are kept. */
+static int split(char *line, char **out)
+{
+    int n = 0;
+    for (;;) {
+        char *comma = strchr(line, ',');
+        out[n++] = line;
+        if (!comma || n == CSV_MAX_COLS)
+            return n;
+        *comma = '\0';
+        line = comma + 1;
+    }
+}
+
+static csv *csv_read(const char *path)
+{
+    csv *c = calloc(1, sizeof *c);
+    assert_non_null(c);
+    c->text = slurp(path);
+    if (!c->text)
+        fail_msg("cannot read %s", path);
+    c->cell = calloc((size_t)CSV_MAX_ROWS * CSV_MAX_COLS, sizeof *c->cell);
+    assert_non_null(c->cell);
+    char *save, *line = strtok_r(c->text, "\n", &save);
+    assert_non_null(line);
+    c->n_cols = split(line, c->head);
+    while ((line = strtok_r(NULL, "\n", &save)) && c->n_rows < CSV_MAX_ROWS) {
+        int n = split(line, c->cell + (size_t)c->n_rows * CSV_MAX_COLS);
+        if (n != c->n_cols)
+            fail_msg("%s: row %d has %d fields, the header %d", path,
+                     c->n_rows + 1, n, c->n_cols);
+        c->n_rows++;
+    }
+    return c;
+}
+
+static void csv_free(csv *c)
+{
+    free(c->cell);
+    free(c->text);
+    free(c);
+}
+
+static int csv_col(const csv *c, const char *name)
+{
+    for (int j = 0; j < c->n_cols; j++)
+        if (strcmp(c->head[j], name) == 0)
+            return j;
+    fail_msg("no column \"%s\"", name);
+    return -1;
+}
+
+static const char *csv_str(const csv *c, int row, int col)
+{
+    return c->cell[(size_t)row * CSV_MAX_COLS + col];
+}
+
+static double csv_num(const csv *c, int row, int col)
+{
+    const char *s = csv_str(c, row, col);
+    char *end;
+    double v = strtod(s, &end);
+    if (end == s || *end)
+        fail_msg("row %d column %s: \"%s\" is not a number", row, c->head[col], s);
+    return v;
+}
+
+/* Data rows of a CSV file (lines after the header). */
+static int csv_rows(const char *path)
+{
+    csv *c = csv_read(path);
+    int n = c->n_rows;
+    csv_free(c);
+    return n;
+}
+
+static int exists(const char *path)
+{
+    struct stat st;
+    return stat(path, &st) == 0;
+}
+
+/* No leftover "*.tmp.*" in dir. */
+static void assert_no_temporaries(const char *dir)
+{
+    DIR *d = opendir(dir);
+    assert_non_null(d);
+    for (struct dirent *e; (e = readdir(d));)
+        if (strstr(e->d_name, ".tmp."))
+            fail_msg("%s: temporary file %s left behind", dir, e->d_name);
+    closedir(d);
+}
+
+/* Copy of src in dst with every occurrence of from replaced by to. */
+static void copy_replacing(const char *src, const char *dst, const char *from,
+                           const char *to)
+{
+    char *s = slurp(src);
+    assert_non_null(s);
+    char *at = strstr(s, from);
+    assert_non_null(at);
+    FILE *f = fopen(dst, "w");
+    assert_non_null(f);
+    fwrite(s, 1, (size_t)(at - s), f);
+    fputs(to, f);
+    fputs(at + strlen(from), f);
+    assert_int_equal(fclose(f), 0);
+    free(s);
+}
+
+static int rm_entry(const char *path, const struct stat *sb, int flag,
+                    struct FTW *ftw)
+{
+    (void)sb;
+    (void)flag;
+    (void)ftw;
+    return remove(path);
+}
+
+static int setup(void **state)
+{
+    (void)state;
+    return mkdtemp(scratch) ? 0 : -1;
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    return nftw(scratch, rm_entry, 16, FTW_DEPTH | FTW_PHYS);
+}
+
+/* ---- 1. usage ------------------------------------------------------------ */
+
+static void test_usage(void **state)
+{
+    (void)state;
+    static const char *const cmds[] = {"analyze", "frf", "tune", "optimize",
+                                       "compare", "pareto", "sweep"};
+    assert_status(run("help", "--help", NULL), 0, "help");
+    char *o = output("help", "out");
+    assert_contains(o, "usage: dva COMMAND");
+    for (size_t i = 0; i < sizeof cmds / sizeof *cmds; i++) {
+        char needle[64];
+        snprintf(needle, sizeof needle, "  %s ", cmds[i]);
+        assert_contains(o, needle);
+    }
+    free(o);
+
+    assert_status(run("version", "--version", NULL), 0, "version");
+    o = output("version", "out");
+    if (strncmp(o, "dva ", 4) != 0 || !(o[4] >= '0' && o[4] <= '9')
+        || o[strlen(o) - 1] != '\n' || strchr(o, '\n') != o + strlen(o) - 1)
+        fail_msg("--version printed \"%s\"", o);
+    free(o);
+
+    for (size_t i = 0; i < sizeof cmds / sizeof *cmds; i++) {
+        char want[64];
+        assert_status(run("cmdhelp", cmds[i], "--help", NULL), 0, "cmdhelp");
+        o = output("cmdhelp", "out");
+        snprintf(want, sizeof want, "usage: dva %s FILE", cmds[i]);
+        assert_contains(o, want);
+        free(o);
+    }
+
+    /* no command: usage on stderr, status 2 */
+    assert_status(run("none", NULL), 2, "none");
+    o = output("none", "err");
+    assert_contains(o, "usage: dva");
+    free(o);
+
+    assert_status(run("unknown", "frobnicate", DUAL, NULL), 2, "unknown");
+    o = output("unknown", "err");
+    assert_contains(o, "unknown command \"frobnicate\"");
+    free(o);
+
+    for (size_t i = 0; i < sizeof cmds / sizeof *cmds; i++) {
+        assert_status(run("nofile", cmds[i], NULL), 2, "nofile");
+        o = output("nofile", "err");
+        if (!strstr(o, "no problem file given") && !strstr(o, "expected FILE"))
+            fail_msg("dva %s without a file: stderr \"%s\"", cmds[i], o);
+        free(o);
+    }
+
+    assert_status(run("missing", "analyze", "/nonexistent/dir/none.cfg", NULL), 2,
+                  "missing");
+    o = output("missing", "err");
+    assert_contains(o, "/nonexistent/dir/none.cfg");
+    free(o);
+    assert_status(run("badopt", "analyze", DUAL, "--bogus", NULL), 2, "badopt");
+}
+
+/* ---- 2. analyze --json --------------------------------------------------- */
+
+static const char *const BEAM_KEYS[] = {"beam_frequency_hz",
+    "dunkerley_frequency_hz", "stress_max_mpa", "stress_alt_mpa",
+    "stress_mean_mpa", "endurance_limit_mpa", "fatigue_sf", "yield_sf",
+    "life_cycles", "life_hours"};
+#define N_BEAM_KEYS (sizeof BEAM_KEYS / sizeof *BEAM_KEYS)
+
+static void check_joints(json_t *doc)
+{
+    static const char *const names[] = {"shoulder", "elbow", "wrist"};
+    json_t *joints = get(doc, "joints");
+    assert_true(json_is_array(joints));
+    assert_int_equal(json_array_size(joints), 3);
+    for (size_t j = 0; j < 3; j++) {
+        json_t *o = json_array_get(joints, j);
+        assert_string_equal(json_string_value(get(o, "name")), names[j]);
+        double unc = num(o, "uncontrolled_peak_deg"), ctl = num(o, "controlled_peak_deg");
+        assert_rel(num(o, "reduction_pct"), 100.0 * (unc - ctl) / unc, 1e-12,
+                   "reduction_pct = 100 (unc - ctl) / unc");
+        assert_true(num(o, "uncontrolled_rms_deg") > 0);
+        assert_true(num(o, "controlled_rms_deg") > 0);
+        /* an rms is at most the peak (sum of amplitudes) */
+        assert_true(num(o, "controlled_rms_deg") <= ctl);
+        assert_true(num(o, "uncontrolled_rms_deg") <= unc);
+        double env = num(o, "controlled_envelope_min_deg");
+        assert_true(env >= 0 && env <= ctl);
+    }
+}
+
+static void check_absorber(json_t *a, int beam)
+{
+    double m = num(a, "mass_kg"), arm = num(a, "arm_m");
+    double k = num(a, "stiffness_nm_per_rad"), c = num(a, "damping_nms_per_rad");
+    assert_rel(num(a, "frequency_hz"), sqrt(k / (m * arm * arm)) / (2 * M_PI),
+               1e-12, "frequency_hz = sqrt(k / (m a^2)) / 2 pi");
+    assert_rel(c, 0.0002 * k, 1e-12, "damping = 0.0002 stiffness");
+    double peak = num(a, "angle_peak_deg"), env = num(a, "angle_envelope_min_deg");
+    assert_true(peak > 0 && env >= 0 && env <= peak);
+    for (size_t i = 0; i < N_BEAM_KEYS; i++) {
+        json_t *v = get(a, BEAM_KEYS[i]);
+        int life = strncmp(BEAM_KEYS[i], "life_", 5) == 0;
+        if (!beam) {
+            if (!json_is_null(v))
+                fail_msg("pendulum absorber: %s is not null", BEAM_KEYS[i]);
+        } else if (life) {
+            /* finite life exactly when the fatigue factor is below 1 */
+            if (num(a, "fatigue_sf") < 1.0 ? !json_is_number(v) : !json_is_null(v))
+                fail_msg("%s: %s is %s with fatigue_sf %g", json_string_value(
+                         get(a, "name")), BEAM_KEYS[i],
+                         json_is_null(v) ? "null" : "a number", num(a, "fatigue_sf"));
+        } else if (!json_is_number(v))
+            fail_msg("beam absorber: %s is not a number", BEAM_KEYS[i]);
+    }
+    assert_true(json_is_array(get(a, "warnings")));
+    if (beam) {
+        /* fully reversed (mean stress 0): SF = Se / alternating stress */
+        assert_rel(num(a, "stress_mean_mpa") + 1.0, 1.0, 1e-15, "mean stress 0");
+        assert_rel(num(a, "fatigue_sf"),
+                   num(a, "endurance_limit_mpa") / num(a, "stress_alt_mpa"), 1e-12,
+                   "fatigue_sf = Se / stress_alt");
+        /* the pendulum frequency combined with the beam's (Dunkerley) is below both */
+        double fd = num(a, "dunkerley_frequency_hz");
+        assert_true(fd < num(a, "frequency_hz") && fd < num(a, "beam_frequency_hz"));
+    }
+}
+
+static void test_analyze_json(void **state)
+{
+    (void)state;
+    assert_status(run("an", "analyze", DUAL, "--json", NULL), 0, "an");
+    json_t *doc = json_output("an");
+    assert_string_equal(json_string_value(get(doc, "name")), "gebai2016-dual");
+    assert_string_equal(json_string_value(get(doc, "formulation")), "gebai2016");
+    json_t *exc = get(doc, "excitation_hz"), *nf = get(doc, "natural_frequencies_hz");
+    assert_int_equal(json_array_size(exc), 2);
+    json_t *arm = get(nf, "arm"), *ctl = get(nf, "controlled");
+    assert_int_equal(json_array_size(arm), 3);
+    assert_int_equal(json_array_size(ctl), 5);
+    /* the excitation is at mode1 and mode2 of the arm alone */
+    for (size_t k = 0; k < 2; k++)
+        assert_true(json_number_value(json_array_get(exc, k))
+                    == json_number_value(json_array_get(arm, k)));
+    for (size_t k = 1; k < 5; k++)
+        assert_true(json_number_value(json_array_get(ctl, k))
+                    > json_number_value(json_array_get(ctl, k - 1)));
+    check_joints(doc);
+    json_t *abs = get(doc, "absorbers");
+    assert_int_equal(json_array_size(abs), 2);
+    assert_string_equal(json_string_value(get(json_array_get(abs, 0), "name")), "absorber1");
+    assert_string_equal(json_string_value(get(json_array_get(abs, 1), "name")), "absorber2");
+    for (size_t i = 0; i < 2; i++)
+        check_absorber(json_array_get(abs, i), 0);
+    /* Table 3 of the paper, as in the file */
+    assert_rel(num(json_array_get(abs, 0), "mass_kg"), 0.105239, 1e-15, "absorber1 mass");
+    assert_rel(num(json_array_get(abs, 0), "arm_m"), 0.0776, 1e-15, "absorber1 arm");
+    json_decref(doc);
+
+    assert_status(run("phys", "analyze", PHYS, "--json", NULL), 0, "phys");
+    doc = json_output("phys");
+    check_joints(doc);
+    abs = get(doc, "absorbers");
+    assert_int_equal(json_array_size(abs), 2);
+    for (size_t i = 0; i < 2; i++)
+        check_absorber(json_array_get(abs, i), 1);
+    json_decref(doc);
+}
+
+/* ---- 3. bad input -------------------------------------------------------- */
+
+static void test_bad_input(void **state)
+{
+    (void)state;
+    char typo[512];
+    path_in(typo, sizeof typo, scratch, "typo.cfg");
+    /* line 30 of the dual problem is the device */
+    copy_replacing(DUAL, typo, "device = { segment =", "device = { segmnt =");
+    char *text = slurp(typo);
+    int line = 1;
+    for (char *p = text; p < strstr(text, "segmnt"); p++)
+        line += *p == '\n';
+    free(text);
+    char want[600];
+    snprintf(want, sizeof want, "%s:%d: device.segmnt", typo, line);
+    assert_status(run("typo", "analyze", typo, NULL), 2, "typo");
+    char *e = output("typo", "err");
+    assert_contains(e, want);
+    assert_contains(e, "unknown key");
+    free(e);
+    char *o = output("typo", "out");
+    assert_string_equal(o, "");
+    free(o);
+
+    assert_status(run("neg", "analyze", DUAL, "--set",
+                      "absorbers.absorber1.pendulum.mass=-1", NULL), 2, "neg");
+    e = output("neg", "err");
+    assert_contains(e, "pendulum.mass");
+    assert_contains(e, "-1");
+    free(e);
+
+    assert_status(run("nokey", "analyze", DUAL, "--set",
+                      "absorbers.absorber9.pendulum.mass=0.1", NULL), 2, "nokey");
+    e = output("nokey", "err");
+    assert_contains(e, "absorber9");
+    free(e);
+    assert_status(run("nokey2", "analyze", DUAL, "--set", "nothing.here=1", NULL), 2,
+                  "nokey2");
+    e = output("nokey2", "err");
+    assert_contains(e, "nothing");
+    free(e);
+    /* a misspelt last component is an unknown key of that group */
+    assert_status(run("nokey3", "analyze", DUAL, "--set",
+                      "absorbers.absorber1.pendulum.mas=0.1", NULL), 2, "nokey3");
+    e = output("nokey3", "err");
+    assert_contains(e, "pendulum.mas");
+    free(e);
+    assert_status(run("noeq", "analyze", DUAL, "--set", "novalue", NULL), 2, "noeq");
+}
+
+/* Integer keys take --set values like the file's integer literals. */
+static void test_set_integer_key(void **state)
+{
+    (void)state;
+    assert_status(run("setint", "analyze", DESIGN, "--set", "optimize.starts=8",
+                      "--set", "pareto.points=9", NULL), 0, "setint");
+    /* and a non-integer there is still refused */
+    assert_status(run("setint2", "analyze", DESIGN, "--set", "optimize.starts=8.5",
+                      NULL), 2, "setint2");
+    char *e = output("setint2", "err");
+    assert_contains(e, "optimize.starts");
+    free(e);
+}
+
+/* ---- 4. frf -------------------------------------------------------------- */
+
+static void test_frf(void **state)
+{
+    (void)state;
+    char dir[512], path[600];
+    subdir(dir, sizeof dir, "frf");
+    path_in(path, sizeof path, dir, "frf.csv");
+    assert_status(run("frf", "frf", DUAL, "--points", "50", "-o", path, NULL), 0, "frf");
+    char *text = slurp(path);
+    assert_non_null(text);
+    const char *header = "frequency_hz,shoulder_arm_deg,shoulder_controlled_deg,"
+        "elbow_arm_deg,elbow_controlled_deg,wrist_arm_deg,wrist_controlled_deg,"
+        "absorber1_deg,absorber2_deg\n";
+    if (strncmp(text, header, strlen(header)) != 0)
+        fail_msg("header:\n%.*s", (int)strcspn(text, "\n") + 1, text);
+    free(text);
+    csv *c = csv_read(path);
+    assert_int_equal(c->n_rows, 50);
+    assert_int_equal(c->n_cols, 9);
+    assert_true(csv_num(c, 0, 0) == 1.0);
+    assert_true(csv_num(c, 49, 0) == 15.0);
+    for (int k = 0; k < 50; k++)
+        assert_rel(csv_num(c, k, 0), 1.0 + 14.0 * k / 49, 1e-15, "grid");
+
+    /* mode 1 of the arm alone, from analyze */
+    assert_status(run("frf-an", "analyze", DUAL, "--json", NULL), 0, "frf-an");
+    json_t *doc = json_output("frf-an");
+    double f1 = json_number_value(json_array_get(
+        get(get(doc, "natural_frequencies_hz"), "arm"), 0));
+    json_decref(doc);
+    int near = 0;
+    for (int k = 1; k < 50; k++)
+        if (fabs(csv_num(c, k, 0) - f1) < fabs(csv_num(c, near, 0) - f1))
+            near = k;
+    assert_true(near > 0 && near < 49);
+    static const char *const arm_cols[] = {"shoulder_arm_deg", "elbow_arm_deg",
+                                           "wrist_arm_deg"};
+    for (int j = 0; j < 3; j++) {
+        int col = csv_col(c, arm_cols[j]);
+        double m = csv_num(c, near, col);
+        if (!(m > csv_num(c, near - 1, col) && m > csv_num(c, near + 1, col)))
+            fail_msg("%s at %g Hz (mode 1 %g Hz): %g, neighbours %g %g",
+                     arm_cols[j], csv_num(c, near, 0), f1, m,
+                     csv_num(c, near - 1, col), csv_num(c, near + 1, col));
+    }
+    csv_free(c);
+    assert_no_temporaries(dir);
+
+    /* stdout without -o: the same table */
+    assert_status(run("frf-stdout", "frf", DUAL, "--points", "50", NULL), 0, "frf-stdout");
+    char *o = output("frf-stdout", "out");
+    text = slurp(path);
+    assert_string_equal(o, text);
+    free(o);
+    free(text);
+
+    assert_status(run("frf-bad", "frf", DUAL, "--points", "1", NULL), 2, "frf-bad");
+    assert_status(run("frf-bad2", "frf", DUAL, "--from", "5", "--to", "2", NULL), 2,
+                  "frf-bad2");
+}
+
+/* ---- 5. nothing half-written -------------------------------------------- */
+
+static void test_atomic_outputs(void **state)
+{
+    (void)state;
+    char dir[512], path[600], sentinel[600];
+    subdir(dir, sizeof dir, "atomic");
+
+    /* into a directory that does not exist: failure, no file */
+    path_in(path, sizeof path, dir, "nodir/frf.csv");
+    int st = run("atomic-nodir", "frf", DUAL, "--points", "20", "-o", path, NULL);
+    assert_true(st != 0 && st < 128);
+    assert_false(exists(path));
+    path_in(path, sizeof path, dir, "nodir");
+    assert_false(exists(path));
+
+    /* a write that fails half way (file size limit): the existing file is
+     * kept as it was and the temporary removed */
+    path_in(sentinel, sizeof sentinel, dir, "frf.csv");
+    FILE *f = fopen(sentinel, "w");
+    assert_non_null(f);
+    fputs("sentinel\n", f);
+    assert_int_equal(fclose(f), 0);
+    char *argv[] = {"dva", "frf", DUAL, "--points", "2000", "-o", sentinel, NULL};
+    char out[600], err[600];
+    path_in(out, sizeof out, scratch, "atomic-fsize.out");
+    path_in(err, sizeof err, scratch, "atomic-fsize.err");
+    run_opts o = {8192, 1};
+    st = run_with(&o, out, err, argv);
+    if (st != 1)
+        fail_msg("write past the file size limit: exit status %d, want 1", st);
+    char *text = slurp(sentinel), *e = slurp(err);
+    assert_string_equal(text, "sentinel\n");
+    assert_non_null(e);
+    assert_contains(e, "frf.csv");
+    free(text);
+    free(e);
+    assert_no_temporaries(dir);
+
+    /* the same run without the limit replaces it, leaving no temporary */
+    assert_status(run("atomic-ok", "frf", DUAL, "--points", "2000", "-o", sentinel,
+                      NULL), 0, "atomic-ok");
+    assert_int_equal(csv_rows(sentinel), 2000);
+    assert_no_temporaries(dir);
+
+    /* an output directory that is a file: failure, the file untouched */
+    assert_status(run("atomic-dirfile", "sweep", DUAL, "--set",
+                      "absorbers.absorber1.pendulum.beta=0.001:0.002:2", "-o",
+                      sentinel, "--quiet", NULL), 1, "atomic-dirfile");
+    assert_int_equal(csv_rows(sentinel), 2000);
+}
+
+/* ---- 6. optimize --------------------------------------------------------- */
+
+static void test_optimize(void **state)
+{
+    (void)state;
+    char dir[512], path[600];
+    subdir(dir, sizeof dir, "opt");
+    assert_status(run("opt", "optimize", DESIGN, "-o", dir, "--quiet", "--json",
+                      "--set", "optimize.starts=8", NULL), 0, "opt");
+    json_t *doc = json_output("opt");
+    assert_true(json_is_true(get(doc, "feasible")));
+    json_t *best = get(doc, "best");
+    double wrist = num(best, "wrist_reduction_pct"), objective = num(best, "objective");
+    /* the objective is the wrist peak reduction */
+    assert_true(objective == wrist);
+    assert_true(wrist > 0 && wrist < 100);
+    json_t *vars = get(best, "variables");
+    assert_int_equal(json_array_size(vars), 8);
+    for (size_t i = 0; i < 8; i++) {
+        json_t *v = json_array_get(vars, i);
+        assert_true(json_is_string(get(v, "absorber")));
+        assert_true(json_is_string(get(v, "key")));
+        assert_true(json_is_number(get(v, "value")));
+    }
+    assert_string_equal(json_string_value(get(json_array_get(vars, 0), "absorber")),
+                        "absorber1");
+    assert_string_equal(json_string_value(get(json_array_get(vars, 0), "key")),
+                        "beam.length");
+    json_t *lo = get(doc, "local_optima");
+    assert_true(json_is_array(lo) && json_array_size(lo) >= 1);
+    /* the best local optimum is the best design */
+    assert_true(num(json_array_get(lo, 0), "objective") == objective);
+    assert_true(json_integer_value(get(doc, "evaluations")) > 8);
+    assert_true(num(doc, "seconds") >= 0);
+    assert_int_equal(json_integer_value(get(doc, "starts")), 8);
+
+    /* the written design, analysed again */
+    path_in(path, sizeof path, dir, "best.cfg");
+    assert_true(exists(path));
+    assert_status(run("opt-an", "analyze", path, "--json", NULL), 0, "opt-an");
+    json_t *an = json_output("opt-an");
+    json_t *wj = json_array_get(get(an, "joints"), 2);
+    assert_string_equal(json_string_value(get(wj, "name")), "wrist");
+    if (num(wj, "reduction_pct") != wrist)
+        fail_msg("analyze best.cfg: wrist %.17g, optimize %.17g",
+                 num(wj, "reduction_pct"), wrist);
+    /* and its variables are the file's values */
+    json_t *a0 = json_array_get(get(an, "absorbers"), 0);
+    assert_true(json_is_number(get(a0, "fatigue_sf")));
+    assert_true(num(a0, "fatigue_sf") >= 1.5 && num(a0, "yield_sf") >= 1.5);
+    json_decref(an);
+    json_decref(doc);
+
+    path_in(path, sizeof path, dir, "starts.csv");
+    assert_int_equal(csv_rows(path), 8);
+    path_in(path, sizeof path, dir, "optimum.json");
+    doc = json_file(path);
+    assert_true(num(get(doc, "best"), "objective") == objective);
+    json_decref(doc);
+    assert_no_temporaries(dir);
+}
+
+static void test_optimize_infeasible(void **state)
+{
+    (void)state;
+    char dir[512];
+    subdir(dir, sizeof dir, "opt-inf");
+    assert_status(run("opt-inf", "optimize", DESIGN, "-o", dir, "--quiet", "--json",
+                      "--set", "optimize.constraints.yield_sf_min=1e6", NULL),
+                  1, "opt-inf");
+    char *e = output("opt-inf", "err");
+    assert_contains(e, "yield_sf >= 1e+06");
+    free(e);
+    json_t *doc = json_output("opt-inf");
+    assert_true(json_is_false(get(doc, "feasible")));
+    assert_contains(json_string_value(get(doc, "least_violated")), "yield_sf");
+    json_decref(doc);
+}
+
+/* ---- 7. pareto: interrupted and resumed --------------------------------- */
+
+static int pareto_json_rows(const char *path, int *ok)
+{
+    json_error_t e;
+    json_t *j = json_load_file(path, 0, &e);
+    *ok = j != NULL;
+    if (!j)
+        return 0;
+    int n = (int)json_array_size(json_object_get(j, "rows"));
+    json_decref(j);
+    return n;
+}
+
+static void assert_same_file(const char *a, const char *b)
+{
+    char *x = slurp(a), *y = slurp(b);
+    if (!x || !y)
+        fail_msg("cannot read %s or %s", a, b);
+    if (strcmp(x, y) != 0)
+        fail_msg("%s and %s differ:\n%s\n----\n%s", a, b, x, y);
+    free(x);
+    free(y);
+}
+
+#define PARETO_SET "--set", "optimize.starts=4", "--set", "pareto.points=9"
+
+static void test_pareto_resume(void **state)
+{
+    (void)state;
+    char t1[512], t2[512], t3[512], csv1[600], path[600];
+    subdir(t1, sizeof t1, "pareto1");
+    subdir(t2, sizeof t2, "pareto2");
+    subdir(t3, sizeof t3, "pareto3");
+
+    assert_status(run("p1", "pareto", DESIGN, "-o", t1, "--quiet", PARETO_SET, NULL),
+                  0, "p1");
+    path_in(csv1, sizeof csv1, t1, "pareto.csv");
+    csv *c = csv_read(csv1);
+    assert_int_equal(c->n_rows, 9);
+    int st = csv_col(c, "status"), lv = csv_col(c, "level"), fs = csv_col(c, "fatigue_sf");
+    int kn = csv_col(c, "knee"), nd = csv_col(c, "non_dominated");
+    int knees = 0;
+    for (int k = 0; k < 9; k++) {
+        assert_string_equal(csv_str(c, k, st), "optimal");
+        assert_rel(csv_num(c, k, lv), 1.0 + 0.25 * k, 1e-15, "level");
+        /* each optimum meets its level */
+        assert_true(csv_num(c, k, fs) >= csv_num(c, k, lv));
+        knees += (int)csv_num(c, k, kn);
+        assert_true(csv_num(c, k, kn) == 0 || csv_num(c, k, nd) == 1);
+    }
+    assert_true(knees <= 1);
+    csv_free(c);
+    path_in(path, sizeof path, t1, "pareto.json");
+    int ok;
+    assert_int_equal(pareto_json_rows(path, &ok), 9);
+    assert_no_temporaries(t1);
+
+    /* T2: three rows, then the rest */
+    assert_status(run("p2a", "pareto", DESIGN, "-o", t2, "--quiet", "--max-rows", "3",
+                      "--threads", "1", PARETO_SET, NULL), 0, "p2a");
+    path_in(path, sizeof path, t2, "pareto.csv");
+    assert_int_equal(csv_rows(path), 3);
+    assert_status(run("p2b", "pareto", DESIGN, "-o", t2, "--quiet", "--resume",
+                      PARETO_SET, NULL), 0, "p2b");
+    assert_same_file(path, csv1);
+
+    /* T3: killed once pareto.json has a row, then resumed */
+    char *argv[] = {"dva", "pareto", DESIGN, "-o", t3, "--quiet", PARETO_SET, NULL};
+    char out[600], err[600], json3[600];
+    path_in(out, sizeof out, scratch, "p3a.out");
+    path_in(err, sizeof err, scratch, "p3a.err");
+    path_in(json3, sizeof json3, t3, "pareto.json");
+    run_opts bg = {0, 0};
+    pid_t pid = (pid_t)run_with(&bg, out, err, argv);
+    int ws = 0, finished = 0;
+    struct timespec t0, now, nap = {0, 200000};
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    for (;;) {
+        pid_t w = waitpid(pid, &ws, WNOHANG);
+        assert_true(w >= 0);
+        if (w == pid) {
+            finished = 1;
+            break;
+        }
+        if (exists(json3)) {
+            int rows = pareto_json_rows(json3, &ok);
+            if (!ok)
+                fail_msg("%s: a reader saw an incomplete file", json3);
+            if (rows >= 1) {
+                kill(pid, SIGKILL);
+                assert_int_equal(waitpid(pid, &ws, 0), pid);
+                finished = WIFEXITED(ws);
+                break;
+            }
+        }
+        clock_gettime(CLOCK_MONOTONIC, &now);
+        if (now.tv_sec - t0.tv_sec > 120) {
+            kill(pid, SIGKILL);
+            waitpid(pid, &ws, 0);
+            fail_msg("pareto wrote no row in 120 s");
+        }
+        nanosleep(&nap, NULL);
+    }
+    if (finished)
+        assert_int_equal(WEXITSTATUS(ws), 0);
+    print_message("pareto %s\n", finished ? "finished before the kill"
+                                          : "killed mid-run");
+    int rows_before = pareto_json_rows(json3, &ok);
+    assert_true(ok && rows_before >= 1 && rows_before <= 9);
+    char *json_before = slurp(json3);
+    assert_status(run("p3b", "pareto", DESIGN, "-o", t3, "--quiet", "--resume",
+                      PARETO_SET, NULL), 0, "p3b");
+    path_in(path, sizeof path, t3, "pareto.csv");
+    assert_same_file(path, csv1);
+    if (rows_before == 9) {
+        /* nothing left to compute: the file is kept as it was */
+        char *json_after = slurp(json3);
+        assert_string_equal(json_after, json_before);
+        free(json_after);
+    }
+    free(json_before);
+    /* a resume of a complete sweep changes nothing */
+    assert_status(run("p1b", "pareto", DESIGN, "-o", t1, "--quiet", "--resume",
+                      PARETO_SET, NULL), 0, "p1b");
+    assert_same_file(csv1, path);
+}
+
+/* --max-rows N: at most N new rows whatever the thread count */
+static void test_pareto_max_rows_threads(void **state)
+{
+    (void)state;
+    char dir[512], path[600];
+    subdir(dir, sizeof dir, "pareto5");
+    path_in(path, sizeof path, dir, "pareto.csv");
+    for (int t = 0; t < 5; t++) {
+        remove(path);
+        assert_status(run("p5", "pareto", DESIGN, "-o", dir, "--quiet", "--max-rows",
+                          "3", "--threads", "2", PARETO_SET, NULL), 0, "p5");
+        int rows = csv_rows(path);
+        if (rows != 3)
+            fail_msg("--max-rows 3 --threads 2 (try %d): %d rows", t + 1, rows);
+    }
+}
+
+static void test_pareto_resume_other_sweep(void **state)
+{
+    (void)state;
+    char t4[512], src[600];
+    subdir(t4, sizeof t4, "pareto4");
+    assert_status(run("p4a", "pareto", DESIGN, "-o", t4, "--quiet", "--max-rows", "2",
+                      "--threads", "1", PARETO_SET, NULL), 0, "p4a");
+    path_in(src, sizeof src, t4, "pareto.json");
+    char *before = slurp(src);
+    assert_non_null(before);
+    assert_status(run("p4b", "pareto", DESIGN, "-o", t4, "--quiet", "--resume",
+                      PARETO_SET, "--set", "pareto.to=2.5", NULL), 2, "p4b");
+    char *e = output("p4b", "err");
+    assert_contains(e, "refusing to resume");
+    free(e);
+    /* the file is left alone */
+    char *after = slurp(src);
+    assert_string_equal(after, before);
+    free(after);
+    free(before);
+    /* another problem's file is refused too */
+    assert_status(run("p4c", "pareto", DESIGN, "-o", t4, "--quiet", "--resume",
+                      PARETO_SET, "--set", "name=another", NULL), 2, "p4c");
+}
+
+/* ---- 8. sweep ------------------------------------------------------------ */
+
+static void test_sweep(void **state)
+{
+    (void)state;
+    char dir[512], path[600];
+    subdir(dir, sizeof dir, "sweep");
+    assert_status(run("sweep", "sweep", DUAL, "--set",
+                      "absorbers.absorber1.pendulum.beta,absorbers.absorber2.pendulum.beta"
+                      "=0.0002:0.02:3:log", "-o", dir, "--quiet", NULL), 0, "sweep");
+    path_in(path, sizeof path, dir, "sweep.csv");
+    csv *c = csv_read(path);
+    assert_int_equal(c->n_rows, 3);
+    assert_string_equal(c->head[0], "absorbers.absorber1.pendulum.beta+"
+                                    "absorbers.absorber2.pendulum.beta");
+    static const double beta[] = {0.0002, 0.002, 0.02};
+    int w = csv_col(c, "wrist_reduction_pct");
+    int d1 = csv_col(c, "absorber1_damping_nms_per_rad");
+    int k1 = csv_col(c, "absorber1_stiffness_nm_per_rad");
+    for (int r = 0; r < 3; r++) {
+        assert_rel(csv_num(c, r, 0), beta[r], 1e-15, "axis value");
+        /* damping = beta * stiffness at every point */
+        assert_rel(csv_num(c, r, d1), beta[r] * csv_num(c, r, k1), 1e-12, "damping");
+        if (r > 0 && !(csv_num(c, r, w) < csv_num(c, r - 1, w)))
+            fail_msg("wrist reduction not decreasing: %g then %g",
+                     csv_num(c, r - 1, w), csv_num(c, r, w));
+    }
+    assert_status(run("sweep-an", "analyze", DUAL, "--json", NULL), 0, "sweep-an");
+    json_t *doc = json_output("sweep-an");
+    double wrist = num(json_array_get(get(doc, "joints"), 2), "reduction_pct");
+    json_decref(doc);
+    assert_rel(csv_num(c, 0, w), wrist, 1e-12, "first point = the file's design");
+    csv_free(c);
+    path_in(path, sizeof path, dir, "sweep.md");
+    assert_true(exists(path));
+    assert_no_temporaries(dir);
+
+    /* a malformed range and no range at all are usage errors */
+    assert_status(run("sweep-bad", "sweep", DUAL, "--set",
+                      "absorbers.absorber1.pendulum.beta=0.1:0.2:1", "-o", dir, NULL),
+                  2, "sweep-bad");
+    assert_status(run("sweep-none", "sweep", DUAL, "--set",
+                      "absorbers.absorber1.pendulum.beta=0.1", "-o", dir, NULL),
+                  2, "sweep-none");
+}
+
+/* ---- 9. compare ---------------------------------------------------------- */
+
+static void test_compare(void **state)
+{
+    (void)state;
+    char dir[512], path[600];
+    subdir(dir, sizeof dir, "compare");
+    assert_status(run("cmp", "compare", DESIGN, "-o", dir, "--quiet", "--set",
+                      "optimize.starts=4", NULL), 0, "cmp");
+    path_in(path, sizeof path, dir, "compare.csv");
+    csv *c = csv_read(path);
+    assert_int_equal(c->n_rows, 3);
+    static const char *const names[] = {"absorber1", "absorber2", "all"};
+    int w = csv_col(c, "wrist_reduction_pct"), fe = csv_col(c, "feasible");
+    for (int r = 0; r < 3; r++) {
+        assert_string_equal(csv_str(c, r, 0), names[r]);
+        assert_string_equal(csv_str(c, r, fe), "1");
+    }
+    double all = csv_num(c, 2, w);
+    for (int r = 0; r < 2; r++)
+        if (!(all >= csv_num(c, r, w)))
+            fail_msg("all %g < %s %g", all, names[r], csv_num(c, r, w));
+    /* an absorber not in a configuration has empty cells */
+    assert_string_equal(csv_str(c, 0, csv_col(c, "absorber2_fatigue_sf")), "");
+    assert_string_equal(csv_str(c, 1, csv_col(c, "absorber1_fatigue_sf")), "");
+    /* the "all" row is its best.cfg, analysed again */
+    path_in(path, sizeof path, dir, "all/best.cfg");
+    assert_status(run("cmp-an", "analyze", path, "--json", NULL), 0, "cmp-an");
+    json_t *doc = json_output("cmp-an");
+    assert_rel(num(json_array_get(get(doc, "joints"), 2), "reduction_pct"), all,
+               1e-12, "all: analyze best.cfg");
+    json_decref(doc);
+    csv_free(c);
+    path_in(path, sizeof path, dir, "compare.md");
+    assert_true(exists(path));
+    assert_no_temporaries(dir);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_usage),
+        cmocka_unit_test(test_analyze_json),
+        cmocka_unit_test(test_bad_input),
+        cmocka_unit_test(test_set_integer_key),
+        cmocka_unit_test(test_frf),
+        cmocka_unit_test(test_atomic_outputs),
+        cmocka_unit_test(test_optimize),
+        cmocka_unit_test(test_optimize_infeasible),
+        cmocka_unit_test(test_pareto_resume),
+        cmocka_unit_test(test_pareto_max_rows_threads),
+        cmocka_unit_test(test_pareto_resume_other_sweep),
+        cmocka_unit_test(test_sweep),
+        cmocka_unit_test(test_compare),
+    };
+    return cmocka_run_group_tests_name("cli", tests, setup, teardown);
+}
