@@ -21,6 +21,9 @@ static int omp_default_threads(void) { return 1; }
  * hair outside is repaired from there with the wider margin. */
 #define FEAS_MARGIN 1e-9
 #define REPAIR_MARGIN 1e-7
+/* The best start is polished once more with this margin, kept only when it
+ * stays feasible and gains: the active limits are met to ~1e-12. */
+#define POLISH_MARGIN 1e-12
 /* Finals whose objectives agree to this (relative) are one local optimum:
  * flat directions (a beam's length under Euler-Bernoulli stiffness, which
  * enters only the beam mode and the geometry) leave many equal designs. */
@@ -447,6 +450,32 @@ static dva_status run_start(ws *w, nlopt_algorithm alg, long maxeval,
 
 /* ---- the multistart -------------------------------------------------- */
 
+static void clamp_unit(const dva_problem *p, const double *x, double *u);
+
+/* One more local run from the best start's end with the tightest margin;
+ * serial, so the result does not depend on the thread count. */
+static dva_status polish_best(ws *w, nlopt_algorithm alg, long maxeval,
+                              dva_opt_result *out, dva_ctx *ctx)
+{
+    dva_start_result *b = &out->starts[out->best], trial = *b;
+    double u[DVA_MAX_VARIABLES];
+    dva_status st = DVA_OK;
+    if (!b->feasible || is_global(alg))
+        return DVA_OK;
+    clamp_unit(w->p0, b->x, u);
+    long e0 = w->evals;
+    trial.nlopt_result = optimise_once(w, alg, maxeval, u, POLISH_MARGIN, &st, ctx);
+    if (!st && (st = finish_start(w, u, &trial)))
+        dva_fail(ctx, st, "%s", w->ctx.msg);
+    out->evaluations += w->evals - e0;
+    trial.evaluations = b->evaluations + (w->evals - e0);
+    if (!st && trial.feasible && trial.objective > b->objective)
+        *b = trial;
+    else
+        b->evaluations = trial.evaluations;
+    return st;
+}
+
 static double now_s(void)
 {
     struct timespec t;
@@ -663,6 +692,9 @@ dva_status dva_optimise_run(const dva_problem *p, const dva_opt_options *o,
         for (int s = 0; s < total; s++)
             out->evaluations += out->starts[s].evaluations;
         pick_best(out);
+        st = polish_best(w0, alg, J.maxeval, out, ctx);
+    }
+    if (!st) {
         int *order = malloc(sizeof(int) * total);
         if (order)
             cluster(out, order);
