@@ -103,21 +103,47 @@ double dva_pendulum_frequency_hz(const dva_pendulum *p)
     return sqrt(p->stiffness / (p->mass * p->arm * p->arm)) / (2 * M_PI);
 }
 
+double dva_absorber_beam_mass(const dva_absorber *abs, const dva_material *mats)
+{
+    return mats[abs->beam_material].density * abs->beam_length * abs->beam_width
+         * abs->beam_thickness;
+}
+
+void dva_absorber_beam_modes(const dva_absorber *abs, const dva_material *mats,
+                             double pend_hz, double *beam_hz,
+                             double *dunkerley_hz)
+{
+    double t = abs->beam_thickness, Ib = abs->beam_width * t * t * t / 12.0;
+    double wb = 0, w = 0;
+    dva_strength_beam_first_mode(mats[abs->beam_material].E, Ib,
+                                 dva_absorber_beam_mass(abs, mats),
+                                 abs->beam_length, &wb);
+    dva_strength_dunkerley(wb, 2 * M_PI * pend_hz, &w);
+    *beam_hz = wb / (2 * M_PI);
+    *dunkerley_hz = w / (2 * M_PI);
+}
+
+void dva_absorber_geometry(const dva_absorber *abs, double host_length,
+                           double c[3])
+{
+    double half = abs->tip_length / 2;
+    c[0] = (half - abs->mass_position) / abs->beam_length;
+    c[1] = (abs->mass_position + half - abs->beam_length) / abs->beam_length;
+    c[2] = (abs->position + abs->beam_length - host_length) / host_length;
+}
+
 double dva_absorber_frequency_hz(const dva_absorber *abs,
                                  const dva_material *mats,
                                  dva_tune_frequency kind)
 {
     dva_pendulum p;
+    double beam_hz, dunkerley_hz;
     dva_absorber_pendulum(abs, mats, &p);
     double f = dva_pendulum_frequency_hz(&p);
     if (kind == DVA_TUNE_PENDULUM)
         return f;
-    const dva_material *bm = &mats[abs->beam_material];
-    double t = abs->beam_thickness, Ib = abs->beam_width * t * t * t / 12.0;
-    double mb = bm->density * abs->beam_length * abs->beam_width * t, wb = 0, w = 0;
-    dva_strength_beam_first_mode(bm->E, Ib, mb, abs->beam_length, &wb);
-    dva_strength_dunkerley(wb, 2 * M_PI * f, &w); /* eq. (21) */
-    return w / (2 * M_PI);
+    dva_absorber_beam_modes(abs, mats, f, &beam_hz, &dunkerley_hz);
+    return dunkerley_hz;
 }
 
 typedef struct {
@@ -157,7 +183,7 @@ dva_status dva_absorber_tune(dva_absorber *abs, const dva_material *mats,
     double flo = tune_residual(lo, &job), fhi = tune_residual(hi, &job);
     if (!(flo * fhi <= 0)) {
         *x = saved;
-        return dva_fail(ctx, DVA_EINPUT, "%s: %s in [%.6g, %.6g] reaches %.6g "
+        return dva_fail(ctx, DVA_ECOMPUTE, "%s: %s in [%.6g, %.6g] reaches %.6g "
                         "to %.6g Hz, not the target %.6g Hz", abs->name, key, lo,
                         hi, (flo + 1) * target_hz, (fhi + 1) * target_hz,
                         target_hz);
@@ -167,18 +193,19 @@ dva_status dva_absorber_tune(dva_absorber *abs, const dva_material *mats,
         *x = saved;
         return dva_fail(ctx, DVA_ENOMEM, "out of memory");
     }
-    int gs = gsl_root_fsolver_set(s, &F, lo, hi), iter = 0;
+    int gs = gsl_root_fsolver_set(s, &F, lo, hi), iter = 0, done = 0;
     double root = lo;
-    while (gs == GSL_SUCCESS && iter++ < 200) {
+    while (gs == GSL_SUCCESS && !done && iter++ < 200) {
         gs = gsl_root_fsolver_iterate(s);
         root = gsl_root_fsolver_root(s);
-        if (gs == GSL_SUCCESS
+        done = gs == GSL_SUCCESS
             && gsl_root_test_interval(gsl_root_fsolver_x_lower(s),
                                       gsl_root_fsolver_x_upper(s), 0, 1e-15)
-                   == GSL_SUCCESS)
-            break;
+                   == GSL_SUCCESS;
     }
     gsl_root_fsolver_free(s);
+    if (gs == GSL_SUCCESS && !done)
+        gs = GSL_EMAXITER;
     if (gs != GSL_SUCCESS) {
         *x = saved;
         return dva_fail(ctx, DVA_ECOMPUTE, "%s: root finder failed (%s)",

@@ -16,56 +16,56 @@ static void warn(dva_absorber_result *r, const char *fmt, double a, double b)
         snprintf(r->warn[r->n_warn++], sizeof r->warn[0], fmt, a, b);
 }
 
-/* Beam figures: eq. (22) and Dunkerley's eq. (21) with the block's own
- * frequency sqrt(k_x / m0) = the pendulum's own frequency. */
-static void beam_frequencies(const dva_absorber *a, const dva_material *bm,
-                             dva_absorber_result *r)
+/* Cycles and hours on the Basquin line at the fully reversed stress that
+ * Goodman makes equivalent to (sa, sm), sa / (1 - sm/Sut) (Shigley 9th ed.
+ * sec. 6-14; sa itself when fully reversed): +inf at or below Se, 0 when
+ * the mean reaches Sut, NaN when no S-N line exists (Se >= f Sut). */
+static void beam_life(const dva_material *bm, double se,
+                      const dva_strength_stress_state *s, dva_absorber_result *r)
 {
-    double Ib = 0, wb = 0, wd = 0;
-    double mb = bm->density * a->beam_length * a->beam_width * a->beam_thickness;
-    dva_strength_rect_inertia(a->beam_width, a->beam_thickness, &Ib);
-    dva_strength_beam_first_mode(bm->E, Ib, mb, a->beam_length, &wb);
-    dva_strength_dunkerley(wb, 2 * M_PI * r->frequency_hz, &wd);
-    r->beam_frequency_hz = wb / (2 * M_PI);
-    r->dunkerley_frequency_hz = wd / (2 * M_PI);
+    dva_strength_sn_line sn;
+    r->life_cycles = r->life_hours = NAN;
+    if (s->sm_pa >= bm->Sut) {
+        r->life_cycles = r->life_hours = 0.0;
+        return;
+    }
+    double s_rev = s->sa_pa / (1.0 - s->sm_pa / bm->Sut);
+    if (dva_strength_sn_line_from_sut(bm->Sut, se, &sn) == 0
+        && dva_strength_cycles_to_failure(&sn, s_rev, &r->life_cycles) == 0)
+        dva_strength_life_hours(r->life_cycles, r->dominant_hz, &r->life_hours);
 }
 
-/* Stresses (eq. 43), Se (eq. 44-45), Goodman (eq. 46), yield (eq. 47), life
- * on the Basquin line at the fully reversed stress equivalent to (sa, sm) by
- * Goodman, sa / (1 - sm/Sut) (Shigley 9th ed. sec. 6-14): sa itself when the
- * stress is fully reversed. */
+/* Stresses (eq. 43), Se (eq. 44-45), Goodman (eq. 46), yield (eq. 47) and
+ * life. A figure whose formula refuses its inputs stays NaN (reported as
+ * null), never a reassuring infinity. */
 static void beam_strength(const dva_problem *p, const dva_absorber *a,
                           dva_absorber_result *r)
 {
     const dva_material *bm = &p->mat[a->beam_material];
-    const dva_strength_method *method = NULL;
     dva_strength_material sm = {bm->Sut, bm->Sy, bm->surface, bm->reliability,
                                 bm->temperature_c, bm->endurance_limit};
-    dva_strength_marin marin = {0};
-    dva_strength_stress_state s = {0};
-    dva_strength_sn_line sn = {0};
-    double k = r->pend.stiffness, sig_pk = 0, sig_min = 0;
-    dva_strength_root_stress(k * r->angle_peak, a->beam_width,
-                             a->beam_thickness, &sig_pk);
-    dva_strength_root_stress(k * r->angle_envmin, a->beam_width,
-                             a->beam_thickness, &sig_min);
-    dva_strength_method_find(p->fatigue_method, &method);
-    method->fn(sig_pk, sig_min, &s);
+    dva_strength_marin marin = {.se_pa = NAN};
+    dva_strength_stress_state s = {NAN, NAN, NAN};
+    const dva_strength_method *method = NULL;
+    double k = r->pend.stiffness, sig_pk = NAN, sig_min = NAN;
+    r->fatigue_sf = r->yield_sf = NAN;
+    if (dva_strength_method_find(p->fatigue_method, &method)
+        || dva_strength_root_stress(k * r->angle_peak, a->beam_width,
+                                 a->beam_thickness, &sig_pk)
+        || dva_strength_root_stress(k * r->angle_envmin, a->beam_width,
+                                    a->beam_thickness, &sig_min)
+        || method->fn(sig_pk, sig_min, &s))
+        s = (dva_strength_stress_state){NAN, NAN, NAN};
     dva_strength_endurance_limit(&sm, a->beam_thickness, a->beam_width,
                                  DVA_STRENGTH_LOAD_BENDING, &marin);
     r->stress_max = s.smax_pa;
     r->stress_alt = s.sa_pa;
     r->stress_mean = s.sm_pa;
     r->endurance_limit = marin.se_pa;
-    r->fatigue_sf = r->yield_sf = INFINITY;
     dva_strength_goodman_factor(s.sa_pa, s.sm_pa, marin.se_pa, bm->Sut,
                                 &r->fatigue_sf);
     dva_strength_yield_factor(bm->Sy, s.smax_pa, &r->yield_sf);
-    r->life_cycles = r->life_hours = INFINITY;
-    double s_rev = s.sm_pa < bm->Sut ? s.sa_pa / (1.0 - s.sm_pa / bm->Sut) : INFINITY;
-    if (dva_strength_sn_line_from_sut(bm->Sut, marin.se_pa, &sn) == 0
-        && dva_strength_cycles_to_failure(&sn, s_rev, &r->life_cycles) == 0)
-        dva_strength_life_hours(r->life_cycles, r->dominant_hz, &r->life_hours);
+    beam_life(bm, marin.se_pa, &s, r);
 }
 
 void dva_analysis_judge(const dva_problem *p, int i, const dva_pendulum *pend,
@@ -84,7 +84,8 @@ void dva_analysis_judge(const dva_problem *p, int i, const dva_pendulum *pend,
     out->has_beam = a->form == DVA_ABSORBER_BEAM;
     if (!out->has_beam)
         return;
-    beam_frequencies(a, &p->mat[a->beam_material], out);
+    dva_absorber_beam_modes(a, p->mat, out->frequency_hz,
+                            &out->beam_frequency_hz, &out->dunkerley_frequency_hz);
     beam_strength(p, a, out);
     if (out->beam_frequency_hz < BEAM_MODE_RATIO_WARN * top_hz)
         warn(out, "the beam's own mode (%.4g Hz) is below 5 times the highest "

@@ -10,10 +10,17 @@
 #include <nlopt.h>
 #ifdef _OPENMP
 #include <omp.h>
-static int omp_default_threads(void) { return omp_get_max_threads(); }
-#else
-static int omp_default_threads(void) { return 1; }
 #endif
+
+int dva_optimise_threads(int requested)
+{
+#ifdef _OPENMP
+    return requested > 0 ? requested : omp_get_max_threads();
+#else
+    (void)requested;
+    return 1;
+#endif
+}
 
 /* NLopt sees every scaled constraint (c = limit/achieved - 1 <= 0) shifted
  * by a margin, so that its final point, which may overshoot by its own
@@ -123,8 +130,7 @@ double dva_optimise_added_mass(const dva_problem *p)
             m += a->mass;
             continue;
         }
-        m += dva_absorber_tip_mass(a, p->mat) + p->mat[a->beam_material].density
-           * a->beam_length * a->beam_width * a->beam_thickness;
+        m += dva_absorber_tip_mass(a, p->mat) + dva_absorber_beam_mass(a, p->mat);
     }
     return m;
 }
@@ -143,13 +149,11 @@ static double constraint_value(const ws *w, con c)
     case C_BEAM_MODE:
         return L->beam_mode_ratio_min * w->top_hz / r->beam_frequency_hz - 1.0;
     case C_BLOCK_IN:
-        return (a->tip_length / 2 - a->mass_position) / a->beam_length;
     case C_BLOCK_OUT:
-        return (a->mass_position + a->tip_length / 2 - a->beam_length)
-             / a->beam_length;
     case C_BEAM_HOST: {
-        double host = w->p.arm.seg[a->segment].length;
-        return (a->position + a->beam_length - host) / host;
+        double g[3];
+        dva_absorber_geometry(a, w->p.arm.seg[a->segment].length, g);
+        return g[c.kind - C_BLOCK_IN];
     }
     case C_MASS: return dva_optimise_added_mass(&w->p) / L->max_added_mass - 1.0;
     }
@@ -172,9 +176,7 @@ static dva_status band_setup(ws *w)
 {
     const dva_optimize_spec *o = &w->p0->opt;
     int j = o->joint;
-    w->n_band = o->measure == DVA_MEASURE_BAND ? o->band_points : 0;
-    if (w->n_band > 64)
-        return dva_fail(&w->ctx, DVA_EINPUT, "optimize.band.points: at most 64");
+    w->n_band = o->measure == DVA_MEASURE_BAND ? o->band_points : 0; /* <= 64 */
     for (int k = 0; k < w->sys->exc.n_freq; k++)
         for (int m = 0; m < w->n_band; m++) {
             double d = -o->band_half_width_hz
@@ -424,6 +426,10 @@ static int optimise_once(ws *w, nlopt_algorithm alg, long maxeval, double *u,
         r = nlopt_optimize(job.opt, u, &f);
     if (!*st && w->failed)
         *st = dva_fail(ctx, w->failed, "%s", w->ctx.msg);
+    /* FAILURE and ROUNDOFF_LIMITED still leave a point: a start's outcome */
+    if (!*st && (r == NLOPT_INVALID_ARGS || r == NLOPT_OUT_OF_MEMORY))
+        *st = dva_fail(ctx, DVA_ECOMPUTE, "NLopt %s failed: %s",
+                       nlopt_algorithm_to_string(alg), nlopt_result_to_string(r));
     nlopt_destroy(job.opt);
     return (int)r;
 }
@@ -436,6 +442,8 @@ static dva_status run_start(ws *w, nlopt_algorithm alg, long maxeval,
     dva_status st = DVA_OK;
     long e0 = w->evals;
     memcpy(u, u0, sizeof(double) * w->n);
+    /* NLopt's random generator is per thread: seed it here, per start */
+    nlopt_srand(w->p0->opt.seed + (unsigned long)out->start);
     out->nlopt_result = optimise_once(w, alg, maxeval, u, FEAS_MARGIN, &st, ctx);
     if (!st && (st = finish_start(w, u, out)))
         dva_fail(ctx, st, "%s", w->ctx.msg);
@@ -529,7 +537,7 @@ static dva_status make_starts(const dva_problem *p, const dva_opt_options *o,
     return DVA_OK;
 }
 
-/* Feasible finals that coincide in the unit cube are one optimum. */
+/* Feasible finals whose objectives agree (SAME_OPTIMUM) are one optimum. */
 static void cluster(dva_opt_result *out, int *order)
 {
     int m = 0;
@@ -588,7 +596,7 @@ static void pick_best(dva_opt_result *out)
     }
 }
 
-static void describe_infeasible(const ws *w, dva_opt_result *out)
+static void describe_infeasible(dva_opt_result *out)
 {
     const dva_start_result *b = &out->starts[out->best];
     if (out->feasible || b->worst < 0)
@@ -597,7 +605,6 @@ static void describe_infeasible(const ws *w, dva_opt_result *out)
              "no start met every constraint; the least violated design misses "
              "\"%s\" (scaled violation %.3g)", out->con_name[b->worst],
              b->violation);
-    (void)w;
 }
 
 typedef struct {
@@ -619,7 +626,7 @@ typedef struct {
 static void run_starts(run_job *J)
 {
     int total = J->out->n_starts;
-#pragma omp parallel num_threads(J->o->threads > 0 ? J->o->threads : omp_default_threads())
+#pragma omp parallel num_threads(dva_optimise_threads(J->o->threads))
     {
         dva_ctx tctx;
         dva_ctx_init(&tctx);
@@ -656,6 +663,7 @@ dva_status dva_optimise_run(const dva_problem *p, const dva_opt_options *o,
     if (!o)
         o = &defaults;
     memset(out, 0, sizeof *out);
+    out->best = -1;
     if (!p->opt.present || p->opt.n_var < 1)
         return dva_fail(ctx, DVA_EINPUT, "%s: no optimize = { ... } block with "
                         "variables", p->path);
@@ -667,8 +675,8 @@ dva_status dva_optimise_run(const dva_problem *p, const dva_opt_options *o,
      * gradient costs 2n + 1 evaluations per NLopt call */
     long per_call = is_global(alg) || alg == NLOPT_LN_COBYLA ? 1 : 2 * p->opt.n_var + 1;
     J.maxeval = p->opt.max_evaluations / total / per_call;
-    if (J.maxeval < 20)
-        J.maxeval = 20;
+    if (J.maxeval < 1)
+        J.maxeval = 1;
     double *U = malloc(sizeof(double) * total * p->opt.n_var);
     out->starts = calloc(total, sizeof *out->starts);
     ws *w0 = ws_create(p, ctx);
@@ -682,8 +690,6 @@ dva_status dva_optimise_run(const dva_problem *p, const dva_opt_options *o,
         st = make_starts(p, o, total, U, ctx);
     }
     if (!st) {
-        if (is_global(alg))
-            nlopt_srand(p->opt.seed);
         J.U = U;
         run_starts(&J);
         st = J.st;
@@ -701,7 +707,7 @@ dva_status dva_optimise_run(const dva_problem *p, const dva_opt_options *o,
         else
             st = dva_fail(ctx, DVA_ENOMEM, "out of memory");
         free(order);
-        describe_infeasible(w0, out);
+        describe_infeasible(out);
     }
     ws_destroy(w0);
     free(U);

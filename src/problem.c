@@ -8,7 +8,6 @@
 #include <string.h>
 
 #include <libconfig.h>
-#include <nlopt.h>
 
 /* ---- messages ---------------------------------------------------------- */
 
@@ -636,6 +635,13 @@ static dva_status parse_material(parser *P, const node *g, const char *path,
         return expected(P, g, NULL, kpath, "Sut and Sy together (Pa)");
     }
     m->has_strength = has_sut;
+    if (m->endurance_limit > 0 && (!has_sut || m->endurance_limit >= m->Sut)) {
+        char kpath[256];
+        join(kpath, sizeof kpath, path, "endurance_limit");
+        return fail_at(P, config_setting_get_member(g, "endurance_limit"), kpath,
+                       "expected an endurance limit below Sut (given with Sut "
+                       "and Sy), found %.6g Pa", m->endurance_limit);
+    }
     if (m->has_strength && m->Sy > m->Sut) {
         char kpath[256];
         join(kpath, sizeof kpath, path, "Sy");
@@ -773,21 +779,23 @@ static dva_status parse_tip(parser *P, const node *g, const char *path,
     return st;
 }
 
-/* The block lies on the beam and the beam on its host (issue 3 sec. 1). */
+/* The block lies on the beam and the beam on its host. */
 static dva_status check_beam_geometry(parser *P, const node *g,
                                       const char *path, const dva_absorber *a)
 {
     char kpath[256];
     double half = a->tip_length / 2, host = P->p->arm.seg[a->segment].length;
+    double c[3];
+    dva_absorber_geometry(a, host, c);
     join(kpath, sizeof kpath, path, "mass_position");
-    if (a->mass_position - half < 0 || a->mass_position + half > a->beam_length)
+    if (c[0] > 0 || c[1] > 0)
         return fail_at(P, config_setting_get_member(g, "mass_position"), kpath,
                        "expected the block on the beam, a number in [%.10g, "
                        "%.10g] (tip.length/2 to beam.length - tip.length/2), "
                        "found %.10g", half, a->beam_length - half,
                        a->mass_position);
     join(kpath, sizeof kpath, path, "beam.length");
-    if (a->position + a->beam_length > host)
+    if (c[2] > 0)
         return fail_at(P, config_setting_get_member(g, "beam"), kpath,
                        "expected the beam to fit on its host (position + "
                        "beam.length <= %.10g m), found %.10g + %.10g", host,
@@ -880,6 +888,38 @@ static dva_status absorber_elem(parser *P, const node *g, const char *path,
 
 /* ---- optimize and pareto ---------------------------------------------- */
 
+static const char *const measure_names[] = {"peak", "rms", "band"};
+static const char *const limit_names[] = {"fatigue_sf_min", "yield_sf_min",
+                                          "max_angle_deg", "max_added_mass"};
+
+/* Index of name in a table of n names, or -1. */
+static int name_index(const char *const *names, int n, const char *name)
+{
+    for (int i = 0; i < n; i++)
+        if (strcmp(names[i], name) == 0)
+            return i;
+    return -1;
+}
+
+const char *dva_measure_name(dva_measure m) { return measure_names[m]; }
+const char *dva_limit_name(dva_limit l) { return limit_names[l]; }
+
+int dva_measure_find(const char *name)
+{
+    return name_index(measure_names, 3, name);
+}
+
+int dva_limit_find(const char *name)
+{
+    return name_index(limit_names, 4, name);
+}
+
+/* NLopt algorithms that take bound and inequality constraints and work
+ * with this problem's callbacks (NLopt 2.7's AUGLAG family crashes or
+ * refuses them). */
+static const char *const algorithms[] = {"auto", "LD_SLSQP", "LD_MMA",
+    "LD_CCSAQ", "LN_COBYLA", "GN_ISRES", "GN_ORIG_DIRECT", "GN_ORIG_DIRECT_L"};
+
 /* An integer member in [lo, hi]; optional when present is non-NULL. */
 static dva_status get_int(parser *P, const node *g, const char *base,
                           const char *key, long lo, long hi, long *out,
@@ -906,7 +946,6 @@ static dva_status get_int(parser *P, const node *g, const char *base,
 static dva_status parse_objective(parser *P, const node *g, dva_optimize_spec *o)
 {
     static const char *const keys[] = {"joint", "measure", NULL};
-    static const char *const measures[] = {"peak", "rms", "band"};
     char m[DVA_NAME_MAX] = "peak";
     int has;
     dva_status st = check_keys(P, g, "optimize.objective", keys);
@@ -915,11 +954,10 @@ static dva_status parse_objective(parser *P, const node *g, dva_optimize_spec *o
     if (!st) st = get_str(P, g, "optimize.objective", "measure", m, sizeof m, &has);
     if (st)
         return st;
-    for (int i = 0; i < 3; i++)
-        if (strcmp(m, measures[i]) == 0) {
-            o->measure = (dva_measure)i;
-            return DVA_OK;
-        }
+    if (dva_measure_find(m) >= 0) {
+        o->measure = (dva_measure)dva_measure_find(m);
+        return DVA_OK;
+    }
     return expected(P, g, config_setting_get_member(g, "measure"),
                     "optimize.objective.measure", "\"peak\", \"rms\" or \"band\"");
 }
@@ -1019,11 +1057,12 @@ static dva_status parse_search(parser *P, const node *g, dva_optimize_spec *o)
     if (!st) st = get_num(P, g, b, "xtol_rel", R_POSITIVE, &o->xtol_rel, &has);
     o->starts = (int)starts;
     o->seed = (unsigned long)seed;
-    if (!st && strcmp(o->algorithm, "auto") != 0
-        && (int)nlopt_algorithm_from_string(o->algorithm) < 0)
+    if (!st && name_index(algorithms, sizeof algorithms / sizeof *algorithms,
+                          o->algorithm) < 0)
         return expected(P, g, config_setting_get_member(g, "algorithm"),
-                        "optimize.algorithm", "\"auto\" or an NLopt algorithm "
-                        "name such as \"LD_SLSQP\", \"LN_COBYLA\", \"GN_ISRES\"");
+                        "optimize.algorithm", "\"auto\", \"LD_SLSQP\", \"LD_MMA\", "
+                        "\"LD_CCSAQ\", \"LN_COBYLA\", \"GN_ISRES\", "
+                        "\"GN_ORIG_DIRECT\" or \"GN_ORIG_DIRECT_L\"");
     return st;
 }
 
@@ -1058,8 +1097,6 @@ static dva_status parse_optimize(parser *P, const node *g)
 static dva_status parse_pareto(parser *P, const node *g)
 {
     static const char *const keys[] = {"constraint", "from", "to", "points", NULL};
-    static const char *const swept[] = {"fatigue_sf_min", "yield_sf_min",
-                                        "max_angle_deg", "max_added_mass", NULL};
     dva_pareto_spec *s = &P->p->pareto;
     long pts = 21;
     dva_status st = check_keys(P, g, "pareto", keys);
@@ -1072,9 +1109,10 @@ static dva_status parse_pareto(parser *P, const node *g)
         return st;
     s->points = (int)pts;
     s->present = 1;
-    for (const char *const *k = swept; *k; k++)
-        if (strcmp(*k, s->constraint) == 0)
-            return DVA_OK;
+    if (dva_limit_find(s->constraint) >= 0) {
+        s->limit = (dva_limit)dva_limit_find(s->constraint);
+        return DVA_OK;
+    }
     return expected(P, g, config_setting_get_member(g, "constraint"),
                     "pareto.constraint", "one of fatigue_sf_min, yield_sf_min, "
                     "max_angle_deg, max_added_mass");
@@ -1124,6 +1162,12 @@ static dva_status parse_root(parser *P, const node *root)
     int has;
     dva_status st = check_keys(P, root, "", keys);
     if (!st) st = get_str(P, root, "", "name", p->name, sizeof p->name, NULL);
+    /* the name is the default output directory results/<name>/ */
+    if (!st && (strchr(p->name, '/') || p->name[0] == '.'))
+        st = fail_at(P, config_setting_get_member(root, "name"), "name",
+                     "expected a name without '/' that does not start with "
+                     "'.' (it names the output directory), found \"%s\"",
+                     p->name);
     if (!st) st = get_str(P, root, "", "description", p->description,
                           sizeof p->description, &has);
     if (!st) st = get_node(P, root, "", "arm", CONFIG_TYPE_GROUP,
@@ -1219,8 +1263,12 @@ static dva_status syntax_error(const config_t *cfg, const char *path,
 {
     if (config_error_type(cfg) == CONFIG_ERR_FILE_IO)
         return dva_fail(ctx, DVA_EINPUT, "%s: cannot read the file", path);
+    const char *text = config_error_text(cfg);
+    if (strcmp(text, "syntax error") == 0)
+        return dva_fail(ctx, DVA_EINPUT, "%s:%d: syntax error", path,
+                        config_error_line(cfg));
     return dva_fail(ctx, DVA_EINPUT, "%s:%d: syntax error: %s", path,
-                    config_error_line(cfg), config_error_text(cfg));
+                    config_error_line(cfg), text);
 }
 
 /* The whole file as a string (NULL when it cannot be read). */

@@ -216,13 +216,12 @@ static void write_constraints(FILE *f, const dva_limits *L)
 
 static void write_optimize(FILE *f, const dva_problem *p)
 {
-    static const char *const measures[] = {"peak", "rms", "band"};
     const dva_optimize_spec *o = &p->opt;
     if (!o->present)
         return;
     fprintf(f, "optimize = {\n  objective = {");
     kv_str(f, "joint", p->arm.seg[o->joint].joint);
-    kv_str(f, "measure", measures[o->measure]);
+    kv_str(f, "measure", dva_measure_name(o->measure));
     fprintf(f, " };\n  band = {");
     kv_real(f, "half_width_hz", o->band_half_width_hz);
     fprintf(f, " points = %d; };\n  variables = (\n", o->band_points);

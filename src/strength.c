@@ -197,6 +197,8 @@ static int marin_factors(const dva_strength_material *m, double h_m,
         dva_strength_reliability_factor(m->reliability, &r->ke) ||
         dva_strength_endurance_unmodified(m->sut_pa, &r->se_prime_pa))
         return DVA_STRENGTH_BAD_INPUT;
+    if (load == DVA_STRENGTH_LOAD_AXIAL)
+        r->kb = 1.0; /* Shigley 9th ed. eq. (6-21): no size effect in axial */
     return DVA_STRENGTH_OK;
 }
 
@@ -428,13 +430,13 @@ int dva_strength_beam_first_mode(double e_pa, double i_m4, double mass_kg,
 }
 
 /* A load beyond the tip (a > L) lies outside the geometry, which the
- * parser and the optimiser's geometry constraints rule out; the formulas are
- * continued up to a < 3L so that an optimiser's trial steps see a smooth
- * function rather than a refusal. */
+ * parser and the optimiser's geometry constraints rule out; the formulas
+ * are continued there (see each) so that an optimiser's trial steps see a
+ * continuous function rather than a refusal. */
 static bool beam_ok(double e_pa, double i_m4, double length_m, double a_m)
 {
     return positive(e_pa) && positive(i_m4) && positive(length_m) &&
-           positive(a_m) && a_m < 3.0 * length_m;
+           positive(a_m);
 }
 
 /* Shigley Table A-9-2: deflection at the load y(a) = P a^3 / (3EI). */
@@ -455,7 +457,9 @@ int dva_strength_stiffness_gebai2016(double e_pa, double i_m4,
 {
     if (!beam_ok(e_pa, i_m4, length_m, a_m) || k_n_per_m == NULL)
         return DVA_STRENGTH_BAD_INPUT;
-    *k_n_per_m = 6.0 * e_pa * i_m4 / (a_m * a_m * (3.0 * length_m - a_m));
+    /* beyond the tip, continued by 3EI/a^3, its value at a = L */
+    double tail = a_m <= length_m ? 3.0 * length_m - a_m : 2.0 * a_m;
+    *k_n_per_m = 6.0 * e_pa * i_m4 / (a_m * a_m * tail);
     return DVA_STRENGTH_OK;
 }
 

@@ -5,9 +5,6 @@
 #include <string.h>
 
 #include <jansson.h>
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 #include "dva/report.h"
 
@@ -41,20 +38,24 @@ void dva_pareto_level_problem(const dva_problem *p, double level,
                               dva_problem *out)
 {
     dva_limits *L = &out->opt.limits;
-    const char *c = p->pareto.constraint;
     *out = *p;
-    if (strcmp(c, "fatigue_sf_min") == 0) {
+    switch (p->pareto.limit) {
+    case DVA_LIMIT_FATIGUE_SF:
         L->has_fatigue_sf_min = 1;
         L->fatigue_sf_min = level;
-    } else if (strcmp(c, "yield_sf_min") == 0) {
+        break;
+    case DVA_LIMIT_YIELD_SF:
         L->has_yield_sf_min = 1;
         L->yield_sf_min = level;
-    } else if (strcmp(c, "max_angle_deg") == 0) {
+        break;
+    case DVA_LIMIT_MAX_ANGLE:
         L->has_max_angle = 1;
         L->max_angle = level / DEG;
-    } else {
+        break;
+    case DVA_LIMIT_MAX_MASS:
         L->has_max_added_mass = 1;
         L->max_added_mass = level;
+        break;
     }
 }
 
@@ -134,15 +135,6 @@ typedef struct {
     char msg[256];      /* why it failed, if it did */
 } level_work;
 
-static int default_threads(int t)
-{
-#ifdef _OPENMP
-    return t > 0 ? t : omp_get_max_threads();
-#else
-    (void)t;
-    return 1;
-#endif
-}
 
 /* Pass 1: the multistart of every level a pending row needs (itself and
  * its neighbours, for their warm starts). */
@@ -258,7 +250,7 @@ dva_status dva_pareto_run(const dva_problem *p, dva_pareto_row *rows,
     level_work *lw = calloc(n, sizeof *lw);
     if (!lw)
         return dva_fail(ctx, DVA_ENOMEM, "out of memory");
-    int threads = default_threads(o->threads);
+    int threads = dva_optimise_threads(o->threads);
     dva_status st = pass_one(p, rows, lw, threads, ctx);
     if (!st)
         pass_two(p, rows, lw, o, threads);
@@ -274,14 +266,13 @@ dva_status dva_pareto_run(const dva_problem *p, dva_pareto_row *rows,
 /* The safety measure of a row, larger is safer. */
 static double safety(const dva_problem *p, const dva_pareto_row *r)
 {
-    const char *c = p->pareto.constraint;
-    if (strcmp(c, "fatigue_sf_min") == 0)
-        return r->fatigue_sf;
-    if (strcmp(c, "yield_sf_min") == 0)
-        return r->yield_sf;
-    if (strcmp(c, "max_angle_deg") == 0)
-        return -r->max_angle_deg;
-    return -r->added_mass;
+    switch (p->pareto.limit) {
+    case DVA_LIMIT_FATIGUE_SF: return r->fatigue_sf;
+    case DVA_LIMIT_YIELD_SF: return r->yield_sf;
+    case DVA_LIMIT_MAX_ANGLE: return -r->max_angle_deg;
+    case DVA_LIMIT_MAX_MASS: return -r->added_mass;
+    }
+    return 0.0;
 }
 
 static int dominates(const dva_problem *p, const dva_pareto_row *a,
@@ -467,9 +458,35 @@ static json_t *row_json(const dva_problem *p, const dva_pareto_row *r)
     return o;
 }
 
+/* FNV-1a of the problem as dva_problem_write spells it (after its first
+ * line, which names the file): a resumed sweep must be of the same problem,
+ * --set overrides included. "" when it cannot be written. */
+static void problem_hash(const dva_problem *p, char *hex, size_t n)
+{
+    char *text = NULL;
+    size_t len = 0;
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    FILE *f = open_memstream(&text, &len);
+    int ok = f && dva_problem_write(p, f, &ctx) == DVA_OK;
+    if (f)
+        fclose(f);
+    unsigned long long h = 14695981039346656037ULL;
+    const char *c = ok && text ? strchr(text, '\n') : NULL;
+    for (; c && *c; c++)
+        h = (h ^ (unsigned char)*c) * 1099511628211ULL;
+    snprintf(hex, n, "%s", "");
+    if (ok && text)
+        snprintf(hex, n, "%016llx", h);
+    free(text);
+}
+
 static json_t *sweep_json(const dva_problem *p)
 {
     json_t *o = json_object();
+    char hash[32];
+    problem_hash(p, hash, sizeof hash);
+    json_object_set_new(o, "problem_fnv1a", json_string(hash));
     json_object_set_new(o, "constraint", json_string(p->pareto.constraint));
     json_object_set_new(o, "from", json_real(p->pareto.from));
     json_object_set_new(o, "to", json_real(p->pareto.to));
@@ -566,16 +583,30 @@ dva_status dva_pareto_load_json(const char *path, const dva_problem *p,
 
 /* ---- parameter sweeps -------------------------------------------------- */
 
+/* Split s at every sep in place, keeping empty fields (unlike strtok):
+ * the first max fields go to out; returns how many there are. */
+static int split(char *s, char sep, char **out, int max)
+{
+    int n = 0;
+    for (char *f = s; f; n++) {
+        char *next = strchr(f, sep);
+        if (next)
+            *next++ = '\0';
+        if (n < max)
+            out[n] = f;
+        f = next;
+    }
+    return n;
+}
+
 int dva_sweep_parse_axis(const char *arg, dva_sweep_axis *ax, dva_ctx *ctx)
 {
-    char buf[1024], *eq, *parts[5], *save;
-    int np = 0;
+    char buf[1024], *eq, *parts[4], *keys[DVA_SWEEP_MAX_KEYS];
     snprintf(buf, sizeof buf, "%s", arg);
     if (!(eq = strchr(buf, '=')) || !strchr(eq, ':'))
         return 0;
     *eq = '\0';
-    for (char *t = strtok_r(eq + 1, ":", &save); t && np < 5; t = strtok_r(NULL, ":", &save))
-        parts[np++] = t;
+    int np = split(eq + 1, ':', parts, 4);
     long n;
     memset(ax, 0, sizeof *ax);
     if ((np != 3 && np != 4) || dva_parse_double(parts[0], &ax->from)
@@ -583,7 +614,7 @@ int dva_sweep_parse_axis(const char *arg, dva_sweep_axis *ax, dva_ctx *ctx)
         || dva_parse_int(parts[2], 2, 100000, &n)
         || (np == 4 && strcmp(parts[3], "log") != 0)) {
         dva_fail(ctx, DVA_EINPUT, "--set %s: expected KEY[,KEY]=FROM:TO:N[:log] "
-                 "with N >= 2", arg);
+                 "with 2 <= N <= 100000", arg);
         return -1;
     }
     ax->n = (int)n;
@@ -592,18 +623,16 @@ int dva_sweep_parse_axis(const char *arg, dva_sweep_axis *ax, dva_ctx *ctx)
         dva_fail(ctx, DVA_EINPUT, "--set %s: a log axis needs FROM, TO > 0", arg);
         return -1;
     }
-    for (char *t = strtok_r(buf, ",", &save); t; t = strtok_r(NULL, ",", &save)) {
-        if (ax->n_keys == DVA_SWEEP_MAX_KEYS || strlen(t) >= sizeof ax->keys[0]) {
-            dva_fail(ctx, DVA_EINPUT, "--set %s: at most %d keys of < 128 "
-                     "characters", arg, DVA_SWEEP_MAX_KEYS);
+    int nk = split(buf, ',', keys, DVA_SWEEP_MAX_KEYS);
+    for (int k = 0; k < nk; k++) {
+        if (nk > DVA_SWEEP_MAX_KEYS || !keys[k][0]
+            || strlen(keys[k]) >= sizeof ax->keys[0]) {
+            dva_fail(ctx, DVA_EINPUT, "--set %s: expected 1 to %d non-empty "
+                     "keys of < 128 characters before '='", arg,
+                     DVA_SWEEP_MAX_KEYS);
             return -1;
         }
-        strcpy(ax->keys[ax->n_keys++], t);
-    }
-    if (ax->n_keys == 0) {
-        dva_fail(ctx, DVA_EINPUT, "--set %s: expected KEY[,KEY]=FROM:TO:N[:log], "
-                 "found no key", arg);
-        return -1;
+        strcpy(ax->keys[ax->n_keys++], keys[k]);
     }
     return 1;
 }

@@ -315,9 +315,11 @@ static void test_tune_unreachable(void **state)
     double f_hi = sqrt(k3 / (m * hi * hi * hi)) / (2 * PI);
     assert_true(f_hi > f[0]);
     dva_ctx ctx;
+    /* no design in the bracket reaches it: a computation without a
+     * solution (exit 1), not bad input */
     assert_int_equal(tune(abs, p->mat, "mass_position", lo, hi, f[0],
                           DVA_TUNE_PENDULUM, &ctx),
-                     DVA_EINPUT);
+                     DVA_ECOMPUTE);
     const char *msg = dva_ctx_message(&ctx);
     char want[64];
     snprintf(want, sizeof want, "%.6g to %.6g Hz", f_lo, f_hi);

@@ -219,6 +219,22 @@ static void test_endurance_limit_check_value(void **state)
                1e-12);
 }
 
+/* Shigley eq. (6-21): a size factor in bending, none in axial loading. A
+ * 20 x 20 mm bar (d_e = 0.808 * 20 = 16.16 mm) shows the difference. */
+static void test_size_factor_by_load(void **state)
+{
+    (void)state;
+    dva_strength_material m = {1379e6, 1138e6, "machined", 0.90, 20.0, 0.0};
+    dva_strength_marin bend, axial;
+    assert_int_equal(dva_strength_endurance_limit(&m, 0.02, 0.02,
+                                                  DVA_STRENGTH_LOAD_BENDING, &bend), 0);
+    assert_int_equal(dva_strength_endurance_limit(&m, 0.02, 0.02,
+                                                  DVA_STRENGTH_LOAD_AXIAL, &axial), 0);
+    assert_rel(bend.kb, 1.24 * pow(16.16, -0.107), 1e-12);
+    assert_true(axial.kb == 1.0);
+    assert_rel(axial.kc, 0.85, 1e-15);
+}
+
 static void test_endurance_limit_override_and_bad(void **state)
 {
     (void)state;
@@ -535,11 +551,18 @@ static void test_stiffness_table_and_bad(void **state)
     assert_int_equal(dva_strength_stiffness_gebai2016(2.0, 3.0, 0.5, 0.5, &k),
                      0);
     assert_rel(k, 3.0 * 2.0 * 3.0 / 0.125, 1e-12);
-    /* continued beyond the tip, but not to a >= 3L where eq. (23) blows up */
-    assert_int_equal(dva_strength_stiffness_gebai2016(E_STEEL, I_BEAM1,
-                                                      0.09, 0.1, &k), 0);
-    assert_int_not_equal(dva_strength_stiffness_gebai2016(E_STEEL, I_BEAM1,
-                                                          0.09, 0.27, &k), 0);
+    /* continued beyond the tip (outside the geometry) by 3EI/a^3, the value
+     * both models take at a = L, so an optimiser's trial point sees a
+     * continuous stiffness, even past 3L where eq. (23) itself blows up */
+    double ke;
+    for (double a = 0.1; a < 0.4; a += 0.1) {
+        assert_int_equal(dva_strength_stiffness_gebai2016(E_STEEL, I_BEAM1,
+                                                          0.09, a, &k), 0);
+        assert_int_equal(dva_strength_stiffness_euler_bernoulli(
+                             E_STEEL, I_BEAM1, 0.09, a, &ke), 0);
+        assert_rel(k, 3.0 * E_STEEL * I_BEAM1 / (a * a * a), 1e-12);
+        assert_rel(ke, k, 1e-12);
+    }
     assert_int_not_equal(dva_strength_stiffness_euler_bernoulli(
                              E_STEEL, I_BEAM1, 0.09, 0.0, &k), 0);
 }
@@ -593,6 +616,7 @@ int main(void)
         cmocka_unit_test(test_temperature_factor),
         cmocka_unit_test(test_reliability_table),
         cmocka_unit_test(test_endurance_limit_check_value),
+        cmocka_unit_test(test_size_factor_by_load),
         cmocka_unit_test(test_endurance_limit_override_and_bad),
         cmocka_unit_test(test_root_stress),
         cmocka_unit_test(test_goodman),

@@ -78,6 +78,8 @@ static dva_problem *sweep_of(const char *constraint)
     dva_problem *p = calloc(1, sizeof *p);
     assert_non_null(p);
     snprintf(p->pareto.constraint, sizeof p->pareto.constraint, "%s", constraint);
+    assert_true(dva_limit_find(constraint) >= 0);
+    p->pareto.limit = (dva_limit)dva_limit_find(constraint);
     return p;
 }
 
@@ -661,8 +663,26 @@ static void test_resume(void **state)
     /* and so is another constraint */
     *q = *p;
     snprintf(q->pareto.constraint, sizeof q->pareto.constraint, "yield_sf_min");
+    q->pareto.limit = DVA_LIMIT_YIELD_SF;
     dva_ctx_init(&ctx);
     assert_int_equal(dva_pareto_load_json(path, q, fresh, &loaded, &ctx), DVA_EINPUT);
+    /* and so is the same sweep of a problem changed elsewhere (rows
+     * computed under other limits must not be kept) */
+    *q = *p;
+    q->opt.limits.has_yield_sf_min = 1;
+    q->opt.limits.yield_sf_min = 2.0;
+    dva_ctx_init(&ctx);
+    assert_int_equal(dva_pareto_load_json(path, q, fresh, &loaded, &ctx), DVA_EINPUT);
+    *q = *p;
+    q->device.mass *= 1.001;
+    dva_ctx_init(&ctx);
+    assert_int_equal(dva_pareto_load_json(path, q, fresh, &loaded, &ctx), DVA_EINPUT);
+    /* while the very same problem loads */
+    *q = *p;
+    memset(fresh, 0, sizeof *fresh * n);
+    dva_pareto_levels(q, fresh);
+    assert_int_equal(dva_pareto_load_json(path, q, fresh, &loaded, &ctx), DVA_OK);
+    assert_true(loaded > 0);
 
     free(q);
     free(fresh);

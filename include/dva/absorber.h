@@ -63,6 +63,22 @@ double *dva_absorber_field(dva_absorber *abs, const char *key);
 /* The keys dva_absorber_field knows for a form, for messages. */
 const char *dva_absorber_field_names(dva_absorber_form form);
 
+/* Beam mass of a beam-form absorber, kg (density x volume). */
+double dva_absorber_beam_mass(const dva_absorber *abs, const dva_material *mats);
+
+/* The beam's own first bending mode (eq. 22) and its Dunkerley combination
+ * with the pendulum's own frequency pend_hz (eq. 21), Hz. */
+void dva_absorber_beam_modes(const dva_absorber *abs, const dva_material *mats,
+                             double pend_hz, double *beam_hz,
+                             double *dunkerley_hz);
+
+/* The geometry of a beam-form absorber on a host of length host_length as
+ * three scaled values, each <= 0 when met: the block's clamp-side end on
+ * the beam, its free-side end on the beam (both over the beam length), and
+ * the beam on its host (over the host length). */
+void dva_absorber_geometry(const dva_absorber *abs, double host_length,
+                           double c[3]);
+
 /* Tip block mass, kg (given, or density x volume). */
 double dva_absorber_tip_mass(const dva_absorber *abs, const dva_material *mats);
 
@@ -80,9 +96,9 @@ double dva_absorber_frequency_hz(const dva_absorber *abs,
  * beam.length or beam.thickness) that puts the frequency `kind` of the
  * beam-form absorber *abs on target_hz, with GSL's bracketed Brent solver
  * over [lo, hi] (the geometry's own limits). On success abs holds the tuned
- * value. DVA_EINPUT when the key is not tunable or the target is not
- * bracketed (the message gives the reachable range), DVA_ECOMPUTE when the
- * solver fails. */
+ * value. DVA_EINPUT when the key is not tunable; DVA_ECOMPUTE when the
+ * target is not bracketed (no design in [lo, hi] reaches it; the message
+ * gives the reachable range) or the solver does not converge. */
 dva_status dva_absorber_tune(dva_absorber *abs, const dva_material *mats,
                              const char *key, double lo, double hi,
                              double target_hz, dva_tune_frequency kind,

@@ -18,9 +18,11 @@ typedef struct {
     double beam_frequency_hz;  /* eq. (22), the beam alone */
     double dunkerley_frequency_hz; /* eq. (21) */
     double stress_max, stress_alt, stress_mean, endurance_limit; /* Pa */
-    double fatigue_sf, yield_sf; /* eq. (46), (47) */
+    double fatigue_sf, yield_sf; /* eq. (46), (47); +inf unstressed */
     double life_cycles, life_hours; /* at the Goodman-equivalent reversed
-                                       stress; +inf at or below Se */
+                                       stress; +inf at or below Se, 0 when
+                                       the mean stress reaches Sut, NaN
+                                       when no S-N line exists */
     int n_warn;
     char warn[DVA_MAX_WARNINGS][160];
 } dva_absorber_result;

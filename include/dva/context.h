@@ -1,7 +1,11 @@
 /* Error context and status codes shared by every dva module.
  *
  * Errors are values: a function that can fail returns a dva_status and, on
- * failure, leaves a message on the context it was given (NLopt style). */
+ * failure, leaves a message on the context it was given (NLopt style).
+ *
+ * libdva checks every GSL status, which GSL only returns once its default
+ * abort handler is off: a program using libdva calls
+ * gsl_set_error_handler_off() at start (dva's main and the tests do). */
 #ifndef DVA_CONTEXT_H
 #define DVA_CONTEXT_H
 

@@ -39,7 +39,7 @@ typedef struct {
 typedef struct dva_opt_result {
     int n_starts;
     dva_start_result *starts; /* n_starts entries, owned by the result */
-    int best;                 /* index into starts, or -1 */
+    int best;                 /* index into starts, or -1 (none) */
     int feasible;
     int n_optima;
     dva_local_optimum optima[DVA_MAX_OPTIMA]; /* best first */
@@ -60,6 +60,10 @@ typedef struct {
     dva_progress_fn progress;
     void *progress_arg;
 } dva_opt_options;
+
+/* Threads to use: requested when > 0, else OpenMP's default (1 without
+ * OpenMP). Cannot fail. */
+int dva_optimise_threads(int requested);
 
 /* Optimise p (p->opt must be present). On return *out holds every start and
  * the best; out->feasible tells whether any start met every constraint (a

@@ -29,6 +29,22 @@ typedef struct {
 
 typedef enum { DVA_MEASURE_PEAK, DVA_MEASURE_RMS, DVA_MEASURE_BAND } dva_measure;
 
+/* "peak", "rms", "band"; and the measure of a name, or -1. */
+const char *dva_measure_name(dva_measure m);
+int dva_measure_find(const char *name);
+
+/* The limits a Pareto sweep can move, by their problem-file keys. */
+typedef enum {
+    DVA_LIMIT_FATIGUE_SF, /* fatigue_sf_min: larger is safer */
+    DVA_LIMIT_YIELD_SF,   /* yield_sf_min: larger is safer */
+    DVA_LIMIT_MAX_ANGLE,  /* max_angle_deg: smaller is safer */
+    DVA_LIMIT_MAX_MASS    /* max_added_mass: smaller is lighter */
+} dva_limit;
+
+/* The key of a limit; the limit of a key, or -1. */
+const char *dva_limit_name(dva_limit l);
+int dva_limit_find(const char *name);
+
 /* One design variable: a numeric key of an absorber, within bounds. */
 typedef struct {
     int absorber;
@@ -47,7 +63,7 @@ typedef struct {
     double beam_mode_ratio_min;
 } dva_limits;
 
-/* The optimize = { ... } block (issue "optimiser"). */
+/* The optimize = { ... } block: what to maximise, over what, under what. */
 typedef struct {
     int present;
     int joint;                 /* objective joint */
@@ -67,7 +83,8 @@ typedef struct {
 /* The pareto = { ... } block: an epsilon-constraint sweep of one limit. */
 typedef struct {
     int present;
-    char constraint[DVA_NAME_MAX]; /* fatigue_sf_min, yield_sf_min, ... */
+    dva_limit limit;
+    char constraint[DVA_NAME_MAX]; /* its key: fatigue_sf_min, ... */
     double from, to;               /* in the file's units (deg for angles) */
     int points;
 } dva_pareto_spec;
