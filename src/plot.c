@@ -136,18 +136,15 @@ static dva_status exit_status(const char *script, const char *dir, int ws,
                     script, WEXITSTATUS(ws), msg[0] ? msg : "no message");
 }
 
-dva_status dva_plot_render(const char *script_path, int *rendered,
-                           dva_ctx *ctx)
+/* Run gnuplot on the script in its directory, with "suffix" defined as
+ * suffix; DVA_OK when it exits 0. */
+static dva_status run_gnuplot(const char *exe, const char *script_path,
+                              const char *suffix, dva_ctx *ctx)
 {
-    char exe[DVA_PLOT_PATH_MAX], dir[DVA_PLOT_PATH_MAX];
-    if (rendered)
-        *rendered = 0;
-    if (!script_path || strlen(script_path) >= sizeof dir)
-        return dva_fail(ctx, DVA_EINPUT, "plot: no script path or too long");
-    if (find_gnuplot(exe, sizeof exe) != 0)
-        return DVA_OK;
+    char dir[DVA_PLOT_PATH_MAX], def[64];
     const char *base = split_path(script_path, dir, sizeof dir);
-    char *argv[] = {"gnuplot", (char *)base, NULL};
+    snprintf(def, sizeof def, "suffix='%s'", suffix);
+    char *argv[] = {"gnuplot", "-e", def, (char *)base, NULL};
     int fds[2];
     if (pipe(fds) != 0)
         return spawn_failed(script_path, ctx);
@@ -169,12 +166,67 @@ dva_status dva_plot_render(const char *script_path, int *rendered,
     while (waitpid(pid, &ws, 0) < 0)
         if (errno != EINTR)
             return spawn_failed(script_path, ctx);
-    if (WIFEXITED(ws) && WEXITSTATUS(ws) == 0) {
-        if (rendered)
-            *rendered = 1;
+    if (WIFEXITED(ws) && WEXITSTATUS(ws) == 0)
+        return DVA_OK;
+    return exit_status(script_path, dir, ws, said, ctx);
+}
+
+/* gnuplot draws into PATH + suffix; these are moved into place only after
+ * it succeeded, so a failed or killed run never leaves half an image under
+ * the final name. A temporary gnuplot did not write (a script without the
+ * suffix variable, one format only) is skipped. */
+static dva_status place_image(const char *path, const char *suffix, int keep,
+                              dva_ctx *ctx)
+{
+    char tmp[DVA_PLOT_PATH_MAX + 64];
+    snprintf(tmp, sizeof tmp, "%s%s", path, suffix);
+    if (!keep || access(tmp, F_OK) != 0) {
+        remove(tmp);
         return DVA_OK;
     }
-    return exit_status(script_path, dir, ws, said, ctx);
+    if (rename(tmp, path) == 0)
+        return DVA_OK;
+    dva_status st = dva_fail(ctx, DVA_EIO, "%s: cannot rename into place (%s)",
+                             path, strerror(errno));
+    remove(tmp);
+    return st;
+}
+
+/* Render script_path into svg and png by way of temporaries. */
+static dva_status render_to(const char *script_path, const char *svg,
+                            const char *png, int *rendered, dva_ctx *ctx)
+{
+    char exe[DVA_PLOT_PATH_MAX], suffix[32];
+    if (rendered)
+        *rendered = 0;
+    if (find_gnuplot(exe, sizeof exe) != 0)
+        return DVA_OK;
+    snprintf(suffix, sizeof suffix, ".tmp.%ld", (long)getpid());
+    dva_status st = run_gnuplot(exe, script_path, suffix, ctx);
+    dva_status s1 = place_image(svg, suffix, !st, ctx);
+    dva_status s2 = place_image(png, suffix, !st && !s1, ctx);
+    if (!st)
+        st = s1 ? s1 : s2;
+    if (!st && rendered)
+        *rendered = 1;
+    return st;
+}
+
+dva_status dva_plot_render(const char *script_path, int *rendered,
+                           dva_ctx *ctx)
+{
+    char svg[DVA_PLOT_PATH_MAX], png[DVA_PLOT_PATH_MAX];
+    if (rendered)
+        *rendered = 0;
+    if (!script_path || strlen(script_path) + 2 >= sizeof svg)
+        return dva_fail(ctx, DVA_EINPUT, "plot: no script path or too long");
+    /* FILE.gp draws FILE.svg and FILE.png (plan_files) */
+    size_t len = strlen(script_path);
+    if (len > 3 && strcmp(script_path + len - 3, ".gp") == 0)
+        len -= 3;
+    snprintf(svg, sizeof svg, "%.*s.svg", (int)len, script_path);
+    snprintf(png, sizeof png, "%.*s.png", (int)len, script_path);
+    return render_to(script_path, svg, png, rendered, ctx);
 }
 
 /* ---- file names and the CSV header ----------------------------------- */
@@ -333,6 +385,8 @@ static void put_head(FILE *f, const plot_names *nm, const char *const *what)
     fputs("\nout = ", f);
     put_str(f, nm->out);
     fputs("\nif (!exists('formats')) formats = 'svg png'\n"
+          "# dva renders to temporary names (suffix) and renames them\n"
+          "if (!exists('suffix')) suffix = ''\n"
           "here = ''\n"
           "if (exists('ARG0')) { do for [i = strlen(ARG0):1:-1] {\n"
           "    if (here eq '' && ARG0[i:i] eq '/') { here = ARG0[1:i] } } }\n"
@@ -362,7 +416,7 @@ static void put_loop_begin(FILE *f, int w, int h)
         "background rgb 'white'\n"
         "        }\n"
         "    }\n"
-        "    set output out.'.'.fmt\n", w, h, w, h, w, h);
+        "    set output out.'.'.fmt.suffix\n", w, h, w, h, w, h);
 }
 
 static void put_loop_end(FILE *f)
@@ -501,7 +555,8 @@ static dva_status write_and_render(dva_plot_files *files, dva_writer w,
                                    void *arg, dva_ctx *ctx)
 {
     dva_status st = dva_write_atomic(files->script, w, arg, ctx);
-    return st ? st : dva_plot_render(files->script, &files->rendered, ctx);
+    return st ? st : render_to(files->script, files->svg, files->png,
+                               &files->rendered, ctx);
 }
 
 dva_status dva_plot_frf(const char *csv_path, int n_joints,

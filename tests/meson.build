@@ -1,19 +1,19 @@
 cmocka_dep = dependency('cmocka')
-fs = import('fs')
 
-# One executable per module (cmocka's own tests/meson.build pattern).
+# One executable per test file (cmocka's own tests/meson.build pattern),
+# listed explicitly so that a missing file is a configure error. io, report
+# and context have no file of their own: test_cli (the dva command end to
+# end) and test_problem cover them.
 test_modules = ['model', 'response', 'problem', 'strength', 'absorber',
                 'analysis', 'optimise', 'study', 'cli', 'plot']
 
 foreach t : test_modules
-  if fs.exists('test_' + t + '.c')
-    exe = executable('test_' + t, 'test_' + t + '.c',
-      dependencies : [libdva_dep, cmocka_dep],
-      c_args : ['-DDVA_SOURCE_ROOT="' + meson.project_source_root() + '"',
-                '-DDVA_BUILD_ROOT="' + meson.project_build_root() + '"'])
-    test(t, exe, workdir : meson.project_source_root(), timeout : 300,
-      env : ['CMOCKA_MESSAGE_OUTPUT=stdout'])
-  endif
+  exe = executable('test_' + t, files('test_' + t + '.c'),
+    dependencies : [libdva_dep, cmocka_dep],
+    c_args : ['-DDVA_SOURCE_ROOT="' + meson.project_source_root() + '"',
+              '-DDVA_BUILD_ROOT="' + meson.project_build_root() + '"'])
+  test(t, exe, workdir : meson.project_source_root(), timeout : 300,
+    env : ['CMOCKA_MESSAGE_OUTPUT=stdout'])
 endforeach
 
 # The committed results/ against a fresh run of scripts/results (numbers to

@@ -390,6 +390,39 @@ static void test_usage(void **state)
     assert_contains(o, "/nonexistent/dir/none.cfg");
     free(o);
     assert_status(run("badopt", "analyze", DUAL, "--bogus", NULL), 2, "badopt");
+
+    /* a missing option value names the command */
+    assert_status(run("noval", "optimize", DESIGN, "--threads", NULL), 2, "noval");
+    o = output("noval", "err");
+    assert_contains(o, "dva: error: optimize: --threads needs a value");
+    free(o);
+    /* --json is optimize's (and analyze's) only */
+    static const char *const no_json[] = {"compare", "pareto", "sweep"};
+    for (size_t i = 0; i < sizeof no_json / sizeof *no_json; i++) {
+        assert_status(run("nojson", no_json[i], DESIGN, "--json", "--set",
+                          "absorbers.absorber1.beta=0.001:0.002:2", NULL), 2,
+                      "nojson");
+        o = output("nojson", "err");
+        assert_contains(o, "unexpected argument \"--json\"");
+        free(o);
+    }
+}
+
+/* A report lost on the way to stdout is a failure, not a success. */
+static void test_stdout_full(void **state)
+{
+    (void)state;
+    char *argv[] = {"dva", "analyze", DUAL, NULL};
+    char err[600];
+    path_in(err, sizeof err, scratch, "full.err");
+    run_opts o = {0, 1};
+    if (!exists("/dev/full"))
+        skip();
+    assert_int_equal(run_with(&o, "/dev/full", err, argv), 1);
+    char *e = slurp(err);
+    assert_non_null(e);
+    assert_contains(e, "standard output");
+    free(e);
 }
 
 /* ---- 2. analyze --json --------------------------------------------------- */
@@ -625,6 +658,28 @@ static void test_frf(void **state)
     assert_status(run("frf-bad", "frf", DUAL, "--points", "1", NULL), 2, "frf-bad");
     assert_status(run("frf-bad2", "frf", DUAL, "--from", "5", "--to", "2", NULL), 2,
                   "frf-bad2");
+    /* no input joint would be an all-zero table */
+    assert_status(run("frf-noin", "frf", DUAL, "--input", "", NULL), 2, "frf-noin");
+    assert_status(run("frf-noin2", "frf", DUAL, "--input", ",", NULL), 2, "frf-noin2");
+    o = output("frf-noin", "out");
+    assert_string_equal(o, "");
+    free(o);
+}
+
+/* ---- 4b. tune ------------------------------------------------------------ */
+
+static void test_tune(void **state)
+{
+    (void)state;
+    /* a target the geometry cannot reach: a failure to compute, status 1 */
+    assert_status(run("tune-far", "tune", PHYS, "--absorber", "absorber1",
+                      "--target", "100", NULL), 1, "tune-far");
+    char *e = output("tune-far", "err");
+    assert_contains(e, "not the target");
+    free(e);
+    /* a malformed target is bad usage */
+    assert_status(run("tune-bad", "tune", PHYS, "--absorber", "absorber1",
+                      "--target", "mode9", NULL), 2, "tune-bad");
 }
 
 /* ---- 5. nothing half-written -------------------------------------------- */
@@ -744,13 +799,24 @@ static void test_optimize(void **state)
 static void test_optimize_infeasible(void **state)
 {
     (void)state;
-    char dir[512];
+    char dir[512], stale[600], want[1400];
     subdir(dir, sizeof dir, "opt-inf");
-    assert_status(run("opt-inf", "optimize", DESIGN, "-o", dir, "--quiet", "--json",
+    /* a best.cfg of an earlier run would pass for this run's result */
+    path_in(stale, sizeof stale, dir, "best.cfg");
+    FILE *f = fopen(stale, "w");
+    assert_non_null(f);
+    fputs("name = \"stale\";\n", f);
+    assert_int_equal(fclose(f), 0);
+    assert_status(run("opt-inf", "optimize", DESIGN, "-o", dir, "--json",
                       "--set", "optimize.constraints.yield_sf_min=1e6", NULL),
                   1, "opt-inf");
+    assert_false(exists(stale));
     char *e = output("opt-inf", "err");
     assert_contains(e, "yield_sf >= 1e+06");
+    snprintf(want, sizeof want, "written: %s/optimum.json, %s/starts.csv\n", dir,
+             dir);
+    assert_contains(e, want);
+    assert_null(strstr(e, "best.cfg"));
     free(e);
     json_t *doc = json_output("opt-inf");
     assert_true(json_is_false(get(doc, "feasible")));
@@ -928,6 +994,27 @@ static void test_pareto_resume_other_sweep(void **state)
                       PARETO_SET, "--set", "name=another", NULL), 2, "p4c");
 }
 
+/* No level optimal: the tables all the same, and status 1. */
+static void test_pareto_none_optimal(void **state)
+{
+    (void)state;
+    char dir[512], path[600];
+    subdir(dir, sizeof dir, "pareto-none");
+    assert_status(run("p6", "pareto", DESIGN, "-o", dir, "--quiet", "--set",
+                      "optimize.starts=2", "--set", "pareto.points=2", "--set",
+                      "optimize.constraints.yield_sf_min=1e6", NULL), 1, "p6");
+    char *e = output("p6", "err");
+    assert_contains(e, "no level has a feasible design");
+    free(e);
+    path_in(path, sizeof path, dir, "pareto.csv");
+    csv *c = csv_read(path);
+    assert_int_equal(c->n_rows, 2);
+    for (int k = 0; k < 2; k++)
+        assert_string_equal(csv_str(c, k, csv_col(c, "status")), "infeasible");
+    csv_free(c);
+    assert_no_temporaries(dir);
+}
+
 /* ---- 8. sweep ------------------------------------------------------------ */
 
 static void test_sweep(void **state)
@@ -972,6 +1059,45 @@ static void test_sweep(void **state)
     assert_status(run("sweep-none", "sweep", DUAL, "--set",
                       "absorbers.absorber1.pendulum.beta=0.1", "-o", dir, NULL),
                   2, "sweep-none");
+    /* --threads is for --optimize's starts */
+    assert_status(run("sweep-thr", "sweep", DUAL, "--set",
+                      "absorbers.absorber1.pendulum.beta=0.001:0.002:2", "--threads",
+                      "2", "-o", dir, NULL), 2, "sweep-thr");
+    /* a grid beyond int: refused with its size, not a negative count */
+    assert_status(run("sweep-big", "sweep", DUAL,
+                      "--set", "absorbers.absorber1.pendulum.beta=0.001:0.002:100000",
+                      "--set", "absorbers.absorber2.pendulum.beta=0.001:0.002:100000",
+                      "--set", "absorbers.absorber1.pendulum.mass=0.1:0.2:100000",
+                      "-o", dir, NULL), 2, "sweep-big");
+    char *e = output("sweep-big", "err");
+    assert_contains(e, "more than 1000000 points");
+    assert_null(strstr(e, " -")); /* no negative count */
+    free(e);
+}
+
+static void test_sweep_optimize(void **state)
+{
+    (void)state;
+    char dir[512], path[600];
+    subdir(dir, sizeof dir, "sweep-opt");
+    /* a design variable as the swept key: the optimiser would overwrite it */
+    static const char *const keys[] = {"absorbers.absorber1.beta=0.001:0.002:2",
+                                       "absorbers.1.beam.width=0.01:0.02:2"};
+    for (int k = 0; k < 2; k++) {
+        assert_status(run("sweep-var", "sweep", DESIGN, "--optimize", "--set",
+                          keys[k], "-o", dir, NULL), 2, "sweep-var");
+        char *e = output("sweep-var", "err");
+        assert_contains(e, "design variable");
+        free(e);
+    }
+    /* no feasible point: the tables, and status 1 */
+    assert_status(run("sweep-inf", "sweep", DESIGN, "--optimize", "--set",
+                      "optimize.constraints.yield_sf_min=1e6:2e6:2", "--set",
+                      "optimize.starts=2", "-o", dir, "--quiet", NULL), 1,
+                  "sweep-inf");
+    path_in(path, sizeof path, dir, "sweep.csv");
+    assert_int_equal(csv_rows(path), 2);
+    assert_no_temporaries(dir);
 }
 
 /* ---- 9. compare ---------------------------------------------------------- */
@@ -981,8 +1107,18 @@ static void test_compare(void **state)
     (void)state;
     char dir[512], path[600];
     subdir(dir, sizeof dir, "compare");
-    assert_status(run("cmp", "compare", DESIGN, "-o", dir, "--quiet", "--set",
+    assert_status(run("cmp", "compare", DESIGN, "-o", dir, "--set",
                       "optimize.starts=4", NULL), 0, "cmp");
+    /* stdout is the Markdown table alone; what was written goes to stderr */
+    char *o = output("cmp", "out"), *e = output("cmp", "err");
+    path_in(path, sizeof path, dir, "compare.md");
+    char *md = slurp(path);
+    assert_non_null(md);
+    assert_string_equal(o, md);
+    assert_contains(e, "compare: written: ");
+    free(md);
+    free(o);
+    free(e);
     path_in(path, sizeof path, dir, "compare.csv");
     csv *c = csv_read(path);
     assert_int_equal(c->n_rows, 3);
@@ -1012,6 +1148,28 @@ static void test_compare(void **state)
     assert_no_temporaries(dir);
 }
 
+/* A configuration that fails to write (not one merely infeasible) stops
+ * the comparison: no table built from an outcome never computed. */
+static void test_compare_error(void **state)
+{
+    (void)state;
+    char dir[512], path[600];
+    subdir(dir, sizeof dir, "compare-err");
+    path_in(path, sizeof path, dir, "absorber2");
+    FILE *f = fopen(path, "w"); /* where absorber2's directory would go */
+    assert_non_null(f);
+    assert_int_equal(fclose(f), 0);
+    assert_status(run("cmp-err", "compare", DESIGN, "-o", dir, "--quiet", "--set",
+                      "optimize.starts=2", NULL), 1, "cmp-err");
+    char *e = output("cmp-err", "err");
+    assert_contains(e, "absorber2");
+    free(e);
+    path_in(path, sizeof path, dir, "compare.csv");
+    assert_false(exists(path));
+    path_in(path, sizeof path, dir, "compare.md");
+    assert_false(exists(path));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1019,15 +1177,20 @@ int main(void)
         cmocka_unit_test(test_analyze_json),
         cmocka_unit_test(test_bad_input),
         cmocka_unit_test(test_set_integer_key),
+        cmocka_unit_test(test_stdout_full),
         cmocka_unit_test(test_frf),
+        cmocka_unit_test(test_tune),
         cmocka_unit_test(test_atomic_outputs),
         cmocka_unit_test(test_optimize),
         cmocka_unit_test(test_optimize_infeasible),
         cmocka_unit_test(test_pareto_resume),
         cmocka_unit_test(test_pareto_max_rows_threads),
         cmocka_unit_test(test_pareto_resume_other_sweep),
+        cmocka_unit_test(test_pareto_none_optimal),
         cmocka_unit_test(test_sweep),
+        cmocka_unit_test(test_sweep_optimize),
         cmocka_unit_test(test_compare),
+        cmocka_unit_test(test_compare_error),
     };
     return cmocka_run_group_tests_name("cli", tests, setup, teardown);
 }

@@ -6,6 +6,7 @@
 #include <setjmp.h>
 #include <cmocka.h>
 
+#include <dirent.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -82,6 +83,17 @@ static void assert_contains(const char *text, const char *want)
         fail_msg("expected \"%s\" in the script", want);
 }
 
+/* gnuplot draws into "*.tmp.PID" names: none may be left behind. */
+static void assert_no_temporaries(const char *dir)
+{
+    DIR *d = opendir(dir);
+    assert_non_null(d);
+    for (struct dirent *e; (e = readdir(d));)
+        if (strstr(e->d_name, ".tmp."))
+            fail_msg("%s: temporary file %s left behind", dir, e->d_name);
+    closedir(d);
+}
+
 /* When gnuplot drew the plot: both images there, an SVG and a PNG. */
 static void assert_rendered(const dva_plot_files *f)
 {
@@ -146,8 +158,12 @@ static void test_frf(void **state)
     assert_contains(gp, "title 'with absorbers'");
     assert_contains(gp, "set logscale y");
     assert_contains(gp, "multiplot layout 3,1 title 'test''s frf'");
+    /* final names unless dva passes a suffix (`gnuplot frf.gp` by hand) */
+    assert_contains(gp, "if (!exists('suffix')) suffix = ''");
+    assert_contains(gp, "set output out.'.'.fmt.suffix");
     free(gp);
     assert_rendered(&f);
+    assert_no_temporaries(*state);
 }
 
 static void test_frf_missing_column(void **state)
@@ -199,6 +215,7 @@ static void test_pareto(void **state)
     assert_null(strstr(gp, "no optimal level"));
     free(gp);
     assert_rendered(&f);
+    assert_no_temporaries(*state);
 }
 
 /* No optimal row: still a plot (empty axes), not a gnuplot error. */
@@ -217,6 +234,7 @@ static void test_pareto_no_optimal(void **state)
     assert_contains(gp, "no optimal level");
     free(gp);
     assert_rendered(&f);
+    assert_no_temporaries(*state);
 }
 
 static void test_pareto_missing_column(void **state)
@@ -263,6 +281,7 @@ static void test_sweep(void **state)
     assert_contains(gp, "set logscale x");
     free(gp);
     assert_rendered(&f);
+    assert_no_temporaries(*state);
     /* the log x decision is gnuplot's: its svg has a 0.01 tick */
     if (f.rendered) {
         char *svg = slurp(f.svg, NULL);
@@ -276,7 +295,8 @@ static void test_sweep(void **state)
                      DVA_EINPUT);
 }
 
-/* gnuplot exits non-zero on a missing data file: render reports it. */
+/* gnuplot exits non-zero on a missing data file: render reports it, and
+ * the images of the last good run stay as they were, no temporary left. */
 static void test_render_missing_data(void **state)
 {
     if (!dva_plot_have_gnuplot())
@@ -289,11 +309,22 @@ static void test_render_missing_data(void **state)
     dva_ctx_init(&ctx);
     assert_int_equal(dva_plot_frf(csv, 2, joints, 0, NULL, NULL, &f, &ctx),
                      DVA_OK);
+    long n_svg, n_png, n;
+    char *svg = slurp(f.svg, &n_svg), *png = slurp(f.png, &n_png);
     assert_int_equal(remove(csv), 0);
     int rendered = 1;
     assert_int_equal(dva_plot_render(f.script, &rendered, &ctx), DVA_EIO);
     assert_int_equal(rendered, 0);
     assert_non_null(strstr(ctx.msg, "frf.csv"));
+    assert_no_temporaries(*state);
+    char *svg2 = slurp(f.svg, &n), *png2 = slurp(f.png, NULL);
+    assert_int_equal(n, n_svg);
+    assert_string_equal(svg2, svg);
+    assert_memory_equal(png2, png, (size_t)n_png);
+    free(svg);
+    free(png);
+    free(svg2);
+    free(png2);
 }
 
 static void test_render_bad_script(void **state)
@@ -307,6 +338,7 @@ static void test_render_bad_script(void **state)
     dva_ctx_init(&ctx);
     assert_int_equal(dva_plot_render(gp, NULL, &ctx), DVA_EIO);
     assert_non_null(strstr(ctx.msg, "bad.gp"));
+    assert_no_temporaries(*state);
 }
 
 /* Without gnuplot on PATH: the script, no images, no error, the note. */

@@ -1,6 +1,7 @@
 /* Plots of dva's CSV tables. Each plot function writes a readable gnuplot
  * script beside the CSV (FILE.csv -> FILE.gp, so users can restyle it) and
- * runs gnuplot on it, which writes FILE.svg and FILE.png. gnuplot is
+ * runs gnuplot on it, which writes FILE.svg and FILE.png (by way of
+ * temporaries renamed into place, like every dva output). gnuplot is
  * optional: without it the script is still written and nothing fails;
  * callers print the note of dva_plot_note. The script runs from any
  * directory (`gnuplot path/FILE.gp`): its file names are relative to it. */
@@ -25,9 +26,13 @@ typedef struct {
  * (no cached state), so a changed PATH is seen. */
 int dva_plot_have_gnuplot(void);
 
-/* Run `gnuplot SCRIPT` in the script's directory. Without gnuplot on PATH
- * *rendered = 0 and DVA_OK; DVA_EIO with gnuplot's messages when it fails
- * (a missing data file, a bad script). rendered may be NULL. */
+/* Run `gnuplot SCRIPT` in the script's directory, atomically: with
+ * suffix='.tmp.PID' defined (dva's scripts append it to their output names,
+ * and default it to ''), then FILE.svg.tmp.PID and FILE.png.tmp.PID renamed
+ * to FILE.svg and FILE.png (FILE: SCRIPT without ".gp") when gnuplot
+ * succeeded, removed when it failed. Without gnuplot on PATH *rendered = 0
+ * and DVA_OK; DVA_EIO with gnuplot's messages when it fails (a missing data
+ * file, a bad script). rendered may be NULL. */
 dva_status dva_plot_render(const char *script_path, int *rendered,
                            dva_ctx *ctx);
 

@@ -12,6 +12,8 @@
 data = 'frf.csv'
 out = 'frf'
 if (!exists('formats')) formats = 'svg png'
+# dva renders to temporary names (suffix) and renames them
+if (!exists('suffix')) suffix = ''
 here = ''
 if (exists('ARG0')) { do for [i = strlen(ARG0):1:-1] {
     if (here eq '' && ARG0[i:i] eq '/') { here = ARG0[1:i] } } }
@@ -50,7 +52,7 @@ do for [fmt in formats] {
             set terminal png size 1000,1160 noenhanced font 'Sans,11' background rgb 'white'
         }
     }
-    set output out.'.'.fmt
+    set output out.'.'.fmt.suffix
     set multiplot layout 4,1 title 'Frequency response: gebai2016-absorber2'
     set ylabel 'magnitude (deg per N m)'
 

@@ -21,11 +21,19 @@ typedef struct {
 } cli_command;
 
 /* All messages go through these: "dva: " prefix, stderr. cli_note is
- * silenced by cli_quiet. */
+ * silenced by cli_quiet. cli_cmd names the running command in messages
+ * that are not a command's own (main sets it). */
 extern int cli_quiet;
+extern const char *cli_cmd;
 void cli_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 void cli_warn(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 void cli_note(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+
+/* A progress line on stderr, rewritten in place ("\r"); cli_progress_end
+ * ends it with a newline when one is open. Every message ends it first, so
+ * nothing is glued onto it. */
+void cli_progress(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+void cli_progress_end(void);
 
 /* The one-line note on what a plot function wrote (or how to render it). */
 void cli_plot_note(const char *cmd, const dva_plot_files *files);
@@ -68,15 +76,16 @@ void cli_path(char *out, size_t n, const char *dir, const char *file);
 
 /* -o DIR or results/<name>, created. */
 int cli_output_dir(const dva_problem *p, const char *dir, char *out, size_t n);
-/* What one optimisation found, for compare and pareto (caller-owned). */
+/* What one optimisation found, for compare (caller-owned). filled is 1
+ * once the rest is set: an optimisation that failed leaves it 0. */
 typedef struct {
-    int feasible;
+    int filled, feasible;
     dva_problem *best;
     dva_analysis *analysis;
 } cli_opt_outcome;
 
-/* Optimise p, write DIR/best.cfg, optimum.json, starts.csv, print the
- * report (print) and fill res (may be NULL). */
+/* Optimise p, write DIR/best.cfg (when feasible), optimum.json, starts.csv,
+ * print the report (print) and fill res (may be NULL). */
 int cli_optimize_one(const dva_problem *p, const cli_opt_args *a,
                      const char *dir, int print, cli_opt_outcome *res);
 

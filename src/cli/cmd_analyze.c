@@ -19,7 +19,8 @@ void help_analyze(FILE *out)
         "angle, beam stresses, fatigue and yield safety factors and life.\n\n"
         "  --json            print one JSON document on stdout instead of the report\n"
         "  --set KEY=VALUE   override a key of FILE (dotted path, list entries by\n"
-        "                    index or name: absorbers.absorber1.beta=0.002)\n"
+        "                    index or name:\n"
+        "                    absorbers.absorber1.pendulum.beta=0.002)\n"
         "  --angles NAME=P:M judge absorber NAME's beam at a swing of peak P and\n"
         "                    envelope minimum M degrees (a published or measured\n"
         "                    swing) instead of the computed one\n");

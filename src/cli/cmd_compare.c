@@ -21,10 +21,14 @@ void help_compare(FILE *out)
         "DIR/compare.md and DIR/compare.csv, and each configuration's\n"
         "optimisation (best.cfg, optimum.json, starts.csv) under DIR/<config>/.\n"
         "Exit status 1 when a configuration has no feasible design (it is\n"
-        "still tabulated, marked infeasible).\n\n"
+        "still tabulated, marked infeasible); a configuration that fails to\n"
+        "compute or write stops the comparison with that error's status.\n"
+        "In compare.csv an absorber missing from a configuration is an empty\n"
+        "cell and an infinite factor \"inf\".\n\n"
         "  -o DIR       output directory (default results/<problem name>)\n"
         "  --threads N  OpenMP threads for the starts (default: all cores)\n"
-        "  --quiet      no progress line\n");
+        "  --quiet      no progress line or notes\n"
+        "  --set K=V    override a key of FILE (see dva analyze --help)\n");
 }
 
 typedef struct {
@@ -46,6 +50,7 @@ static int row_absorber(const config_row *r, const dva_problem *p, int i)
     return dva_problem_absorber(r->best, p->abs[i].name);
 }
 
+/* NaN: no such figure ("-" in Markdown, empty in CSV); inf as in sweep.csv. */
 static void cell(FILE *f, int md, double v, const char *fmt)
 {
     fputs(md ? " | " : ",", f);
@@ -53,6 +58,8 @@ static void cell(FILE *f, int md, double v, const char *fmt)
         fprintf(f, fmt, v);
     else if (md)
         fputs(v > 0 ? "inf" : "-", f);
+    else if (!isnan(v))
+        fputs(v > 0 ? "inf" : "-inf", f);
 }
 
 static void write_header(FILE *f, int md, const dva_problem *p)
@@ -117,13 +124,15 @@ static dva_status write_csv(FILE *f, void *arg, dva_ctx *ctx)
     return write_table(f, arg, 0);
 }
 
-/* Optimise configuration mask of p into row r, in DIR/<r->name>/. */
+/* Optimise configuration mask of p into row r, in DIR/<r->name>/; *filled
+ * is 1 when r holds an outcome (feasible or not). */
 static int run_config(const dva_problem *p, const int *mask, config_row *r,
-                      const cli_opt_args *a, const char *dir)
+                      const cli_opt_args *a, const char *dir, int *filled)
 {
     char sub[4096], made[4096];
     dva_problem *q = malloc(sizeof *q);
     int rc;
+    *filled = 0;
     if (!q) {
         cli_error("out of memory");
         return CLI_FAIL;
@@ -131,10 +140,11 @@ static int run_config(const dva_problem *p, const int *mask, config_row *r,
     dva_optimise_subproblem(p, mask, q);
     cli_path(sub, sizeof sub, dir, r->name);
     if (!(rc = cli_output_dir(q, sub, made, sizeof made))) {
-        cli_opt_outcome res = {0, r->best, r->an};
+        cli_opt_outcome res = {0, 0, r->best, r->an};
         cli_note("compare: optimising %s", r->name);
         rc = cli_optimize_one(q, a, made, 0, &res);
         r->feasible = res.feasible;
+        *filled = res.filled;
     }
     free(q);
     return rc;
@@ -147,7 +157,6 @@ int cmd_compare(int argc, char **argv)
     int rc = cli_optimize_args(argc, argv, &a, "compare"), worst = CLI_OK;
     if (rc)
         return rc;
-    cli_quiet = a.quiet;
     dva_problem *p = malloc(sizeof *p);
     config_row rows[DVA_MAX_ABSORBERS + 1] = {0};
     table t = {p, rows, 0};
@@ -178,11 +187,12 @@ int cmd_compare(int argc, char **argv)
             rc = CLI_FAIL;
             goto done;
         }
-        rc = run_config(p, mask, r, &a, dir);
-        if (rc == CLI_FAIL && !r->feasible)
-            worst = CLI_FAIL; /* tabulated all the same */
-        else if (rc)
-            goto done;
+        int filled;
+        rc = run_config(p, mask, r, &a, dir, &filled);
+        if (rc && !filled)
+            goto done; /* an error, not an outcome: nothing to tabulate */
+        if (rc)
+            worst = rc; /* infeasible: tabulated all the same */
     }
     cli_path(path, sizeof path, dir, "compare.md");
     dva_status st = dva_write_atomic(path, write_md, &t, &ctx);
@@ -194,7 +204,7 @@ int cmd_compare(int argc, char **argv)
         goto done;
     }
     write_md(stdout, &t, &ctx);
-    printf("\nwritten: %s/compare.md, %s/compare.csv\n", dir, dir);
+    cli_note("compare: written: %s/compare.md, %s/compare.csv", dir, dir);
     rc = worst;
 done:
     for (int k = 0; k < t.n; k++) {

@@ -89,14 +89,16 @@ static int plot_frf(const dva_problem *p, const char *csv)
     return CLI_OK;
 }
 
-/* "shoulder,elbow" -> unit moments at those joints. */
+/* "shoulder,elbow" -> unit moments at those joints; at least one, as no
+ * input would give an all-zero table. */
 static int parse_inputs(const dva_problem *p, const char *list,
                         double complex *F)
 {
     char buf[1024];
+    int n = 0;
     snprintf(buf, sizeof buf, "%s", list);
     for (char *save, *tok = strtok_r(buf, ",", &save); tok;
-         tok = strtok_r(NULL, ",", &save)) {
+         tok = strtok_r(NULL, ",", &save), n++) {
         int j = dva_problem_joint(p, tok);
         if (j < 0) {
             cli_error("frf: --input: no joint \"%s\" in %s", tok, p->path);
@@ -104,7 +106,9 @@ static int parse_inputs(const dva_problem *p, const char *list,
         }
         F[j] = 1.0;
     }
-    return 0;
+    if (n == 0)
+        cli_error("frf: --input: expected JOINT[,JOINT...], found \"%s\"", list);
+    return n ? 0 : -1;
 }
 
 typedef struct {

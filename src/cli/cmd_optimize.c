@@ -1,5 +1,7 @@
 /* dva optimize FILE [-o DIR] [--json] [--threads N] [--quiet] */
+#include <errno.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -28,11 +30,12 @@ void help_optimize(FILE *out)
         "evaluations, time and NLopt's stop reasons, and writes\n"
         "DIR/best.cfg (the optimum as a problem file), DIR/optimum.json and\n"
         "DIR/starts.csv (one row per start). Exit status 1 when no design meets\n"
-        "every constraint (the least violated one is named).\n\n"
+        "every constraint (the least violated one is named); best.cfg is then\n"
+        "not written, and one left by an earlier run is removed.\n\n"
         "  -o DIR         output directory (default results/<problem name>)\n"
         "  --json         print optimum.json on stdout instead of the report\n"
         "  --threads N    OpenMP threads (default: all cores)\n"
-        "  --quiet        no progress line\n"
+        "  --quiet        no progress line or notes\n"
         "  --set K=V      override a key of FILE (see dva analyze --help)\n");
 }
 
@@ -40,13 +43,13 @@ static void progress(int done, int total, double best, void *arg)
 {
     (void)arg;
     if (isfinite(best))
-        fprintf(stderr, "\rdva: optimize: %d/%d starts, best %.4f %%   ", done,
-                total, best);
+        cli_progress("optimize: %d/%d starts, best %.4f %%   ", done, total,
+                     best);
     else
-        fprintf(stderr, "\rdva: optimize: %d/%d starts, none feasible yet   ",
-                done, total);
+        cli_progress("optimize: %d/%d starts, none feasible yet   ", done,
+                     total);
     if (done == total)
-        fputc('\n', stderr);
+        cli_progress_end();
 }
 
 int cli_optimize_args(int argc, char **argv, cli_opt_args *a, const char *cmd)
@@ -72,10 +75,10 @@ int cli_optimize_args(int argc, char **argv, cli_opt_args *a, const char *cmd)
                 return CLI_USAGE;
             }
             a->threads = (int)n;
-        } else if (strcmp(argv[i], "--json") == 0)
+        } else if (strcmp(argv[i], "--json") == 0 && strcmp(cmd, "optimize") == 0)
             a->json = 1;
         else if (strcmp(argv[i], "--quiet") == 0)
-            a->quiet = 1;
+            a->quiet = cli_quiet = 1;
         else if (strcmp(argv[i], "--resume") == 0 && strcmp(cmd, "pareto") == 0)
             a->resume = 1;
         else if (strcmp(argv[i], "--max-rows") == 0 && strcmp(cmd, "pareto") == 0) {
@@ -164,7 +167,7 @@ static dva_status write_problem(FILE *f, void *arg, dva_ctx *ctx)
 
 static void print_report(const dva_problem *p, const dva_opt_result *r,
                          const dva_problem *bp, const dva_analysis *a,
-                         const double *c, const char *dir)
+                         const double *c)
 {
     const dva_start_result *b = &r->starts[r->best];
     printf("%s: %s design, objective %.6f %% (%s reduction at %s)\n", p->name,
@@ -208,7 +211,32 @@ static void print_report(const dva_problem *p, const dva_opt_result *r,
     for (int k = 0; k < 32; k++)
         if (cnt[k])
             printf(" %s %d", nlopt_result_to_string((nlopt_result)(k - 16)), cnt[k]);
-    printf("\nwritten: %s/best.cfg, %s/optimum.json, %s/starts.csv\n", dir, dir, dir);
+    putchar('\n');
+}
+
+/* DIR/starts.csv, optimum.json and, when feasible, best.cfg; an infeasible
+ * run removes an older best.cfg, which would otherwise pass for its
+ * result. */
+static dva_status write_outputs(const dva_problem *p, const dva_opt_result *r,
+                                const dva_problem *bp, json_t *doc,
+                                const char *dir, dva_ctx *ctx)
+{
+    char path[4096];
+    starts_job sj = {p, r};
+    cli_path(path, sizeof path, dir, "starts.csv");
+    dva_status st = dva_write_atomic(path, write_starts, &sj, ctx);
+    cli_path(path, sizeof path, dir, "optimum.json");
+    if (!st)
+        st = dva_write_atomic(path, write_json, doc, ctx);
+    cli_path(path, sizeof path, dir, "best.cfg");
+    if (st)
+        return st;
+    if (r->feasible)
+        return dva_write_atomic(path, write_problem, (void *)bp, ctx);
+    if (remove(path) != 0 && errno != ENOENT)
+        return dva_fail(ctx, DVA_EIO, "%s: cannot remove the stale file (%s)",
+                        path, strerror(errno));
+    return DVA_OK;
 }
 
 /* Best design, outputs and report of one optimisation; shared by
@@ -221,7 +249,6 @@ int cli_optimize_one(const dva_problem *p, const cli_opt_args *a,
     dva_problem *bp = malloc(sizeof *bp);
     dva_analysis *an = malloc(sizeof *an);
     double c[DVA_MAX_CONSTRAINTS] = {0};
-    char path[4096];
     dva_ctx ctx;
     dva_ctx_init(&ctx);
     int rc = CLI_OK;
@@ -231,29 +258,28 @@ int cli_optimize_one(const dva_problem *p, const cli_opt_args *a,
         rc = CLI_FAIL;
         goto done;
     }
-    if (dva_optimise_run(p, &o, &r, &ctx) || dva_optimise_best(p, &r, bp, an, c, &ctx)) {
+    dva_status st = dva_optimise_run(p, &o, &r, &ctx);
+    cli_progress_end(); /* the run may stop before its last start */
+    if (st || dva_optimise_best(p, &r, bp, an, c, &ctx)) {
         rc = cli_fail(&ctx);
         goto done;
     }
     doc = dva_report_optimum_json(p, &r, bp, an, c);
-    starts_job sj = {p, &r};
-    cli_path(path, sizeof path, dir, "starts.csv");
-    dva_status st = dva_write_atomic(path, write_starts, &sj, &ctx);
-    cli_path(path, sizeof path, dir, "optimum.json");
-    if (!st)
-        st = dva_write_atomic(path, write_json, doc, &ctx);
-    cli_path(path, sizeof path, dir, "best.cfg");
-    if (!st && r.feasible)
-        st = dva_write_atomic(path, write_problem, bp, &ctx);
-    if (st) {
+    if (write_outputs(p, &r, bp, doc, dir, &ctx)) {
         rc = cli_fail(&ctx);
         goto done;
     }
     if (print && a->json)
         rc = dva_report_dump_json(doc, stdout, &ctx) ? cli_fail(&ctx) : CLI_OK;
     else if (print)
-        print_report(p, &r, bp, an, c, dir);
+        print_report(p, &r, bp, an, c);
+    if (print && r.feasible)
+        cli_note("optimize: written: %s/best.cfg, %s/optimum.json, "
+                 "%s/starts.csv", dir, dir, dir);
+    else if (print)
+        cli_note("optimize: written: %s/optimum.json, %s/starts.csv", dir, dir);
     if (res) {
+        res->filled = 1;
         res->feasible = r.feasible;
         *res->best = *bp;
         *res->analysis = *an;

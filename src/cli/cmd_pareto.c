@@ -22,13 +22,16 @@ void help_pareto(FILE *out)
         "or failed per level, every joint's reduction, the achieved factors,\n"
         "added mass, the design variables, the non-dominated rows and the knee)\n"
         "and, with gnuplot installed, pareto.svg and pareto.png from pareto.gp.\n"
-        "Rows are written as they complete, so an interrupted run keeps them.\n\n"
+        "Rows are written as they complete, so an interrupted run keeps them.\n"
+        "Exit status 1 when a level failed, or when every level is done and\n"
+        "none is optimal (the tables are written all the same).\n\n"
         "  -o DIR        output directory (default results/<problem name>)\n"
         "  --resume      keep the rows of DIR/pareto.json, compute the rest\n"
         "  --max-rows N  compute at most N new rows, then stop (resume later)\n"
         "  --threads N   OpenMP threads (levels run in parallel; rows do not\n"
         "                depend on the thread count)\n"
-        "  --quiet       no progress line\n");
+        "  --quiet       no progress line or notes\n"
+        "  --set K=V     override a key of FILE (see dva analyze --help)\n");
 }
 
 typedef struct {
@@ -90,8 +93,9 @@ static int on_row(const dva_pareto_row *rows, int n, int done, void *arg)
     if (!o->st)
         o->st = write_tables(o->p, o->dir, (dva_pareto_row *)rows, n, &o->ctx);
     if (o->progress)
-        fprintf(stderr, "\rdva: pareto: %d/%d levels (%d this run)   %s",
-                complete, n, done, complete == n ? "\n" : "");
+        cli_progress("pareto: %d/%d levels (%d this run)   ", complete, n, done);
+    if (o->progress && complete == n)
+        cli_progress_end();
     return o->st != DVA_OK;
 }
 
@@ -108,6 +112,29 @@ static void plot_front(const dva_problem *p, const char *dir)
         return;
     }
     cli_plot_note("pareto", &files);
+}
+
+/* The plot (or how many levels are left) and the exit status: 1 when a
+ * level failed or a complete sweep has no optimal level. */
+static int finish(const dva_problem *p, const dva_pareto_row *rows,
+                  const char *dir)
+{
+    int pending = 0, failed = 0, optimal = 0;
+    for (int k = 0; k < p->pareto.points; k++) {
+        pending += rows[k].status == DVA_ROW_PENDING;
+        failed += rows[k].status == DVA_ROW_FAILED;
+        optimal += rows[k].status == DVA_ROW_OPTIMAL;
+    }
+    if (pending) {
+        cli_note("pareto: %d levels left; continue with --resume", pending);
+        return failed ? CLI_FAIL : CLI_OK;
+    }
+    plot_front(p, dir);
+    if (!optimal) {
+        cli_error("pareto: %s: no level has a feasible design", p->name);
+        return CLI_FAIL;
+    }
+    return failed ? CLI_FAIL : CLI_OK;
 }
 
 int cmd_pareto(int argc, char **argv)
@@ -150,7 +177,9 @@ int cmd_pareto(int argc, char **argv)
                  p->pareto.points);
     out.progress = !a.quiet && isatty(STDERR_FILENO);
     dva_pareto_options o = {a.threads, a.max_rows, on_row, &out};
-    if (dva_pareto_run(p, rows, &o, &ctx)) {
+    dva_status st = dva_pareto_run(p, rows, &o, &ctx);
+    cli_progress_end(); /* --max-rows stops before the last level */
+    if (st) {
         rc = cli_fail(&ctx);
         goto done;
     }
@@ -158,18 +187,9 @@ int cmd_pareto(int argc, char **argv)
         rc = cli_fail(&out.ctx);
         goto done;
     }
-    int pending = 0, failed = 0;
-    for (int k = 0; k < p->pareto.points; k++) {
-        pending += rows[k].status == DVA_ROW_PENDING;
-        failed += rows[k].status == DVA_ROW_FAILED;
-    }
     dva_pareto_write_md(stdout, p, rows, p->pareto.points, &ctx);
-    printf("\nwritten: %s/pareto.csv, pareto.md, pareto.json\n", dir);
-    if (pending)
-        cli_note("pareto: %d levels left; continue with --resume", pending);
-    else
-        plot_front(p, dir);
-    rc = failed ? CLI_FAIL : CLI_OK;
+    cli_note("pareto: written: %s/pareto.csv, pareto.md, pareto.json", dir);
+    rc = finish(p, rows, dir);
 done:
     free(rows);
     free(p);

@@ -1,5 +1,6 @@
 /* dva sweep FILE --set KEY=V1:V2:N [--set ...] [--optimize] [-o DIR] */
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -12,6 +13,7 @@
 #define DEG (180.0 / M_PI)
 #define MAX_AXES 4
 #define MAX_COLS 256
+#define MAX_POINTS 1000000
 
 void help_sweep(FILE *out)
 {
@@ -19,7 +21,7 @@ void help_sweep(FILE *out)
         "usage: dva sweep FILE --set KEY[,KEY]=FROM:TO:N[:log] [--set ...]\n"
         "                 [--optimize] [-o DIR] [--threads N] [--quiet]\n\n"
         "Parameter study over numeric keys of FILE (dotted paths as for\n"
-        "--set: absorbers.absorber1.beta, arm.muscles.elbow.stiffness,\n"
+        "--set: absorbers.absorber1.pendulum.beta, arm.muscles.elbow.stiffness,\n"
         "excitation.0.frequency): every point of the grid of the ranged keys\n"
         "(N values from FROM to TO, evenly or log-spaced; keys joined by a\n"
         "comma take the same value) is analysed, or with --optimize optimised,\n"
@@ -27,11 +29,15 @@ void help_sweep(FILE *out)
         "`dva analyze` reports (per joint the reduction and peaks, per absorber\n"
         "its frequency, angle, stresses, safety factors and life). A plain\n"
         "--set KEY=VALUE fixes a key for the whole study. With gnuplot, a\n"
-        "one-axis study is also drawn (sweep.gp, sweep.svg, sweep.png).\n\n"
+        "one-axis study is also drawn (sweep.gp, sweep.svg, sweep.png).\n"
+        "At most 1000000 points. With --optimize a ranged key may not be one\n"
+        "of the design variables (the optimiser would overwrite it), and the\n"
+        "exit status is 1 when no point has a feasible design (the tables are\n"
+        "written all the same).\n\n"
         "  --optimize    optimise at every point (FILE's optimize block)\n"
         "  -o DIR        output directory (default results/<problem name>)\n"
-        "  --threads N   threads for --optimize's starts\n"
-        "  --quiet       no progress line\n");
+        "  --threads N   threads for the starts (only with --optimize)\n"
+        "  --quiet       no progress line or notes\n");
 }
 
 typedef struct {
@@ -46,7 +52,8 @@ typedef struct {
     char title[512];
     int n_cols, n_rows;
     char names[MAX_COLS][160];
-    double *v; /* n_rows x MAX_COLS */
+    int n_feasible; /* points with a feasible optimum (--optimize) */
+    double *v;      /* n_rows x MAX_COLS */
 } sweep_table;
 
 /* Ranged --set become axes, plain ones fixed overrides, --optimize a
@@ -88,6 +95,10 @@ static int parse_args(int argc, char **argv, sweep_args *s)
     int rc = cli_optimize_args(n, rest, &s->opt, "sweep");
     if (!rc && s->n_axes == 0) {
         cli_error("sweep: no ranged --set KEY=FROM:TO:N (see dva sweep --help)");
+        rc = CLI_USAGE;
+    }
+    if (!rc && s->opt.threads && !s->optimize) {
+        cli_error("sweep: --threads applies only with --optimize");
         rc = CLI_USAGE;
     }
     return rc;
@@ -193,6 +204,7 @@ static int run_point(const sweep_args *s, const dva_override *ov, int n_ov,
             st = dva_optimise_best(p, &r, q, a, c, &ctx);
         if (!st) {
             feasible = r.feasible;
+            t->n_feasible += feasible;
             objective = r.starts[r.best].objective;
             memcpy(x, r.starts[r.best].x, sizeof x);
         }
@@ -274,45 +286,130 @@ static void plot_sweep(const sweep_table *t, const dva_problem *p, const char *d
     cli_plot_note("sweep", &files);
 }
 
+/* Points of the grid, or -1 after a message when above MAX_POINTS. In 64
+ * bits and stopped past the limit: four axes of 100000 overflow even that. */
+static int64_t grid_points(const sweep_args *s)
+{
+    int64_t total = 1;
+    for (int k = 0; k < s->n_axes && total <= MAX_POINTS; k++)
+        total *= s->axes[k].n;
+    if (total <= MAX_POINTS)
+        return total;
+    char dims[MAX_AXES * 12] = "";
+    for (int k = 0; k < s->n_axes; k++)
+        snprintf(dims + strlen(dims), sizeof dims - strlen(dims), "%s%d",
+                 k ? " x " : "", s->axes[k].n);
+    cli_error("sweep: the grid of %s values has more than %d points; use "
+              "fewer values", dims, MAX_POINTS);
+    return -1;
+}
+
+/* Overrides of grid point g (fixed ones, then the axes' values, the last
+ * axis fastest) into ov; the axis values also into row. vals holds the
+ * value strings ov points to. */
+static int point_overrides(const sweep_args *s, int g, dva_override *ov,
+                           char vals[][40], double *row)
+{
+    int n_ov = s->n_fixed, rest = g;
+    memcpy(ov, s->fixed, sizeof(dva_override) * s->n_fixed);
+    for (int k = s->n_axes - 1; k >= 0; k--) {
+        double v = dva_sweep_value(&s->axes[k], rest % s->axes[k].n);
+        rest /= s->axes[k].n;
+        snprintf(vals[k], 40, "%.17g", v);
+        row[k] = v;
+        for (int j = 0; j < s->axes[k].n_keys; j++)
+            ov[n_ov++] = (dva_override){s->axes[k].keys[j], vals[k]};
+    }
+    return n_ov;
+}
+
+/* Index of the design variable that key ("absorbers.NAME.KEY", NAME or a
+ * list index) sets, or -1. */
+static int variable_of(const dva_problem *p, const char *key)
+{
+    static const char prefix[] = "absorbers.";
+    const char *name = key + sizeof prefix - 1, *dot;
+    char buf[DVA_NAME_MAX];
+    long idx;
+    if (strncmp(key, prefix, sizeof prefix - 1) != 0 || !(dot = strchr(name, '.'))
+        || (size_t)(dot - name) >= sizeof buf)
+        return -1;
+    snprintf(buf, sizeof buf, "%.*s", (int)(dot - name), name);
+    int a = dva_parse_int(buf, 0, p->n_abs - 1, &idx) == 0
+        ? (int)idx : dva_problem_absorber(p, buf);
+    for (int i = 0; a >= 0 && i < p->opt.n_var; i++)
+        if (p->opt.var[i].absorber == a && strcmp(p->opt.var[i].key, dot + 1) == 0)
+            return i;
+    return -1;
+}
+
+/* --optimize needs an optimize block and ranged keys that are not design
+ * variables: the optimiser would overwrite the swept value. */
+static int check_optimize(const sweep_args *s, const dva_problem *p)
+{
+    if (!p->opt.present) {
+        cli_error("sweep: --optimize: %s has no optimize = { ... } block",
+                  s->opt.file);
+        return CLI_USAGE;
+    }
+    for (int k = 0; k < s->n_axes; k++)
+        for (int j = 0; j < s->axes[k].n_keys; j++)
+            if (variable_of(p, s->axes[k].keys[j]) >= 0) {
+                cli_error("sweep: --optimize: %s is a design variable of %s "
+                          "(optimize.variables), which the optimiser sets; "
+                          "sweep another key or drop --optimize",
+                          s->axes[k].keys[j], s->opt.file);
+                return CLI_USAGE;
+            }
+    return CLI_OK;
+}
+
+/* Every point into t; the problem of the last in p. */
+static int run_grid(const sweep_args *s, int total, sweep_table *t,
+                    dva_problem *p, dva_analysis *a)
+{
+    dva_override ov[CLI_MAX_SET + MAX_AXES * DVA_SWEEP_MAX_KEYS];
+    char vals[MAX_AXES][40];
+    int progress = !s->opt.quiet && isatty(STDERR_FILENO), rc = CLI_OK;
+    for (int g = 0; g < total && !rc; g++) {
+        double *row = t->v + (size_t)g * MAX_COLS;
+        int n_ov = point_overrides(s, g, ov, vals, row);
+        if (g == 0 && s->optimize && !(rc = cli_load_with(s->opt.file, ov, n_ov, p)))
+            rc = check_optimize(s, p);
+        if (!rc)
+            rc = run_point(s, ov, n_ov, t, g, p, a);
+        if (!rc)
+            t->n_rows = g + 1;
+        if (!rc && progress)
+            cli_progress("sweep: %d/%d points   ", g + 1, total);
+    }
+    cli_progress_end();
+    return rc;
+}
+
 int cmd_sweep(int argc, char **argv)
 {
     sweep_args s;
-    char dir[4096], path[4096], vals[MAX_AXES][40];
-    int rc = parse_args(argc, argv, &s), total = 1;
+    char dir[4096], path[4096];
+    int rc = parse_args(argc, argv, &s);
     if (rc)
         return rc;
-    for (int k = 0; k < s.n_axes; k++)
-        total *= s.axes[k].n;
+    int64_t total = grid_points(&s);
+    if (total < 0)
+        return CLI_USAGE;
     sweep_table *t = calloc(1, sizeof *t);
     dva_problem *p = malloc(sizeof *p);
     dva_analysis *a = malloc(sizeof *a);
     dva_ctx ctx;
     dva_ctx_init(&ctx);
-    if (!t || !p || !a || total > 1000000
+    if (!t || !p || !a
         || !(t->v = malloc(sizeof(double) * MAX_COLS * (size_t)total))) {
-        cli_error("sweep: out of memory (%d points)", total);
+        cli_error("sweep: out of memory (%d points)", (int)total);
         rc = CLI_FAIL;
         goto done;
     }
-    for (int g = 0; g < total && !rc; g++) {
-        dva_override ov[CLI_MAX_SET + MAX_AXES * DVA_SWEEP_MAX_KEYS];
-        int n_ov = s.n_fixed, rest = g;
-        memcpy(ov, s.fixed, sizeof(dva_override) * s.n_fixed);
-        for (int k = s.n_axes - 1; k >= 0; k--) { /* last axis fastest */
-            double v = dva_sweep_value(&s.axes[k], rest % s.axes[k].n);
-            rest /= s.axes[k].n;
-            snprintf(vals[k], sizeof vals[k], "%.17g", v);
-            t->v[(size_t)g * MAX_COLS + k] = v;
-            for (int j = 0; j < s.axes[k].n_keys; j++)
-                ov[n_ov++] = (dva_override){s.axes[k].keys[j], vals[k]};
-        }
-        rc = run_point(&s, ov, n_ov, t, g, p, a);
-        t->n_rows = g + 1;
-        if (!s.opt.quiet && isatty(STDERR_FILENO))
-            fprintf(stderr, "\rdva: sweep: %d/%d points   %s", g + 1, total,
-                    g + 1 == total ? "\n" : "");
-    }
-    if (rc || (rc = cli_output_dir(p, s.opt.dir, dir, sizeof dir)))
+    if ((rc = run_grid(&s, (int)total, t, p, a))
+        || (rc = cli_output_dir(p, s.opt.dir, dir, sizeof dir)))
         goto done;
     snprintf(t->title, sizeof t->title, "%s: %s over %s", p->name,
              s.optimize ? "optimum" : "analysis", t->names[0]);
@@ -326,9 +423,13 @@ int cmd_sweep(int argc, char **argv)
         goto done;
     }
     write_md(stdout, t, &ctx);
-    printf("\nwritten: %s/sweep.csv, %s/sweep.md\n", dir, dir);
+    cli_note("sweep: written: %s/sweep.csv, %s/sweep.md", dir, dir);
     if (s.n_axes == 1)
         plot_sweep(t, p, dir);
+    if (s.optimize && t->n_feasible == 0) {
+        cli_error("sweep: %s: no point has a feasible design", p->name);
+        rc = CLI_FAIL;
+    }
 done:
     if (t)
         free(t->v);

@@ -1,4 +1,5 @@
 /* dva: size dynamic vibration absorbers for Parkinsonian tremor. */
+#include <errno.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
@@ -13,9 +14,29 @@
 #endif
 
 int cli_quiet = 0;
+const char *cli_cmd = "dva";
+static int progress_open; /* a progress line waits for its newline */
+
+void cli_progress(const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    fputs("\rdva: ", stderr);
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
+    progress_open = 1;
+}
+
+void cli_progress_end(void)
+{
+    if (progress_open)
+        fputc('\n', stderr);
+    progress_open = 0;
+}
 
 static void vmessage(const char *kind, const char *fmt, va_list ap)
 {
+    cli_progress_end();
     fprintf(stderr, "dva: %s", kind);
     vfprintf(stderr, fmt, ap);
     fputc('\n', stderr);
@@ -90,7 +111,8 @@ int cli_load(const char *path, dva_problem *p)
 const char *cli_optarg(int argc, char **argv, int *i)
 {
     if (*i + 1 >= argc) {
-        cli_error("option %s needs a value (see --help)", argv[*i]);
+        cli_error("%s: %s needs a value (see dva %s --help)", cli_cmd,
+                  argv[*i], cli_cmd);
         return NULL;
     }
     return argv[++*i];
@@ -111,8 +133,8 @@ int cli_take_set(int argc, char **argv, int *i, dva_override *ov, int *n)
         return -1;
     const char *eq = strchr(kv, '=');
     if (!eq || eq == kv || !eq[1] || *n >= CLI_MAX_SET) {
-        cli_error("--set: expected KEY=VALUE (at most %d), found \"%s\"",
-                  CLI_MAX_SET, kv);
+        cli_error("%s: --set: expected KEY=VALUE (at most %d), found \"%s\"",
+                  cli_cmd, CLI_MAX_SET, kv);
         return -1;
     }
     /* the key is cut off in place: argv strings are writable */
@@ -155,9 +177,9 @@ static void help_main(FILE *out)
             "2 bad usage or input\n");
 }
 
-int main(int argc, char **argv)
+/* The command's exit status. */
+static int dispatch(int argc, char **argv)
 {
-    gsl_set_error_handler_off(); /* errors are values: check every status */
     if (argc < 2) {
         help_main(stderr);
         return CLI_USAGE;
@@ -172,6 +194,7 @@ int main(int argc, char **argv)
     }
     for (size_t i = 0; i < N_COMMANDS; i++)
         if (strcmp(argv[1], commands[i].name) == 0) {
+            cli_cmd = commands[i].name;
             for (int k = 2; k < argc; k++)
                 if (cli_is_help(argv[k])) {
                     commands[i].help(stdout);
@@ -181,4 +204,19 @@ int main(int argc, char **argv)
         }
     cli_error("unknown command \"%s\" (see dva --help)", argv[1]);
     return CLI_USAGE;
+}
+
+int main(int argc, char **argv)
+{
+    gsl_set_error_handler_off(); /* errors are values: check every status */
+    int rc = dispatch(argc, argv);
+    cli_progress_end();
+    /* a report lost to a full disk or a closed pipe is a failure too */
+    errno = 0;
+    if (fflush(stdout) != 0 || ferror(stdout)) {
+        cli_error("%s: cannot write the standard output (%s)", cli_cmd,
+                  errno ? strerror(errno) : "write error");
+        return rc ? rc : CLI_FAIL;
+    }
+    return rc;
 }

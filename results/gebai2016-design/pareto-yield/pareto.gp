@@ -13,6 +13,8 @@
 data = 'pareto.csv'
 out = 'pareto'
 if (!exists('formats')) formats = 'svg png'
+# dva renders to temporary names (suffix) and renames them
+if (!exists('suffix')) suffix = ''
 here = ''
 if (exists('ARG0')) { do for [i = strlen(ARG0):1:-1] {
     if (here eq '' && ARG0[i:i] eq '/') { here = ARG0[1:i] } } }
@@ -55,7 +57,7 @@ do for [fmt in formats] {
             set terminal png size 1000,600 noenhanced font 'Sans,11' background rgb 'white'
         }
     }
-    set output out.'.'.fmt
+    set output out.'.'.fmt.suffix
     plot $front using 1:2 with lines ls 1 title 'non-dominated', \
          data using 'level':(optimal(column('objective'))) with points ls 2 title 'optimal levels', \
          data using 'level':(knee(column('objective'))) with points ls 3 title 'knee', \

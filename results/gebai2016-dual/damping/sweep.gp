@@ -9,6 +9,8 @@
 data = 'sweep.csv'
 out = 'sweep'
 if (!exists('formats')) formats = 'svg png'
+# dva renders to temporary names (suffix) and renames them
+if (!exists('suffix')) suffix = ''
 here = ''
 if (exists('ARG0')) { do for [i = strlen(ARG0):1:-1] {
     if (here eq '' && ARG0[i:i] eq '/') { here = ARG0[1:i] } } }
@@ -41,7 +43,7 @@ do for [fmt in formats] {
             set terminal png size 1000,600 noenhanced font 'Sans,11' background rgb 'white'
         }
     }
-    set output out.'.'.fmt
+    set output out.'.'.fmt.suffix
     plot data using 'absorbers.absorber1.pendulum.beta+absorbers.absorber2.pendulum.beta':'shoulder_reduction_pct' with linespoints ls 1 title 'shoulder_reduction_pct', \
          data using 'absorbers.absorber1.pendulum.beta+absorbers.absorber2.pendulum.beta':'elbow_reduction_pct' with linespoints ls 2 title 'elbow_reduction_pct', \
          data using 'absorbers.absorber1.pendulum.beta+absorbers.absorber2.pendulum.beta':'wrist_reduction_pct' with linespoints ls 3 title 'wrist_reduction_pct'
