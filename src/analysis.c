@@ -10,10 +10,15 @@
  * the pendulum idealisation (the beam's own dynamics join in). */
 #define BEAM_MODE_RATIO_WARN 5.0
 
-static void warn(dva_absorber_result *r, const char *fmt, double a, double b)
+/* Count a warning, and word it when asked to (formatting costs more than
+ * the rest of an evaluation). */
+static void warn(dva_absorber_result *r, int words, const char *fmt, double a,
+                 double b)
 {
+    if (r->n_warn < DVA_MAX_WARNINGS && words)
+        snprintf(r->warn[r->n_warn], sizeof r->warn[0], fmt, a, b);
     if (r->n_warn < DVA_MAX_WARNINGS)
-        snprintf(r->warn[r->n_warn++], sizeof r->warn[0], fmt, a, b);
+        r->n_warn++;
 }
 
 /* Cycles and hours on the Basquin line at the fully reversed stress that
@@ -68,10 +73,9 @@ static void beam_strength(const dva_problem *p, const dva_absorber *a,
     beam_life(bm, marin.se_pa, &s, r);
 }
 
-void dva_analysis_judge(const dva_problem *p, int i, const dva_pendulum *pend,
-                        double angle_peak, double angle_envmin,
-                        double dominant_hz, double top_hz,
-                        dva_absorber_result *out)
+static void judge(const dva_problem *p, int i, const dva_pendulum *pend,
+                  double angle_peak, double angle_envmin, double dominant_hz,
+                  double top_hz, int words, dva_absorber_result *out)
 {
     const dva_absorber *a = &p->abs[i];
     dva_pendulum q = *pend; /* pend may point into *out */
@@ -88,14 +92,23 @@ void dva_analysis_judge(const dva_problem *p, int i, const dva_pendulum *pend,
                             &out->beam_frequency_hz, &out->dunkerley_frequency_hz);
     beam_strength(p, a, out);
     if (out->beam_frequency_hz < BEAM_MODE_RATIO_WARN * top_hz)
-        warn(out, "the beam's own mode (%.4g Hz) is below 5 times the highest "
+        warn(out, words, "the beam's own mode (%.4g Hz) is below 5 times the highest "
              "excitation frequency (%.4g Hz): the pendulum idealisation fails",
              out->beam_frequency_hz, top_hz);
 }
 
-void dva_analysis_absorber(const dva_problem *p, int i, const dva_pendulum *pend,
-                           const dva_response *r, const dva_excitation *e,
-                           dva_absorber_result *out)
+void dva_analysis_judge(const dva_problem *p, int i, const dva_pendulum *pend,
+                        double angle_peak, double angle_envmin,
+                        double dominant_hz, double top_hz,
+                        dva_absorber_result *out)
+{
+    judge(p, i, pend, angle_peak, angle_envmin, dominant_hz, top_hz, 1, out);
+}
+
+/* The swing of absorber i in r, then its figures. */
+static void from_response(const dva_problem *p, int i, const dva_pendulum *pend,
+                          const dva_response *r, const dva_excitation *e,
+                          int words, dva_absorber_result *out)
 {
     int dof = r->n_arm + i, kmax = 0;
     double top = 0.0;
@@ -104,8 +117,24 @@ void dva_analysis_absorber(const dva_problem *p, int i, const dva_pendulum *pend
             kmax = k;
         top = fmax(top, e->omega[k]);
     }
-    dva_analysis_judge(p, i, pend, r->peak[dof], r->envmin[dof],
-                       e->omega[kmax] / (2 * M_PI), top / (2 * M_PI), out);
+    judge(p, i, pend, r->peak[dof], r->envmin[dof], e->omega[kmax] / (2 * M_PI),
+          top / (2 * M_PI), words, out);
+}
+
+void dva_analysis_absorber(const dva_problem *p, int i, const dva_pendulum *pend,
+                           const dva_response *r, const dva_excitation *e,
+                           dva_absorber_result *out)
+{
+    from_response(p, i, pend, r, e, 1, out);
+}
+
+void dva_analysis_absorber_figures(const dva_problem *p, int i,
+                                   const dva_pendulum *pend,
+                                   const dva_response *r,
+                                   const dva_excitation *e,
+                                   dva_absorber_result *out)
+{
+    from_response(p, i, pend, r, e, 0, out);
 }
 
 dva_status dva_analysis_run(const dva_problem *p, dva_analysis *out,

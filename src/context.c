@@ -5,6 +5,7 @@
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 void dva_ctx_init(dva_ctx *ctx)
 {
@@ -27,6 +28,15 @@ dva_status dva_fail(dva_ctx *ctx, dva_status status, const char *fmt, ...)
 const char *dva_ctx_message(const dva_ctx *ctx)
 {
     return ctx ? ctx->msg : "";
+}
+
+void dva_copy_text(char *dst, size_t n, const char *src)
+{
+    size_t len = strlen(src);
+    if (len >= n)
+        len = n - 1;
+    memcpy(dst, src, len);
+    dst[len] = '\0';
 }
 
 int dva_parse_double(const char *text, double *out)

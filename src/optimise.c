@@ -70,6 +70,7 @@ typedef struct {
     double cc[DVA_MAX_CONSTRAINTS], ccg[DVA_MAX_CONSTRAINTS * DVA_MAX_VARIABLES];
     int cache_ok, cache_grad;
     double margin; /* FEAS_MARGIN or REPAIR_MARGIN */
+    double *field[DVA_MAX_VARIABLES]; /* each variable's place in p */
 } ws;
 
 /* ---- constraints ----------------------------------------------------- */
@@ -208,6 +209,9 @@ static ws *ws_create(const dva_problem *p, dva_ctx *ctx)
     w->p0 = p;
     w->p = *p;
     w->n = p->opt.n_var;
+    for (int i = 0; i < w->n; i++)
+        w->field[i] = dva_absorber_field(&w->p.abs[p->opt.var[i].absorber],
+                                         p->opt.var[i].key);
     dva_ctx_init(&w->ctx);
     dva_status st = dva_problem_system(p, sys, ctx);
     if (!st && !(w->ev = dva_eval_create(sys, ctx)))
@@ -239,6 +243,13 @@ static void set_design(dva_problem *p, const double *x)
     }
 }
 
+/* set_design for the workspace's own copy, through its cached places. */
+static void ws_set_design(ws *w, const double *x)
+{
+    for (int i = 0; i < w->n; i++)
+        *w->field[i] = x[i];
+}
+
 /* Worst reduction over the band around each excitation frequency. */
 static dva_status band_objective(ws *w, double *f)
 {
@@ -262,7 +273,7 @@ static dva_status evaluate(ws *w, const double *x, double *f, double *c)
 {
     dva_problem *p = &w->p;
     int j = p->opt.joint;
-    set_design(p, x);
+    ws_set_design(w, x);
     for (int i = 0; i < p->n_abs; i++)
         dva_absorber_pendulum(&p->abs[i], p->mat, &w->sys->pend[i]);
     w->evals++;
@@ -270,8 +281,8 @@ static dva_status evaluate(ws *w, const double *x, double *f, double *c)
     if (st)
         return st;
     for (int i = 0; i < p->n_abs; i++)
-        dva_analysis_absorber(p, i, &w->sys->pend[i], &w->r, &w->sys->exc,
-                              &w->ar[i]);
+        dva_analysis_absorber_figures(p, i, &w->sys->pend[i], &w->r,
+                                      &w->sys->exc, &w->ar[i]);
     switch (p->opt.measure) {
     case DVA_MEASURE_PEAK: *f = w->r.reduction[j]; break;
     case DVA_MEASURE_RMS: *f = 100.0 * (1.0 - w->r.rms[j] / w->r.rms0[j]); break;
@@ -298,6 +309,10 @@ static dva_status compute_all(ws *w, const double *u, int grad)
     if (w->cache_ok && (w->cache_grad || !grad)
         && memcmp(u, w->cx, sizeof(double) * n) == 0)
         return DVA_OK;
+    for (int i = 0; i < n; i++)
+        if (!isfinite(u[i]))
+            return dva_fail(&w->ctx, DVA_ECOMPUTE, "the local search proposed "
+                            "a non-finite design");
     double x[DVA_MAX_VARIABLES], up[DVA_MAX_VARIABLES];
     double fp, fm, cp[DVA_MAX_CONSTRAINTS], cm[DVA_MAX_CONSTRAINTS];
     w->cache_ok = 0;
@@ -424,9 +439,8 @@ static int optimise_once(ws *w, nlopt_algorithm alg, long maxeval, double *u,
                        nlopt_algorithm_to_string(alg), nlopt_result_to_string(r));
     else
         r = nlopt_optimize(job.opt, u, &f);
-    if (!*st && w->failed)
-        *st = dva_fail(ctx, w->failed, "%s", w->ctx.msg);
-    /* FAILURE and ROUNDOFF_LIMITED still leave a point: a start's outcome */
+    /* an evaluation that failed (w->failed) ends this start, not the run;
+     * FAILURE and ROUNDOFF_LIMITED still leave a point: a start's outcome */
     if (!*st && (r == NLOPT_INVALID_ARGS || r == NLOPT_OUT_OF_MEMORY))
         *st = dva_fail(ctx, DVA_ECOMPUTE, "NLopt %s failed: %s",
                        nlopt_algorithm_to_string(alg), nlopt_result_to_string(r));
@@ -434,24 +448,42 @@ static int optimise_once(ws *w, nlopt_algorithm alg, long maxeval, double *u,
     return (int)r;
 }
 
+/* A start whose search met a design it could not evaluate (a singular
+ * system, a non-finite proposal): infinitely infeasible, with the reason. */
+static void fail_start(ws *w, const double *u0, dva_start_result *out)
+{
+    to_design(&w->p, u0, out->x);
+    out->objective = NAN;
+    out->violation = INFINITY;
+    out->worst = -1;
+    out->feasible = 0;
+    dva_copy_text(out->error, sizeof out->error, w->ctx.msg);
+}
+
+/* One local search and its settling; DVA_OK when the start merely failed. */
+static dva_status search(ws *w, nlopt_algorithm alg, long maxeval, double *u,
+                         double margin, const double *u0,
+                         dva_start_result *out, dva_ctx *ctx)
+{
+    dva_status st = DVA_OK;
+    out->nlopt_result = optimise_once(w, alg, maxeval, u, margin, &st, ctx);
+    if (!st && (w->failed || finish_start(w, u, out)))
+        fail_start(w, u0, out);
+    return st;
+}
+
 static dva_status run_start(ws *w, nlopt_algorithm alg, long maxeval,
                             const double *u0, dva_start_result *out,
                             dva_ctx *ctx)
 {
     double u[DVA_MAX_VARIABLES];
-    dva_status st = DVA_OK;
     long e0 = w->evals;
     memcpy(u, u0, sizeof(double) * w->n);
     /* NLopt's random generator is per thread: seed it here, per start */
     nlopt_srand(w->p0->opt.seed + (unsigned long)out->start);
-    out->nlopt_result = optimise_once(w, alg, maxeval, u, FEAS_MARGIN, &st, ctx);
-    if (!st && (st = finish_start(w, u, out)))
-        dva_fail(ctx, st, "%s", w->ctx.msg);
-    if (!st && !out->feasible && out->violation < 1e-5) {
-        out->nlopt_result = optimise_once(w, alg, maxeval, u, REPAIR_MARGIN, &st, ctx);
-        if (!st && (st = finish_start(w, u, out)))
-            dva_fail(ctx, st, "%s", w->ctx.msg);
-    }
+    dva_status st = search(w, alg, maxeval, u, FEAS_MARGIN, u0, out, ctx);
+    if (!st && !out->feasible && out->violation < 1e-5)
+        st = search(w, alg, maxeval, u, REPAIR_MARGIN, u0, out, ctx);
     out->evaluations = w->evals - e0;
     return st;
 }
@@ -473,11 +505,10 @@ static dva_status polish_best(ws *w, nlopt_algorithm alg, long maxeval,
     clamp_unit(w->p0, b->x, u);
     long e0 = w->evals;
     trial.nlopt_result = optimise_once(w, alg, maxeval, u, POLISH_MARGIN, &st, ctx);
-    if (!st && (st = finish_start(w, u, &trial)))
-        dva_fail(ctx, st, "%s", w->ctx.msg);
+    int ok = !st && !w->failed && finish_start(w, u, &trial) == DVA_OK;
     out->evaluations += w->evals - e0;
     trial.evaluations = b->evaluations + (w->evals - e0);
-    if (!st && trial.feasible && trial.objective > b->objective)
+    if (ok && trial.feasible && trial.objective > b->objective)
         *b = trial;
     else
         b->evaluations = trial.evaluations;
@@ -599,8 +630,13 @@ static void pick_best(dva_opt_result *out)
 static void describe_infeasible(dva_opt_result *out)
 {
     const dva_start_result *b = &out->starts[out->best];
-    if (out->feasible || b->worst < 0)
+    if (out->feasible)
         return;
+    if (b->worst < 0) {
+        snprintf(out->least_violated, sizeof out->least_violated,
+                 "every start failed; the first: %s", b->error);
+        return;
+    }
     snprintf(out->least_violated, sizeof out->least_violated,
              "no start met every constraint; the least violated design misses "
              "\"%s\" (scaled violation %.3g)", out->con_name[b->worst],

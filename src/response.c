@@ -57,6 +57,7 @@ static int gauss_solve(double complex *A, double complex *b, int n,
             b[p] = t;
         }
         double complex inv = conj(A[k * n + k]) / best; /* 1 / pivot */
+        A[k * n + k] = inv; /* kept for the back substitution */
         for (int i = k + 1; i < n; i++) {
             double complex l = A[i * n + k] * inv;
             for (int j = k + 1; j < n; j++)
@@ -68,7 +69,7 @@ static int gauss_solve(double complex *A, double complex *b, int n,
         double complex s = b[i];
         for (int j = i + 1; j < n; j++)
             s -= A[i * n + j] * x[j];
-        x[i] = s / A[i * n + i];
+        x[i] = s * A[i * n + i]; /* the stored reciprocal pivot */
     }
     return 0;
 }

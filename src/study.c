@@ -10,15 +10,6 @@
 
 #define DEG (180.0 / M_PI)
 
-/* Copy a message into a row's (shorter) buffer, cut if need be. */
-static void set_message(char *dst, size_t n, const char *src)
-{
-    size_t len = strlen(src);
-    if (len >= n)
-        len = n - 1;
-    memcpy(dst, src, len);
-    dst[len] = '\0';
-}
 
 /* ---- levels ------------------------------------------------------------ */
 
@@ -70,14 +61,14 @@ static void fill_row(const dva_problem *q, const dva_opt_result *r,
     double c[DVA_MAX_CONSTRAINTS];
     if (!bp || !an || dva_optimise_best(q, r, bp, an, c, ctx)) {
         row->status = DVA_ROW_FAILED;
-        set_message(row->message, sizeof row->message,
+        dva_copy_text(row->message, sizeof row->message,
                     bp && an ? ctx->msg : "out of memory");
         goto done;
     }
     const dva_start_result *b = &r->starts[r->best];
     row->status = r->feasible ? DVA_ROW_OPTIMAL : DVA_ROW_INFEASIBLE;
     if (!r->feasible)
-        set_message(row->message, sizeof row->message, r->least_violated);
+        dva_copy_text(row->message, sizeof row->message, r->least_violated);
     row->objective = b->objective;
     memcpy(row->x, b->x, sizeof row->x);
     memcpy(row->reduction, an->resp.reduction, sizeof row->reduction);
@@ -160,7 +151,7 @@ static dva_status pass_one(const dva_problem *p, dva_pareto_row *rows,
             s = solve_level(q, NULL, 0, &lw[k].r1, &c);
         }
         if (s)
-            set_message(lw[k].msg, sizeof lw[k].msg, q ? c.msg : "out of memory");
+            dva_copy_text(lw[k].msg, sizeof lw[k].msg, q ? c.msg : "out of memory");
         if (s && s != DVA_ECOMPUTE) {
 #pragma omp critical(dva_pareto)
             if (!st)
@@ -219,7 +210,7 @@ static void pass_two(const dva_problem *p, dva_pareto_row *rows,
             const dva_opt_result *use = !s && better(&r2, &lw[k].r1) ? &r2 : &lw[k].r1;
             if (use->best < 0) {
                 row.status = DVA_ROW_FAILED;
-                set_message(row.message, sizeof row.message,
+                dva_copy_text(row.message, sizeof row.message,
                             lw[k].msg[0] ? lw[k].msg : c.msg[0] ? c.msg
                             : "the optimisation failed");
             } else
@@ -533,7 +524,7 @@ static dva_status load_row(const dva_problem *p, json_t *o, dva_pareto_row *rows
     r->status = strcmp(st, "optimal") == 0 ? DVA_ROW_OPTIMAL
               : strcmp(st, "infeasible") == 0 ? DVA_ROW_INFEASIBLE : DVA_ROW_FAILED;
     const char *msg = json_string_value(json_object_get(o, "message"));
-    set_message(r->message, sizeof r->message, msg ? msg : "");
+    dva_copy_text(r->message, sizeof r->message, msg ? msg : "");
     r->objective = real_of(json_object_get(o, "objective"), NAN);
     json_t *red = json_object_get(o, "reduction_pct"), *vars = json_object_get(o, "variables");
     for (int j = 0; j < p->arm.n_segments; j++)

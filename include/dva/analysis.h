@@ -44,6 +44,14 @@ void dva_analysis_absorber(const dva_problem *p, int i, const dva_pendulum *pend
                            const dva_response *r, const dva_excitation *e,
                            dva_absorber_result *out);
 
+/* dva_analysis_absorber without the warnings' text (n_warn still counts
+ * them): the optimiser's inner loop, which formats nothing. */
+void dva_analysis_absorber_figures(const dva_problem *p, int i,
+                                   const dva_pendulum *pend,
+                                   const dva_response *r,
+                                   const dva_excitation *e,
+                                   dva_absorber_result *out);
+
 /* The same figures at given angles (rad): the peak and the envelope
  * minimum of the swing, the frequency it swings at most (life) and the
  * highest excitation frequency (beam-mode warning). pend may point into

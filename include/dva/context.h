@@ -37,6 +37,10 @@ dva_status dva_fail(dva_ctx *ctx, dva_status status, const char *fmt, ...)
 /* The last message, or "" when none. */
 const char *dva_ctx_message(const dva_ctx *ctx);
 
+/* Copy src into dst of size n (n > 0), cut to n - 1 characters if need be:
+ * for messages kept in shorter buffers. Cannot fail. */
+void dva_copy_text(char *dst, size_t n, const char *src);
+
 /* Strict real-number parsing (strtod + end pointer + isfinite): 0 on success,
  * -1 when text is empty, has trailing junk, overflows or is not finite. Used
  * by the CLI and the problem parser alike. */

@@ -24,6 +24,8 @@ typedef struct {
     int feasible;
     int nlopt_result;            /* nlopt_result */
     long evaluations;
+    char error[160];             /* why the start failed, if it did: a
+                                    design it could not evaluate */
 } dva_start_result;
 
 /* A distinct local optimum: feasible finals whose objectives agree to 1e-7
