@@ -175,9 +175,13 @@ static void print_report(const dva_problem *p, const dva_opt_result *r,
            (const char *[]){"peak", "rms", "band"}[p->opt.measure],
            p->arm.seg[p->opt.joint].joint);
     printf("\nvariables\n");
-    for (int i = 0; i < p->opt.n_var; i++)
-        printf("  %-12s %-16s %.10g\n", p->abs[p->opt.var[i].absorber].name,
-               p->opt.var[i].key, b->x[i]);
+    for (int i = 0; i < p->opt.n_var; i++) {
+        const dva_variable *v = &p->opt.var[i];
+        double tol = 1e-9 * (v->max - v->min);
+        printf("  %-12s %-16s %.10g%s\n", p->abs[v->absorber].name, v->key,
+               b->x[i], b->x[i] <= v->min + tol ? "  (at its minimum)"
+               : b->x[i] >= v->max - tol ? "  (at its maximum)" : "");
+    }
     printf("\n  %-12s %14s %14s %11s\n", "joint", "uncontrolled", "controlled",
            "reduction");
     for (int j = 0; j < a->resp.n_arm; j++)
