@@ -3,12 +3,13 @@ cmocka_dep = dependency('cmocka')
 # One executable per test file (cmocka's own tests/meson.build pattern),
 # listed explicitly so that a missing file is a configure error. io, report
 # and context have no file of their own: test_cli (the dva command end to
-# end) and test_problem cover them.
+# end) and test_problem cover them. testutil.c (the helpers the files share,
+# testutil.h) goes into each executable.
 test_modules = ['model', 'response', 'problem', 'strength', 'absorber',
                 'analysis', 'optimise', 'study', 'cli', 'plot']
 
 foreach t : test_modules
-  exe = executable('test_' + t, files('test_' + t + '.c'),
+  exe = executable('test_' + t, files('test_' + t + '.c', 'testutil.c'),
     dependencies : [libdva_dep, cmocka_dep],
     c_args : ['-DDVA_SOURCE_ROOT="' + meson.project_source_root() + '"',
               '-DDVA_BUILD_ROOT="' + meson.project_build_root() + '"'])

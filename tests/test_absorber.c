@@ -23,6 +23,8 @@
 #include "dva/problem.h"
 #include "dva/strength.h"
 
+#include "testutil.h"
+
 #ifndef DVA_SOURCE_ROOT
 #define DVA_SOURCE_ROOT "."
 #endif
@@ -47,29 +49,6 @@ static const double KA_T3[2] = {0.3184, 0.2662};       /* N m / rad */
 static const double KAX_T4[2] = {52.78, 94.11};        /* N / m */
 /* eq. (20): the arm's first two natural frequencies */
 static const double F_ARM[2] = {3.564, 5.296};
-
-static void assert_close(double got, double want, double tol, const char *what)
-{
-    if (!(fabs(got - want) <= tol))
-        fail_msg("%s: got %.15g, want %.15g (diff %.3g, tol %.3g)", what, got,
-                 want, got - want, tol);
-}
-
-static void assert_rel(double got, double want, double rel, const char *what)
-{
-    assert_close(got, want, fabs(want) * rel, what);
-}
-
-static dva_problem *load_problem(const char *path)
-{
-    dva_problem *p = malloc(sizeof *p);
-    assert_non_null(p);
-    dva_ctx ctx;
-    dva_ctx_init(&ctx);
-    if (dva_problem_load(path, p, &ctx) != DVA_OK)
-        fail_msg("loading %s: %s", path, dva_ctx_message(&ctx));
-    return p;
-}
 
 static void use_model(dva_absorber *abs, const char *name)
 {
@@ -110,40 +89,40 @@ static double dunkerley_gebai_hz(int i, double a)
 static void test_tables_3_4_from_table_2(void **state)
 {
     (void)state;
-    dva_problem *p = load_problem(PHYSICAL);
+    dva_problem *p = tu_load_problem(PHYSICAL);
     assert_int_equal(p->n_abs, 2);
     for (int i = 0; i < 2; i++) {
         dva_absorber *abs = &p->abs[i];
         assert_int_equal(abs->form, DVA_ABSORBER_BEAM);
-        assert_close(abs->mass_position, A_PAPER[i], 1e-12, "mass position");
+        tu_assert_close(abs->mass_position, A_PAPER[i], 1e-12, "mass position");
         use_model(abs, "gebai2016");
         dva_pendulum pd;
         dva_absorber_pendulum(abs, p->mat, &pd);
         double a = A_PAPER[i];
         /* the paper's tables (0.3-1.0 % off: docs/MODEL.md) */
-        assert_rel(pd.stiffness, KA_T3[i], 0.015, "k_a vs Table 3");
-        assert_rel(pd.stiffness / (pd.arm * pd.arm), KAX_T4[i], 0.015,
-                   "k_ax vs Table 4");
+        tu_assert_rel(pd.stiffness, KA_T3[i], 0.015, "k_a vs Table 3");
+        tu_assert_rel(pd.stiffness / (pd.arm * pd.arm), KAX_T4[i], 0.015,
+                      "k_ax vs Table 4");
         /* eq. (23) and (37) by hand */
-        assert_rel(pd.stiffness, ka_gebai(i, a), 1e-12, "k_a vs eq. (23)");
-        assert_close(pd.arm, a, 1e-15, "arm = mass position");
-        assert_close(pd.inertia, 0.0, 0.0, "point block");
+        tu_assert_rel(pd.stiffness, ka_gebai(i, a), 1e-12, "k_a vs eq. (23)");
+        tu_assert_close(pd.arm, a, 1e-15, "arm = mass position");
+        tu_assert_close(pd.inertia, 0.0, 0.0, "point block");
         assert_true(abs->use_beta);
-        assert_rel(pd.damping, 0.0002 * pd.stiffness, 1e-12, "c_a = 0.0002 k_a");
+        tu_assert_rel(pd.damping, 0.0002 * pd.stiffness, 1e-12, "c_a = 0.0002 k_a");
         /* tip block: copper density x Table 2 volume, and Table 3's m_a */
-        assert_rel(pd.mass, tip_mass_of(i), 1e-12, "block mass by hand");
-        assert_rel(dva_absorber_tip_mass(abs, p->mat), tip_mass_of(i), 1e-12,
-                   "dva_absorber_tip_mass");
-        assert_rel(pd.mass, MA_T3[i], 0.005, "m_a vs Table 3");
+        tu_assert_rel(pd.mass, tip_mass_of(i), 1e-12, "block mass by hand");
+        tu_assert_rel(dva_absorber_tip_mass(abs, p->mat), tip_mass_of(i), 1e-12,
+                      "dva_absorber_tip_mass");
+        tu_assert_rel(pd.mass, MA_T3[i], 0.005, "m_a vs Table 3");
         /* Euler-Bernoulli: k_x = 3EI/a^3, so k_a = 3EI/a */
         use_model(abs, "euler-bernoulli");
         dva_absorber_pendulum(abs, p->mat, &pd);
-        assert_rel(pd.stiffness, 3 * E_STEEL * inertia_of(i) / a, 1e-12,
-                   "k_a Euler-Bernoulli");
+        tu_assert_rel(pd.stiffness, 3 * E_STEEL * inertia_of(i) / a, 1e-12,
+                      "k_a Euler-Bernoulli");
     }
     /* the hand numbers themselves: 8900 kg/m^3 x 2.24 x 2.3 x 2.3 cm^3 */
-    assert_close(tip_mass_of(0), 0.10546144, 1e-10, "block 1 arithmetic");
-    assert_close(tip_mass_of(1), 0.08544, 1e-10, "block 2 arithmetic");
+    tu_assert_close(tip_mass_of(0), 0.10546144, 1e-10, "block 1 arithmetic");
+    tu_assert_close(tip_mass_of(1), 0.08544, 1e-10, "block 2 arithmetic");
     free(p);
 }
 
@@ -155,8 +134,8 @@ static void arm_modes(const dva_problem *p, double *f)
     dva_ctx_init(&ctx);
     if (dva_problem_arm_frequencies(p, f, &ctx) != DVA_OK)
         fail_msg("arm frequencies: %s", dva_ctx_message(&ctx));
-    assert_close(f[0], F_ARM[0], 1e-3, "eq. (20) mode 1");
-    assert_close(f[1], F_ARM[1], 1e-3, "eq. (20) mode 2");
+    tu_assert_close(f[0], F_ARM[0], 1e-3, "eq. (20) mode 1");
+    tu_assert_close(f[1], F_ARM[1], 1e-3, "eq. (20) mode 2");
 }
 
 static dva_status tune(dva_absorber *abs, const dva_material *mats,
@@ -173,7 +152,7 @@ static void test_tune_paper_dunkerley(void **state)
 {
     (void)state;
     static const double a_want[2] = {0.0770, 0.0528};
-    dva_problem *p = load_problem(PHYSICAL);
+    dva_problem *p = tu_load_problem(PHYSICAL);
     double f[DVA_MAX_SEGMENTS];
     arm_modes(p, f);
     for (int i = 0; i < 2; i++) {
@@ -186,12 +165,12 @@ static void test_tune_paper_dunkerley(void **state)
         if (st != DVA_OK)
             fail_msg("tune: %s", dva_ctx_message(&ctx));
         /* 2-decimal rounding in cm: +-0.005 cm = 5e-5 m */
-        assert_close(abs->mass_position, a_want[i], 5e-5, "a3 / a5");
-        assert_rel(dva_absorber_frequency_hz(abs, p->mat, DVA_TUNE_DUNKERLEY),
-                   f[i], 1e-9, "tuned frequency on target");
+        tu_assert_close(abs->mass_position, a_want[i], 5e-5, "a3 / a5");
+        tu_assert_rel(dva_absorber_frequency_hz(abs, p->mat, DVA_TUNE_DUNKERLEY),
+                      f[i], 1e-9, "tuned frequency on target");
         /* eq. (21)-(23) by hand at the tuned position */
-        assert_rel(dunkerley_gebai_hz(i, abs->mass_position), f[i], 1e-9,
-                   "hand Dunkerley at the tuned position");
+        tu_assert_rel(dunkerley_gebai_hz(i, abs->mass_position), f[i], 1e-9,
+                      "hand Dunkerley at the tuned position");
     }
     free(p);
 }
@@ -201,7 +180,7 @@ static void test_tune_paper_dunkerley(void **state)
 static void test_tune_pendulum_closed_form(void **state)
 {
     (void)state;
-    dva_problem *p = load_problem(PHYSICAL);
+    dva_problem *p = tu_load_problem(PHYSICAL);
     double f[DVA_MAX_SEGMENTS];
     arm_modes(p, f);
     /* absorber 2 reaches mode 2; absorber 1 cannot reach mode 1 on its
@@ -218,17 +197,17 @@ static void test_tune_pendulum_closed_form(void **state)
                              DVA_TUNE_PENDULUM, &ctx);
         if (st != DVA_OK)
             fail_msg("tune: %s", dva_ctx_message(&ctx));
-        assert_rel(abs->mass_position, a, 1e-9, "closed-form mass position");
-        assert_rel(dva_absorber_frequency_hz(abs, p->mat, DVA_TUNE_PENDULUM),
-                   target[i], 1e-9, "on target");
+        tu_assert_rel(abs->mass_position, a, 1e-9, "closed-form mass position");
+        tu_assert_rel(dva_absorber_frequency_hz(abs, p->mat, DVA_TUNE_PENDULUM),
+                      target[i], 1e-9, "on target");
         dva_pendulum pd;
         dva_absorber_pendulum(abs, p->mat, &pd);
-        assert_rel(dva_pendulum_frequency_hz(&pd), target[i], 1e-9,
-                   "dva_pendulum_frequency_hz agrees");
+        tu_assert_rel(dva_pendulum_frequency_hz(&pd), target[i], 1e-9,
+                      "dva_pendulum_frequency_hz agrees");
     }
     /* the paper's stiffness model, pendulum frequency, on the arm modes:
      * 6EI/(3L - a) = m w^2 a^2 checked by hand at the answer */
-    dva_problem *q = load_problem(PHYSICAL);
+    dva_problem *q = tu_load_problem(PHYSICAL);
     for (int i = 0; i < 2; i++) {
         dva_absorber *abs = &q->abs[i];
         use_model(abs, "gebai2016");
@@ -237,8 +216,8 @@ static void test_tune_pendulum_closed_form(void **state)
                  BEAM_L[i] - TIP_L[i] / 2, f[i], DVA_TUNE_PENDULUM, &ctx))
             fail_msg("tune: %s", dva_ctx_message(&ctx));
         double a = abs->mass_position, w = 2 * PI * f[i];
-        assert_rel(tip_mass_of(i) * w * w * a * a, ka_gebai(i, a), 1e-8,
-                   "eq. (23) balance at the tuned position");
+        tu_assert_rel(tip_mass_of(i) * w * w * a * a, ka_gebai(i, a), 1e-8,
+                      "eq. (23) balance at the tuned position");
     }
     free(q);
     free(p);
@@ -250,7 +229,7 @@ static void test_tune_pendulum_closed_form(void **state)
 static void test_tune_width_thickness(void **state)
 {
     (void)state;
-    dva_problem *p = load_problem(PHYSICAL);
+    dva_problem *p = tu_load_problem(PHYSICAL);
     double f[DVA_MAX_SEGMENTS];
     arm_modes(p, f);
     for (int i = 0; i < 2; i++) {
@@ -259,41 +238,41 @@ static void test_tune_width_thickness(void **state)
         double t_want = cbrt(4 * m * a * a * a * om * om / (E_STEEL * BEAM_W[i]));
         dva_ctx ctx;
 
-        dva_problem *q = load_problem(PHYSICAL);
+        dva_problem *q = tu_load_problem(PHYSICAL);
         if (tune(&q->abs[i], q->mat, "beam.width", 1e-3, 0.1, f[i],
                  DVA_TUNE_PENDULUM, &ctx))
             fail_msg("tune width: %s", dva_ctx_message(&ctx));
-        assert_rel(q->abs[i].beam_width, w_want, 1e-9, "closed-form width");
-        assert_rel(dva_absorber_frequency_hz(&q->abs[i], q->mat,
-                                             DVA_TUNE_PENDULUM),
-                   f[i], 1e-9, "width: on target");
-        assert_close(q->abs[i].beam_thickness, BEAM_T, 0.0, "thickness untouched");
+        tu_assert_rel(q->abs[i].beam_width, w_want, 1e-9, "closed-form width");
+        tu_assert_rel(dva_absorber_frequency_hz(&q->abs[i], q->mat,
+                                                DVA_TUNE_PENDULUM),
+                      f[i], 1e-9, "width: on target");
+        tu_assert_close(q->abs[i].beam_thickness, BEAM_T, 0.0, "thickness untouched");
         /* Dunkerley: the beam mode moves with the width too */
         if (tune(&q->abs[i], q->mat, "beam.width", 1e-3, 0.1, f[i],
                  DVA_TUNE_DUNKERLEY, &ctx))
             fail_msg("tune width (Dunkerley): %s", dva_ctx_message(&ctx));
-        assert_rel(dva_absorber_frequency_hz(&q->abs[i], q->mat,
-                                             DVA_TUNE_DUNKERLEY),
-                   f[i], 1e-9, "width (Dunkerley): on target");
+        tu_assert_rel(dva_absorber_frequency_hz(&q->abs[i], q->mat,
+                                                DVA_TUNE_DUNKERLEY),
+                      f[i], 1e-9, "width (Dunkerley): on target");
         /* Dunkerley is a lower bound, so it needs a wider beam */
         assert_true(q->abs[i].beam_width > w_want);
         free(q);
 
-        q = load_problem(PHYSICAL);
+        q = tu_load_problem(PHYSICAL);
         if (tune(&q->abs[i], q->mat, "beam.thickness", 1e-5, 0.01, f[i],
                  DVA_TUNE_PENDULUM, &ctx))
             fail_msg("tune thickness: %s", dva_ctx_message(&ctx));
-        assert_rel(q->abs[i].beam_thickness, t_want, 1e-9, "closed-form thickness");
-        assert_rel(dva_absorber_frequency_hz(&q->abs[i], q->mat,
-                                             DVA_TUNE_PENDULUM),
-                   f[i], 1e-9, "thickness: on target");
-        assert_close(q->abs[i].beam_width, BEAM_W[i], 0.0, "width untouched");
+        tu_assert_rel(q->abs[i].beam_thickness, t_want, 1e-9, "closed-form thickness");
+        tu_assert_rel(dva_absorber_frequency_hz(&q->abs[i], q->mat,
+                                                DVA_TUNE_PENDULUM),
+                      f[i], 1e-9, "thickness: on target");
+        tu_assert_close(q->abs[i].beam_width, BEAM_W[i], 0.0, "width untouched");
         if (tune(&q->abs[i], q->mat, "beam.thickness", 1e-5, 0.01, f[i],
                  DVA_TUNE_DUNKERLEY, &ctx))
             fail_msg("tune thickness (Dunkerley): %s", dva_ctx_message(&ctx));
-        assert_rel(dva_absorber_frequency_hz(&q->abs[i], q->mat,
-                                             DVA_TUNE_DUNKERLEY),
-                   f[i], 1e-9, "thickness (Dunkerley): on target");
+        tu_assert_rel(dva_absorber_frequency_hz(&q->abs[i], q->mat,
+                                                DVA_TUNE_DUNKERLEY),
+                      f[i], 1e-9, "thickness (Dunkerley): on target");
         free(q);
     }
     free(p);
@@ -305,7 +284,7 @@ static void test_tune_width_thickness(void **state)
 static void test_tune_unreachable(void **state)
 {
     (void)state;
-    dva_problem *p = load_problem(PHYSICAL);
+    dva_problem *p = tu_load_problem(PHYSICAL);
     double f[DVA_MAX_SEGMENTS];
     arm_modes(p, f);
     dva_absorber *abs = &p->abs[0];
@@ -334,7 +313,7 @@ static void test_tune_unreachable(void **state)
                           DVA_TUNE_PENDULUM, &ctx),
                      DVA_EINPUT);
     assert_non_null(strstr(dva_ctx_message(&ctx), "tip.length"));
-    dva_problem *q = load_problem(DUAL);
+    dva_problem *q = tu_load_problem(DUAL);
     assert_int_equal(tune(&q->abs[0], q->mat, "mass_position", 0.01, 0.1, f[0],
                           DVA_TUNE_PENDULUM, &ctx),
                      DVA_EINPUT);
@@ -349,21 +328,21 @@ static void test_tune_unreachable(void **state)
 static void test_model_item2_detuned(void **state)
 {
     (void)state;
-    dva_problem *p = load_problem(PHYSICAL);
+    dva_problem *p = tu_load_problem(PHYSICAL);
     dva_absorber *abs = &p->abs[0];
     assert_non_null(abs->stiffness_model);
     assert_string_equal(abs->stiffness_model->name, "euler-bernoulli");
     abs->mass_position = 0.0770;
     double fd = dva_absorber_frequency_hz(abs, p->mat, DVA_TUNE_DUNKERLEY);
-    assert_close(fd, 3.98, 0.01, "MODEL.md inconsistency 2");
+    tu_assert_close(fd, 3.98, 0.01, "MODEL.md inconsistency 2");
     double a = 0.0770;
     double fp = sqrt(3 * E_STEEL * inertia_of(0) / (tip_mass_of(0) * a * a * a))
               / (2 * PI);
-    assert_rel(dva_absorber_frequency_hz(abs, p->mat, DVA_TUNE_PENDULUM), fp,
-               1e-12, "pendulum frequency closed form");
+    tu_assert_rel(dva_absorber_frequency_hz(abs, p->mat, DVA_TUNE_PENDULUM), fp,
+                  1e-12, "pendulum frequency closed form");
     double wb = omega_beam(0), wp = 2 * PI * fp;
-    assert_rel(fd, 1.0 / sqrt(1.0 / (wb * wb) + 1.0 / (wp * wp)) / (2 * PI),
-               1e-12, "Dunkerley closed form");
+    tu_assert_rel(fd, 1.0 / sqrt(1.0 / (wb * wb) + 1.0 / (wp * wp)) / (2 * PI),
+                  1e-12, "Dunkerley closed form");
     free(p);
 }
 
@@ -382,7 +361,7 @@ static void check_field(dva_absorber *abs, const char *key, const double *member
 static void test_field_beam(void **state)
 {
     (void)state;
-    dva_problem *p = load_problem(PHYSICAL);
+    dva_problem *p = tu_load_problem(PHYSICAL);
     dva_absorber *a = &p->abs[0];
     assert_true(a->use_beta);
     assert_true(a->tip_material >= 0);
@@ -416,14 +395,14 @@ static void test_field_beam(void **state)
 static void test_field_pendulum(void **state)
 {
     (void)state;
-    dva_problem *p = load_problem(DUAL);
+    dva_problem *p = tu_load_problem(DUAL);
     dva_absorber *a = &p->abs[1];
     assert_int_equal(a->form, DVA_ABSORBER_PENDULUM);
     assert_true(a->use_beta);
     /* the file's values read through the pointers (Table 3) */
-    assert_close(*dva_absorber_field(a, "pendulum.mass"), MA_T3[1], 0.0, "mass");
-    assert_close(*dva_absorber_field(a, "pendulum.stiffness"), KA_T3[1], 0.0,
-                 "stiffness");
+    tu_assert_close(*dva_absorber_field(a, "pendulum.mass"), MA_T3[1], 0.0, "mass");
+    tu_assert_close(*dva_absorber_field(a, "pendulum.stiffness"), KA_T3[1], 0.0,
+                    "stiffness");
     check_field(a, "position", &a->position);
     check_field(a, "pendulum.mass", &a->mass);
     check_field(a, "pendulum.arm", &a->arm);

@@ -24,6 +24,8 @@
 #include "dva/problem.h"
 #include "dva/strength.h"
 
+#include "testutil.h"
+
 #ifndef DVA_SOURCE_ROOT
 #define DVA_SOURCE_ROOT "."
 #endif
@@ -73,40 +75,6 @@ static const table_case CASES[] = {
 };
 #define N_CASES (sizeof CASES / sizeof CASES[0])
 
-static void assert_close(double got, double want, double tol, const char *what)
-{
-    if (!(fabs(got - want) <= tol))
-        fail_msg("%s: got %.15g, want %.15g (diff %.3g, tol %.3g)", what, got,
-                 want, got - want, tol);
-}
-
-static void assert_rel(double got, double want, double rel, const char *what)
-{
-    assert_close(got, want, fabs(want) * rel, what);
-}
-
-static dva_problem *load_problem(const char *path)
-{
-    dva_problem *p = malloc(sizeof *p);
-    assert_non_null(p);
-    dva_ctx ctx;
-    dva_ctx_init(&ctx);
-    if (dva_problem_load(path, p, &ctx) != DVA_OK)
-        fail_msg("loading %s: %s", path, dva_ctx_message(&ctx));
-    return p;
-}
-
-static dva_analysis *run(const dva_problem *p)
-{
-    dva_analysis *a = malloc(sizeof *a);
-    assert_non_null(a);
-    dva_ctx ctx;
-    dva_ctx_init(&ctx);
-    if (dva_analysis_run(p, a, &ctx) != DVA_OK)
-        fail_msg("analysis: %s", dva_ctx_message(&ctx));
-    return a;
-}
-
 static void set_method(dva_problem *p, const char *name)
 {
     snprintf(p->fatigue_method, sizeof p->fatigue_method, "%s", name);
@@ -132,13 +100,13 @@ static double se_hand(void)
 static void test_endurance_limit(void **state)
 {
     (void)state;
-    dva_problem *p = load_problem(PHYSICAL);
-    dva_analysis *a = run(p);
-    assert_close(se_hand(), SE_PAPER, 0.1 * MPA, "hand Se vs the paper");
+    dva_problem *p = tu_load_problem(PHYSICAL);
+    dva_analysis *a = tu_analyse(p);
+    tu_assert_close(se_hand(), SE_PAPER, 0.1 * MPA, "hand Se vs the paper");
     for (int i = 0; i < 2; i++) {
         assert_true(a->abs[i].has_beam);
-        assert_close(a->abs[i].endurance_limit, SE_PAPER, 0.1 * MPA, "Se");
-        assert_rel(a->abs[i].endurance_limit, se_hand(), 1e-12, "Se by hand");
+        tu_assert_close(a->abs[i].endurance_limit, SE_PAPER, 0.1 * MPA, "Se");
+        tu_assert_rel(a->abs[i].endurance_limit, se_hand(), 1e-12, "Se by hand");
     }
     free(a);
     free(p);
@@ -157,38 +125,46 @@ static void table_pendulum(const dva_problem *p, int i, dva_pendulum *pd)
     pd->stiffness = KA_T3[i];
 }
 
+/* Absorber i of that pendulum judged at Table 7/9 angles (deg), swinging at
+ * its arm mode, with mode 2 the highest excitation frequency. */
+static void judge_table(const dva_problem *p, int i, double max_deg,
+                        double min_deg, dva_absorber_result *r)
+{
+    dva_pendulum pd;
+    table_pendulum(p, i, &pd);
+    dva_analysis_judge(p, i, &pd, max_deg * DEG, min_deg * DEG, F_ARM[i],
+                       F_ARM[1], r);
+}
+
 static void test_tables_8_10_paper_convention(void **state)
 {
     (void)state;
-    dva_problem *p = load_problem(PHYSICAL);
+    dva_problem *p = tu_load_problem(PHYSICAL);
     set_method(p, "gebai2016");
     const double se = se_hand();
     for (size_t c = 0; c < N_CASES; c++) {
         const table_case *tc = &CASES[c];
         int i = tc->abs;
-        dva_pendulum pd;
-        table_pendulum(p, i, &pd);
         dva_absorber_result r;
-        dva_analysis_judge(p, i, &pd, tc->max_deg * DEG, tc->min_deg * DEG,
-                           F_ARM[i], F_ARM[1], &r);
+        judge_table(p, i, tc->max_deg, tc->min_deg, &r);
         assert_true(r.has_beam);
-        assert_close(r.pend.stiffness, KA_T3[i], 0.0, tc->what);
+        tu_assert_close(r.pend.stiffness, KA_T3[i], 0.0, tc->what);
         /* the paper: every yield factor within 5 % */
-        assert_rel(r.yield_sf, tc->ny, 0.05, tc->what);
+        tu_assert_rel(r.yield_sf, tc->ny, 0.05, tc->what);
         if (tc->nf_matches_paper)
-            assert_rel(r.fatigue_sf, tc->nf, 0.05, tc->what);
+            tu_assert_rel(r.fatigue_sf, tc->nf, 0.05, tc->what);
         /* by hand: stresses between the envelope's local peaks */
         double smax = stress(i, KA_T3[i], tc->max_deg * DEG);
         double smin = stress(i, KA_T3[i], tc->min_deg * DEG);
         double sa = (smax - smin) / 2, sm = (smax + smin) / 2;
-        assert_rel(r.stress_max, smax, 1e-12, tc->what);
-        assert_rel(r.stress_alt, sa, 1e-9, tc->what);
-        assert_rel(r.stress_mean, sm, 1e-12, tc->what);
-        assert_rel(r.fatigue_sf, 1.0 / (sa / se + sm / SUT), 1e-9, tc->what);
-        assert_rel(r.yield_sf, SY / smax, 1e-12, tc->what);
+        tu_assert_rel(r.stress_max, smax, 1e-12, tc->what);
+        tu_assert_rel(r.stress_alt, sa, 1e-9, tc->what);
+        tu_assert_rel(r.stress_mean, sm, 1e-12, tc->what);
+        tu_assert_rel(r.fatigue_sf, 1.0 / (sa / se + sm / SUT), 1e-9, tc->what);
+        tu_assert_rel(r.yield_sf, SY / smax, 1e-12, tc->what);
         /* the same with the round Se = 410.7 MPa, to the 2 digits printed */
-        assert_close(r.fatigue_sf, 1.0 / (sa / SE_PAPER + sm / SUT), 5e-3,
-                     tc->what);
+        tu_assert_close(r.fatigue_sf, 1.0 / (sa / SE_PAPER + sm / SUT), 5e-3,
+                        tc->what);
     }
     free(p);
 }
@@ -198,35 +174,29 @@ static void test_tables_8_10_paper_convention(void **state)
 static void test_fully_reversed(void **state)
 {
     (void)state;
-    dva_problem *p = load_problem(PHYSICAL);
+    dva_problem *p = tu_load_problem(PHYSICAL);
     set_method(p, "fully-reversed");
     const double se = se_hand();
     for (size_t c = 0; c < N_CASES; c++) {
         const table_case *tc = &CASES[c];
         int i = tc->abs;
-        dva_pendulum pd;
-        table_pendulum(p, i, &pd);
         dva_absorber_result r;
-        dva_analysis_judge(p, i, &pd, tc->max_deg * DEG, tc->min_deg * DEG,
-                           F_ARM[i], F_ARM[1], &r);
+        judge_table(p, i, tc->max_deg, tc->min_deg, &r);
         double s = stress(i, KA_T3[i], tc->max_deg * DEG);
-        assert_rel(r.stress_max, s, 1e-12, tc->what);
-        assert_rel(r.stress_alt, s, 1e-12, tc->what);
-        assert_close(r.stress_mean, 0.0, 0.0, tc->what);
-        assert_rel(r.fatigue_sf, se / s, 1e-12, tc->what);
-        assert_rel(r.yield_sf, SY / s, 1e-12, tc->what);
+        tu_assert_rel(r.stress_max, s, 1e-12, tc->what);
+        tu_assert_rel(r.stress_alt, s, 1e-12, tc->what);
+        tu_assert_close(r.stress_mean, 0.0, 0.0, tc->what);
+        tu_assert_rel(r.fatigue_sf, se / s, 1e-12, tc->what);
+        tu_assert_rel(r.yield_sf, SY / s, 1e-12, tc->what);
         /* docs/MODEL.md, known inconsistency 3: every paper design fails
          * fully reversed */
         assert_true(r.fatigue_sf < 1.0);
     }
     /* docs/MODEL.md, known inconsistency 3: absorber 1 alone, N_f = 0.43
      * instead of 1.07 */
-    dva_pendulum pd;
-    table_pendulum(p, 0, &pd);
     dva_absorber_result r;
-    dva_analysis_judge(p, 0, &pd, 61.45 * DEG, 42.97 * DEG, F_ARM[0], F_ARM[1],
-                       &r);
-    assert_close(r.fatigue_sf, 0.43, 0.01, "MODEL.md inconsistency 3");
+    judge_table(p, 0, 61.45, 42.97, &r);
+    tu_assert_close(r.fatigue_sf, 0.43, 0.01, "MODEL.md inconsistency 3");
     free(p);
 }
 
@@ -235,13 +205,13 @@ static void test_fully_reversed(void **state)
 static void test_life_basquin(void **state)
 {
     (void)state;
-    dva_problem *p = load_problem(PHYSICAL);
+    dva_problem *p = tu_load_problem(PHYSICAL);
     set_method(p, "fully-reversed");
     dva_pendulum pd;
     dva_absorber_pendulum(&p->abs[0], p->mat, &pd);
     /* Euler-Bernoulli k_a = 3EI/a at a = 7.76 cm */
     double ka = 3 * E_STEEL * inertia_of(0) / 0.0776;
-    assert_rel(pd.stiffness, ka, 1e-12, "k_a");
+    tu_assert_rel(pd.stiffness, ka, 1e-12, "k_a");
     const double se = se_hand(), fdom = 3.564;
     double f = 0;
     assert_int_equal(dva_strength_fatigue_fraction(SUT, &f), 0);
@@ -254,19 +224,19 @@ static void test_life_basquin(void **state)
         dva_absorber_result r;
         dva_analysis_judge(p, 0, &pd, th, 0.5 * th, fdom, F_ARM[1], &r);
         double n = pow(s / A, 1.0 / b);
-        assert_rel(r.life_cycles, n, 1e-9, "Basquin cycles");
-        assert_rel(r.life_hours, n / (fdom * 3600), 1e-9, "hours");
+        tu_assert_rel(r.life_cycles, n, 1e-9, "Basquin cycles");
+        tu_assert_rel(r.life_hours, n / (fdom * 3600), 1e-9, "hours");
         /* on the line: 10^3 cycles at f Sut, 10^6 at Se */
         assert_true(r.life_cycles > 1e3 && r.life_cycles < 1e6);
     }
     /* the line's ends by hand (A, b) */
-    assert_rel(A * pow(1e6, b), se, 1e-12, "10^6 cycles at Se");
-    assert_rel(A * pow(1e3, b), f * SUT, 1e-12, "10^3 cycles at f Sut");
+    tu_assert_rel(A * pow(1e6, b), se, 1e-12, "10^6 cycles at Se");
+    tu_assert_rel(A * pow(1e3, b), f * SUT, 1e-12, "10^3 cycles at f Sut");
     /* below Se: infinite */
     double th = 0.99 * se / stress(0, ka, 1.0);
     dva_absorber_result r;
     dva_analysis_judge(p, 0, &pd, th, 0.0, fdom, F_ARM[1], &r);
-    assert_rel(r.stress_alt, 0.99 * se, 1e-12, "stress at 0.99 Se");
+    tu_assert_rel(r.stress_alt, 0.99 * se, 1e-12, "stress at 0.99 Se");
     assert_true(isinf(r.life_cycles) && r.life_cycles > 0);
     assert_true(isinf(r.life_hours) && r.life_hours > 0);
     assert_true(r.fatigue_sf > 1.0);
@@ -285,14 +255,14 @@ static double beam_mode_hz(int i, double length)
 static void test_beam_mode_warning(void **state)
 {
     (void)state;
-    dva_problem *p = load_problem(PHYSICAL);
+    dva_problem *p = tu_load_problem(PHYSICAL);
     dva_pendulum pd;
     dva_absorber_pendulum(&p->abs[0], p->mat, &pd);
     double fb = beam_mode_hz(0, BEAM_L[0]);
     dva_absorber_result r;
     /* just below / above 5 x the top excitation frequency */
     dva_analysis_judge(p, 0, &pd, 0.5, 0.3, F_ARM[0], fb / 5 * 1.001, &r);
-    assert_rel(r.beam_frequency_hz, fb, 1e-12, "eq. (22)");
+    tu_assert_rel(r.beam_frequency_hz, fb, 1e-12, "eq. (22)");
     assert_int_equal(r.n_warn, 1);
     assert_non_null(strstr(r.warn[0], "beam's own mode"));
     dva_analysis_judge(p, 0, &pd, 0.5, 0.3, F_ARM[0], fb / 5 * 0.999, &r);
@@ -300,7 +270,7 @@ static void test_beam_mode_warning(void **state)
 
     /* through the whole analysis: the Table 2 beams (29.5 and 42.5 Hz) sit
      * above 5 x 5.296 = 26.5 Hz ... */
-    dva_analysis *a = run(p);
+    dva_analysis *a = tu_analyse(p);
     assert_true(beam_mode_hz(0, BEAM_L[0]) > 5 * F_ARM[1]);
     assert_true(beam_mode_hz(1, BEAM_L[1]) > 5 * F_ARM[1]);
     assert_int_equal(a->abs[0].n_warn, 0);
@@ -309,9 +279,9 @@ static void test_beam_mode_warning(void **state)
     /* ... a 10 cm beam 1 does not (mode 23.9 Hz) */
     p->abs[0].beam_length = 0.100;
     assert_true(beam_mode_hz(0, 0.100) < 5 * F_ARM[1]);
-    a = run(p);
-    assert_rel(a->abs[0].beam_frequency_hz, beam_mode_hz(0, 0.100), 1e-12,
-               "eq. (22), 10 cm");
+    a = tu_analyse(p);
+    tu_assert_rel(a->abs[0].beam_frequency_hz, beam_mode_hz(0, 0.100), 1e-12,
+                  "eq. (22), 10 cm");
     assert_int_equal(a->abs[0].n_warn, 1);
     assert_non_null(strstr(a->abs[0].warn[0], "beam's own mode"));
     assert_int_equal(a->abs[1].n_warn, 0);
@@ -324,17 +294,17 @@ static void test_beam_mode_warning(void **state)
 static void test_pendulum_form_has_no_beam(void **state)
 {
     (void)state;
-    dva_problem *p = load_problem(DUAL);
-    dva_analysis *a = run(p);
+    dva_problem *p = tu_load_problem(DUAL);
+    dva_analysis *a = tu_analyse(p);
     static const double m[2] = {0.105239, 0.085044}, arm[2] = {0.0776, 0.0531};
     for (int i = 0; i < 2; i++) {
         assert_int_equal(p->abs[i].form, DVA_ABSORBER_PENDULUM);
         assert_int_equal(a->abs[i].has_beam, 0);
         assert_int_equal(a->abs[i].n_warn, 0);
         /* own frequency sqrt(k/(m a^2))/2pi from Table 3 */
-        assert_rel(a->abs[i].frequency_hz,
-                   sqrt(KA_T3[i] / (m[i] * arm[i] * arm[i])) / (2 * PI), 1e-12,
-                   "own frequency");
+        tu_assert_rel(a->abs[i].frequency_hz,
+                      sqrt(KA_T3[i] / (m[i] * arm[i] * arm[i])) / (2 * PI), 1e-12,
+                      "own frequency");
     }
     free(a);
     free(p);

@@ -3,17 +3,14 @@
  * status checked, and its outputs (JSON with jansson, CSV by hand) checked
  * against identities and against a second command (an analysis of the
  * written best.cfg, an uninterrupted run against a resumed one). */
-#define _XOPEN_SOURCE 700 /* nftw */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <setjmp.h>
 #include <cmocka.h>
 
-#include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
-#include <ftw.h>
 #include <math.h>
 #include <signal.h>
 #include <stdio.h>
@@ -26,6 +23,8 @@
 #include <unistd.h>
 
 #include <jansson.h>
+
+#include "testutil.h"
 
 #define DVA DVA_BUILD_ROOT "/src/cli/dva"
 #define DUAL DVA_SOURCE_ROOT "/problems/gebai2016-dual.cfg"
@@ -106,40 +105,12 @@ static int run(const char *name, ...)
     return run_with(&o, out, err, argv);
 }
 
-/* The whole file (NUL-terminated, caller frees), or NULL. */
-static char *slurp(const char *path)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return NULL;
-    size_t cap = 4096, n = 0;
-    char *buf = malloc(cap);
-    for (size_t r; buf && (r = fread(buf + n, 1, cap - n - 1, f)) > 0;) {
-        n += r;
-        if (n + 1 == cap)
-            buf = realloc(buf, cap *= 2);
-    }
-    fclose(f);
-    if (buf)
-        buf[n] = '\0';
-    return buf;
-}
-
 /* scratch/name.out or .err */
 static char *output(const char *name, const char *ext)
 {
     char path[512];
     snprintf(path, sizeof path, "%s/%s.%s", scratch, name, ext);
-    char *s = slurp(path);
-    if (!s)
-        fail_msg("cannot read %s", path);
-    return s;
-}
-
-static void assert_contains(const char *hay, const char *needle)
-{
-    if (!strstr(hay, needle))
-        fail_msg("\"%s\" not found in:\n%s", needle, hay);
+    return tu_read_file(path, NULL);
 }
 
 /* Exit status want, else fail showing the command's stderr. */
@@ -183,12 +154,6 @@ static double num(json_t *o, const char *key)
     return json_number_value(v);
 }
 
-static void assert_rel(double got, double want, double rel, const char *what)
-{
-    if (!(fabs(got - want) <= rel * fabs(want)))
-        fail_msg("%s: got %.17g, want %.17g (rel %.3g)", what, got, want, rel);
-}
-
 /* ---- CSV: a header and rows of comma-separated fields ------------------- */
 
 #define CSV_MAX_COLS 128
@@ -219,9 +184,7 @@ static csv *csv_read(const char *path)
 {
     csv *c = calloc(1, sizeof *c);
     assert_non_null(c);
-    c->text = slurp(path);
-    if (!c->text)
-        fail_msg("cannot read %s", path);
+    c->text = tu_read_file(path, NULL);
     c->cell = calloc((size_t)CSV_MAX_ROWS * CSV_MAX_COLS, sizeof *c->cell);
     assert_non_null(c->cell);
     char *save, *line = strtok_r(c->text, "\n", &save);
@@ -283,22 +246,11 @@ static int exists(const char *path)
     return stat(path, &st) == 0;
 }
 
-/* No leftover "*.tmp.*" in dir. */
-static void assert_no_temporaries(const char *dir)
-{
-    DIR *d = opendir(dir);
-    assert_non_null(d);
-    for (struct dirent *e; (e = readdir(d));)
-        if (strstr(e->d_name, ".tmp."))
-            fail_msg("%s: temporary file %s left behind", dir, e->d_name);
-    closedir(d);
-}
-
 /* Copy of src in dst with every occurrence of from replaced by to. */
 static void copy_replacing(const char *src, const char *dst, const char *from,
                            const char *to)
 {
-    char *s = slurp(src);
+    char *s = tu_read_file(src, NULL);
     assert_non_null(s);
     char *at = strstr(s, from);
     assert_non_null(at);
@@ -311,15 +263,6 @@ static void copy_replacing(const char *src, const char *dst, const char *from,
     free(s);
 }
 
-static int rm_entry(const char *path, const struct stat *sb, int flag,
-                    struct FTW *ftw)
-{
-    (void)sb;
-    (void)flag;
-    (void)ftw;
-    return remove(path);
-}
-
 static int setup(void **state)
 {
     (void)state;
@@ -329,7 +272,7 @@ static int setup(void **state)
 static int teardown(void **state)
 {
     (void)state;
-    return nftw(scratch, rm_entry, 16, FTW_DEPTH | FTW_PHYS);
+    return tu_remove_tree(scratch);
 }
 
 /* ---- 1. usage ------------------------------------------------------------ */
@@ -341,11 +284,11 @@ static void test_usage(void **state)
                                        "compare", "pareto", "sweep"};
     assert_status(run("help", "--help", NULL), 0, "help");
     char *o = output("help", "out");
-    assert_contains(o, "usage: dva COMMAND");
+    tu_assert_contains(o, "usage: dva COMMAND");
     for (size_t i = 0; i < sizeof cmds / sizeof *cmds; i++) {
         char needle[64];
         snprintf(needle, sizeof needle, "  %s ", cmds[i]);
-        assert_contains(o, needle);
+        tu_assert_contains(o, needle);
     }
     free(o);
 
@@ -361,19 +304,19 @@ static void test_usage(void **state)
         assert_status(run("cmdhelp", cmds[i], "--help", NULL), 0, "cmdhelp");
         o = output("cmdhelp", "out");
         snprintf(want, sizeof want, "usage: dva %s FILE", cmds[i]);
-        assert_contains(o, want);
+        tu_assert_contains(o, want);
         free(o);
     }
 
     /* no command: usage on stderr, status 2 */
     assert_status(run("none", NULL), 2, "none");
     o = output("none", "err");
-    assert_contains(o, "usage: dva");
+    tu_assert_contains(o, "usage: dva");
     free(o);
 
     assert_status(run("unknown", "frobnicate", DUAL, NULL), 2, "unknown");
     o = output("unknown", "err");
-    assert_contains(o, "unknown command \"frobnicate\"");
+    tu_assert_contains(o, "unknown command \"frobnicate\"");
     free(o);
 
     for (size_t i = 0; i < sizeof cmds / sizeof *cmds; i++) {
@@ -387,14 +330,14 @@ static void test_usage(void **state)
     assert_status(run("missing", "analyze", "/nonexistent/dir/none.cfg", NULL), 2,
                   "missing");
     o = output("missing", "err");
-    assert_contains(o, "/nonexistent/dir/none.cfg");
+    tu_assert_contains(o, "/nonexistent/dir/none.cfg");
     free(o);
     assert_status(run("badopt", "analyze", DUAL, "--bogus", NULL), 2, "badopt");
 
     /* a missing option value names the command */
     assert_status(run("noval", "optimize", DESIGN, "--threads", NULL), 2, "noval");
     o = output("noval", "err");
-    assert_contains(o, "dva: error: optimize: --threads needs a value");
+    tu_assert_contains(o, "dva: error: optimize: --threads needs a value");
     free(o);
     /* --json is optimize's (and analyze's) only */
     static const char *const no_json[] = {"compare", "pareto", "sweep"};
@@ -403,7 +346,7 @@ static void test_usage(void **state)
                           "absorbers.absorber1.beta=0.001:0.002:2", NULL), 2,
                       "nojson");
         o = output("nojson", "err");
-        assert_contains(o, "unexpected argument \"--json\"");
+        tu_assert_contains(o, "unexpected argument \"--json\"");
         free(o);
     }
 }
@@ -419,9 +362,9 @@ static void test_stdout_full(void **state)
     if (!exists("/dev/full"))
         skip();
     assert_int_equal(run_with(&o, "/dev/full", err, argv), 1);
-    char *e = slurp(err);
+    char *e = tu_read_file(err, NULL);
     assert_non_null(e);
-    assert_contains(e, "standard output");
+    tu_assert_contains(e, "standard output");
     free(e);
 }
 
@@ -443,8 +386,8 @@ static void check_joints(json_t *doc)
         json_t *o = json_array_get(joints, j);
         assert_string_equal(json_string_value(get(o, "name")), names[j]);
         double unc = num(o, "uncontrolled_peak_deg"), ctl = num(o, "controlled_peak_deg");
-        assert_rel(num(o, "reduction_pct"), 100.0 * (unc - ctl) / unc, 1e-12,
-                   "reduction_pct = 100 (unc - ctl) / unc");
+        tu_assert_rel(num(o, "reduction_pct"), 100.0 * (unc - ctl) / unc, 1e-12,
+                      "reduction_pct = 100 (unc - ctl) / unc");
         assert_true(num(o, "uncontrolled_rms_deg") > 0);
         assert_true(num(o, "controlled_rms_deg") > 0);
         /* an rms is at most the peak (sum of amplitudes) */
@@ -459,9 +402,9 @@ static void check_absorber(json_t *a, int beam)
 {
     double m = num(a, "mass_kg"), arm = num(a, "arm_m");
     double k = num(a, "stiffness_nm_per_rad"), c = num(a, "damping_nms_per_rad");
-    assert_rel(num(a, "frequency_hz"), sqrt(k / (m * arm * arm)) / (2 * M_PI),
-               1e-12, "frequency_hz = sqrt(k / (m a^2)) / 2 pi");
-    assert_rel(c, 0.0002 * k, 1e-12, "damping = 0.0002 stiffness");
+    tu_assert_rel(num(a, "frequency_hz"), sqrt(k / (m * arm * arm)) / (2 * M_PI),
+                  1e-12, "frequency_hz = sqrt(k / (m a^2)) / 2 pi");
+    tu_assert_rel(c, 0.0002 * k, 1e-12, "damping = 0.0002 stiffness");
     double peak = num(a, "angle_peak_deg"), env = num(a, "angle_envelope_min_deg");
     assert_true(peak > 0 && env >= 0 && env <= peak);
     for (size_t i = 0; i < N_BEAM_KEYS; i++) {
@@ -482,10 +425,10 @@ static void check_absorber(json_t *a, int beam)
     assert_true(json_is_array(get(a, "warnings")));
     if (beam) {
         /* fully reversed (mean stress 0): SF = Se / alternating stress */
-        assert_rel(num(a, "stress_mean_mpa") + 1.0, 1.0, 1e-15, "mean stress 0");
-        assert_rel(num(a, "fatigue_sf"),
-                   num(a, "endurance_limit_mpa") / num(a, "stress_alt_mpa"), 1e-12,
-                   "fatigue_sf = Se / stress_alt");
+        tu_assert_rel(num(a, "stress_mean_mpa") + 1.0, 1.0, 1e-15, "mean stress 0");
+        tu_assert_rel(num(a, "fatigue_sf"),
+                      num(a, "endurance_limit_mpa") / num(a, "stress_alt_mpa"), 1e-12,
+                      "fatigue_sf = Se / stress_alt");
         /* the pendulum frequency combined with the beam's (Dunkerley) is below both */
         double fd = num(a, "dunkerley_frequency_hz");
         assert_true(fd < num(a, "frequency_hz") && fd < num(a, "beam_frequency_hz"));
@@ -519,8 +462,8 @@ static void test_analyze_json(void **state)
     for (size_t i = 0; i < 2; i++)
         check_absorber(json_array_get(abs, i), 0);
     /* Table 3 of the paper, as in the file */
-    assert_rel(num(json_array_get(abs, 0), "mass_kg"), 0.105239, 1e-15, "absorber1 mass");
-    assert_rel(num(json_array_get(abs, 0), "arm_m"), 0.0776, 1e-15, "absorber1 arm");
+    tu_assert_rel(num(json_array_get(abs, 0), "mass_kg"), 0.105239, 1e-15, "absorber1 mass");
+    tu_assert_rel(num(json_array_get(abs, 0), "arm_m"), 0.0776, 1e-15, "absorber1 arm");
     json_decref(doc);
 
     assert_status(run("phys", "analyze", PHYS, "--json", NULL), 0, "phys");
@@ -542,7 +485,7 @@ static void test_bad_input(void **state)
     path_in(typo, sizeof typo, scratch, "typo.cfg");
     /* line 30 of the dual problem is the device */
     copy_replacing(DUAL, typo, "device = { segment =", "device = { segmnt =");
-    char *text = slurp(typo);
+    char *text = tu_read_file(typo, NULL);
     int line = 1;
     for (char *p = text; p < strstr(text, "segmnt"); p++)
         line += *p == '\n';
@@ -551,8 +494,8 @@ static void test_bad_input(void **state)
     snprintf(want, sizeof want, "%s:%d: device.segmnt", typo, line);
     assert_status(run("typo", "analyze", typo, NULL), 2, "typo");
     char *e = output("typo", "err");
-    assert_contains(e, want);
-    assert_contains(e, "unknown key");
+    tu_assert_contains(e, want);
+    tu_assert_contains(e, "unknown key");
     free(e);
     char *o = output("typo", "out");
     assert_string_equal(o, "");
@@ -561,25 +504,25 @@ static void test_bad_input(void **state)
     assert_status(run("neg", "analyze", DUAL, "--set",
                       "absorbers.absorber1.pendulum.mass=-1", NULL), 2, "neg");
     e = output("neg", "err");
-    assert_contains(e, "pendulum.mass");
-    assert_contains(e, "-1");
+    tu_assert_contains(e, "pendulum.mass");
+    tu_assert_contains(e, "-1");
     free(e);
 
     assert_status(run("nokey", "analyze", DUAL, "--set",
                       "absorbers.absorber9.pendulum.mass=0.1", NULL), 2, "nokey");
     e = output("nokey", "err");
-    assert_contains(e, "absorber9");
+    tu_assert_contains(e, "absorber9");
     free(e);
     assert_status(run("nokey2", "analyze", DUAL, "--set", "nothing.here=1", NULL), 2,
                   "nokey2");
     e = output("nokey2", "err");
-    assert_contains(e, "nothing");
+    tu_assert_contains(e, "nothing");
     free(e);
     /* a misspelt last component is an unknown key of that group */
     assert_status(run("nokey3", "analyze", DUAL, "--set",
                       "absorbers.absorber1.pendulum.mas=0.1", NULL), 2, "nokey3");
     e = output("nokey3", "err");
-    assert_contains(e, "pendulum.mas");
+    tu_assert_contains(e, "pendulum.mas");
     free(e);
     assert_status(run("noeq", "analyze", DUAL, "--set", "novalue", NULL), 2, "noeq");
 }
@@ -594,7 +537,7 @@ static void test_set_integer_key(void **state)
     assert_status(run("setint2", "analyze", DESIGN, "--set", "optimize.starts=8.5",
                       NULL), 2, "setint2");
     char *e = output("setint2", "err");
-    assert_contains(e, "optimize.starts");
+    tu_assert_contains(e, "optimize.starts");
     free(e);
 }
 
@@ -607,7 +550,7 @@ static void test_frf(void **state)
     subdir(dir, sizeof dir, "frf");
     path_in(path, sizeof path, dir, "frf.csv");
     assert_status(run("frf", "frf", DUAL, "--points", "50", "-o", path, NULL), 0, "frf");
-    char *text = slurp(path);
+    char *text = tu_read_file(path, NULL);
     assert_non_null(text);
     const char *header = "frequency_hz,shoulder_arm_deg,shoulder_controlled_deg,"
         "elbow_arm_deg,elbow_controlled_deg,wrist_arm_deg,wrist_controlled_deg,"
@@ -621,7 +564,7 @@ static void test_frf(void **state)
     assert_true(csv_num(c, 0, 0) == 1.0);
     assert_true(csv_num(c, 49, 0) == 15.0);
     for (int k = 0; k < 50; k++)
-        assert_rel(csv_num(c, k, 0), 1.0 + 14.0 * k / 49, 1e-15, "grid");
+        tu_assert_rel(csv_num(c, k, 0), 1.0 + 14.0 * k / 49, 1e-15, "grid");
 
     /* mode 1 of the arm alone, from analyze */
     assert_status(run("frf-an", "analyze", DUAL, "--json", NULL), 0, "frf-an");
@@ -645,12 +588,12 @@ static void test_frf(void **state)
                      csv_num(c, near - 1, col), csv_num(c, near + 1, col));
     }
     csv_free(c);
-    assert_no_temporaries(dir);
+    tu_assert_no_temporaries(dir);
 
     /* stdout without -o: the same table */
     assert_status(run("frf-stdout", "frf", DUAL, "--points", "50", NULL), 0, "frf-stdout");
     char *o = output("frf-stdout", "out");
-    text = slurp(path);
+    text = tu_read_file(path, NULL);
     assert_string_equal(o, text);
     free(o);
     free(text);
@@ -675,7 +618,7 @@ static void test_tune(void **state)
     assert_status(run("tune-far", "tune", PHYS, "--absorber", "absorber1",
                       "--target", "100", NULL), 1, "tune-far");
     char *e = output("tune-far", "err");
-    assert_contains(e, "not the target");
+    tu_assert_contains(e, "not the target");
     free(e);
     /* a malformed target is bad usage */
     assert_status(run("tune-bad", "tune", PHYS, "--absorber", "absorber1",
@@ -713,19 +656,19 @@ static void test_atomic_outputs(void **state)
     st = run_with(&o, out, err, argv);
     if (st != 1)
         fail_msg("write past the file size limit: exit status %d, want 1", st);
-    char *text = slurp(sentinel), *e = slurp(err);
+    char *text = tu_read_file(sentinel, NULL), *e = tu_read_file(err, NULL);
     assert_string_equal(text, "sentinel\n");
     assert_non_null(e);
-    assert_contains(e, "frf.csv");
+    tu_assert_contains(e, "frf.csv");
     free(text);
     free(e);
-    assert_no_temporaries(dir);
+    tu_assert_no_temporaries(dir);
 
     /* the same run without the limit replaces it, leaving no temporary */
     assert_status(run("atomic-ok", "frf", DUAL, "--points", "2000", "-o", sentinel,
                       NULL), 0, "atomic-ok");
     assert_int_equal(csv_rows(sentinel), 2000);
-    assert_no_temporaries(dir);
+    tu_assert_no_temporaries(dir);
 
     /* an output directory that is a file: failure, the file untouched */
     assert_status(run("atomic-dirfile", "sweep", DUAL, "--set",
@@ -793,7 +736,7 @@ static void test_optimize(void **state)
     doc = json_file(path);
     assert_true(num(get(doc, "best"), "objective") == objective);
     json_decref(doc);
-    assert_no_temporaries(dir);
+    tu_assert_no_temporaries(dir);
 }
 
 static void test_optimize_infeasible(void **state)
@@ -812,15 +755,15 @@ static void test_optimize_infeasible(void **state)
                   1, "opt-inf");
     assert_false(exists(stale));
     char *e = output("opt-inf", "err");
-    assert_contains(e, "yield_sf >= 1e+06");
+    tu_assert_contains(e, "yield_sf >= 1e+06");
     snprintf(want, sizeof want, "written: %s/optimum.json, %s/starts.csv\n", dir,
              dir);
-    assert_contains(e, want);
+    tu_assert_contains(e, want);
     assert_null(strstr(e, "best.cfg"));
     free(e);
     json_t *doc = json_output("opt-inf");
     assert_true(json_is_false(get(doc, "feasible")));
-    assert_contains(json_string_value(get(doc, "least_violated")), "yield_sf");
+    tu_assert_contains(json_string_value(get(doc, "least_violated")), "yield_sf");
     json_decref(doc);
 }
 
@@ -840,9 +783,7 @@ static int pareto_json_rows(const char *path, int *ok)
 
 static void assert_same_file(const char *a, const char *b)
 {
-    char *x = slurp(a), *y = slurp(b);
-    if (!x || !y)
-        fail_msg("cannot read %s or %s", a, b);
+    char *x = tu_read_file(a, NULL), *y = tu_read_file(b, NULL);
     if (strcmp(x, y) != 0)
         fail_msg("%s and %s differ:\n%s\n----\n%s", a, b, x, y);
     free(x);
@@ -869,7 +810,7 @@ static void test_pareto_resume(void **state)
     int knees = 0;
     for (int k = 0; k < 9; k++) {
         assert_string_equal(csv_str(c, k, st), "optimal");
-        assert_rel(csv_num(c, k, lv), 1.0 + 0.25 * k, 1e-15, "level");
+        tu_assert_rel(csv_num(c, k, lv), 1.0 + 0.25 * k, 1e-15, "level");
         /* each optimum meets its level */
         assert_true(csv_num(c, k, fs) >= csv_num(c, k, lv));
         knees += (int)csv_num(c, k, kn);
@@ -880,7 +821,7 @@ static void test_pareto_resume(void **state)
     path_in(path, sizeof path, t1, "pareto.json");
     int ok;
     assert_int_equal(pareto_json_rows(path, &ok), 9);
-    assert_no_temporaries(t1);
+    tu_assert_no_temporaries(t1);
 
     /* T2: three rows, then the rest */
     assert_status(run("p2a", "pareto", DESIGN, "-o", t2, "--quiet", "--max-rows", "3",
@@ -934,14 +875,14 @@ static void test_pareto_resume(void **state)
                                           : "killed mid-run");
     int rows_before = pareto_json_rows(json3, &ok);
     assert_true(ok && rows_before >= 1 && rows_before <= 9);
-    char *json_before = slurp(json3);
+    char *json_before = tu_read_file(json3, NULL);
     assert_status(run("p3b", "pareto", DESIGN, "-o", t3, "--quiet", "--resume",
                       PARETO_SET, NULL), 0, "p3b");
     path_in(path, sizeof path, t3, "pareto.csv");
     assert_same_file(path, csv1);
     if (rows_before == 9) {
         /* nothing left to compute: the file is kept as it was */
-        char *json_after = slurp(json3);
+        char *json_after = tu_read_file(json3, NULL);
         assert_string_equal(json_after, json_before);
         free(json_after);
     }
@@ -977,15 +918,15 @@ static void test_pareto_resume_other_sweep(void **state)
     assert_status(run("p4a", "pareto", DESIGN, "-o", t4, "--quiet", "--max-rows", "2",
                       "--threads", "1", PARETO_SET, NULL), 0, "p4a");
     path_in(src, sizeof src, t4, "pareto.json");
-    char *before = slurp(src);
+    char *before = tu_read_file(src, NULL);
     assert_non_null(before);
     assert_status(run("p4b", "pareto", DESIGN, "-o", t4, "--quiet", "--resume",
                       PARETO_SET, "--set", "pareto.to=2.5", NULL), 2, "p4b");
     char *e = output("p4b", "err");
-    assert_contains(e, "refusing to resume");
+    tu_assert_contains(e, "refusing to resume");
     free(e);
     /* the file is left alone */
-    char *after = slurp(src);
+    char *after = tu_read_file(src, NULL);
     assert_string_equal(after, before);
     free(after);
     free(before);
@@ -1004,7 +945,7 @@ static void test_pareto_none_optimal(void **state)
                       "optimize.starts=2", "--set", "pareto.points=2", "--set",
                       "optimize.constraints.yield_sf_min=1e6", NULL), 1, "p6");
     char *e = output("p6", "err");
-    assert_contains(e, "no level has a feasible design");
+    tu_assert_contains(e, "no level has a feasible design");
     free(e);
     path_in(path, sizeof path, dir, "pareto.csv");
     csv *c = csv_read(path);
@@ -1012,7 +953,7 @@ static void test_pareto_none_optimal(void **state)
     for (int k = 0; k < 2; k++)
         assert_string_equal(csv_str(c, k, csv_col(c, "status")), "infeasible");
     csv_free(c);
-    assert_no_temporaries(dir);
+    tu_assert_no_temporaries(dir);
 }
 
 /* ---- 8. sweep ------------------------------------------------------------ */
@@ -1035,9 +976,9 @@ static void test_sweep(void **state)
     int d1 = csv_col(c, "absorber1_damping_nms_per_rad");
     int k1 = csv_col(c, "absorber1_stiffness_nm_per_rad");
     for (int r = 0; r < 3; r++) {
-        assert_rel(csv_num(c, r, 0), beta[r], 1e-15, "axis value");
+        tu_assert_rel(csv_num(c, r, 0), beta[r], 1e-15, "axis value");
         /* damping = beta * stiffness at every point */
-        assert_rel(csv_num(c, r, d1), beta[r] * csv_num(c, r, k1), 1e-12, "damping");
+        tu_assert_rel(csv_num(c, r, d1), beta[r] * csv_num(c, r, k1), 1e-12, "damping");
         if (r > 0 && !(csv_num(c, r, w) < csv_num(c, r - 1, w)))
             fail_msg("wrist reduction not decreasing: %g then %g",
                      csv_num(c, r - 1, w), csv_num(c, r, w));
@@ -1046,11 +987,11 @@ static void test_sweep(void **state)
     json_t *doc = json_output("sweep-an");
     double wrist = num(json_array_get(get(doc, "joints"), 2), "reduction_pct");
     json_decref(doc);
-    assert_rel(csv_num(c, 0, w), wrist, 1e-12, "first point = the file's design");
+    tu_assert_rel(csv_num(c, 0, w), wrist, 1e-12, "first point = the file's design");
     csv_free(c);
     path_in(path, sizeof path, dir, "sweep.md");
     assert_true(exists(path));
-    assert_no_temporaries(dir);
+    tu_assert_no_temporaries(dir);
 
     /* a malformed range and no range at all are usage errors */
     assert_status(run("sweep-bad", "sweep", DUAL, "--set",
@@ -1070,7 +1011,7 @@ static void test_sweep(void **state)
                       "--set", "absorbers.absorber1.pendulum.mass=0.1:0.2:100000",
                       "-o", dir, NULL), 2, "sweep-big");
     char *e = output("sweep-big", "err");
-    assert_contains(e, "more than 1000000 points");
+    tu_assert_contains(e, "more than 1000000 points");
     assert_null(strstr(e, " -")); /* no negative count */
     free(e);
 }
@@ -1087,7 +1028,7 @@ static void test_sweep_optimize(void **state)
         assert_status(run("sweep-var", "sweep", DESIGN, "--optimize", "--set",
                           keys[k], "-o", dir, NULL), 2, "sweep-var");
         char *e = output("sweep-var", "err");
-        assert_contains(e, "design variable");
+        tu_assert_contains(e, "design variable");
         free(e);
     }
     /* no feasible point: the tables, and status 1 */
@@ -1097,7 +1038,7 @@ static void test_sweep_optimize(void **state)
                   "sweep-inf");
     path_in(path, sizeof path, dir, "sweep.csv");
     assert_int_equal(csv_rows(path), 2);
-    assert_no_temporaries(dir);
+    tu_assert_no_temporaries(dir);
 }
 
 /* ---- 9. compare ---------------------------------------------------------- */
@@ -1112,10 +1053,10 @@ static void test_compare(void **state)
     /* stdout is the Markdown table alone; what was written goes to stderr */
     char *o = output("cmp", "out"), *e = output("cmp", "err");
     path_in(path, sizeof path, dir, "compare.md");
-    char *md = slurp(path);
+    char *md = tu_read_file(path, NULL);
     assert_non_null(md);
     assert_string_equal(o, md);
-    assert_contains(e, "compare: written: ");
+    tu_assert_contains(e, "compare: written: ");
     free(md);
     free(o);
     free(e);
@@ -1139,13 +1080,13 @@ static void test_compare(void **state)
     path_in(path, sizeof path, dir, "all/best.cfg");
     assert_status(run("cmp-an", "analyze", path, "--json", NULL), 0, "cmp-an");
     json_t *doc = json_output("cmp-an");
-    assert_rel(num(json_array_get(get(doc, "joints"), 2), "reduction_pct"), all,
-               1e-12, "all: analyze best.cfg");
+    tu_assert_rel(num(json_array_get(get(doc, "joints"), 2), "reduction_pct"), all,
+                  1e-12, "all: analyze best.cfg");
     json_decref(doc);
     csv_free(c);
     path_in(path, sizeof path, dir, "compare.md");
     assert_true(exists(path));
-    assert_no_temporaries(dir);
+    tu_assert_no_temporaries(dir);
 }
 
 /* A configuration that fails to write (not one merely infeasible) stops
@@ -1162,7 +1103,7 @@ static void test_compare_error(void **state)
     assert_status(run("cmp-err", "compare", DESIGN, "-o", dir, "--quiet", "--set",
                       "optimize.starts=2", NULL), 1, "cmp-err");
     char *e = output("cmp-err", "err");
-    assert_contains(e, "absorber2");
+    tu_assert_contains(e, "absorber2");
     free(e);
     path_in(path, sizeof path, dir, "compare.csv");
     assert_false(exists(path));

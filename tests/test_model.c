@@ -19,39 +19,11 @@
 #include "dva/problem.h"
 #include "dva/response.h"
 
+#include "testutil.h"
+
 #define PI 3.14159265358979323846
 #define DEG (PI / 180.0)
 #define DUAL DVA_SOURCE_ROOT "/problems/gebai2016-dual.cfg"
-
-static void assert_close(double got, double want, double tol, const char *what)
-{
-    if (!(fabs(got - want) <= tol))
-        fail_msg("%s: got %.15g, want %.15g (diff %.3g, tol %.3g)", what, got,
-                 want, got - want, tol);
-}
-
-static dva_problem *load_problem(const char *path)
-{
-    dva_problem *p = malloc(sizeof *p);
-    assert_non_null(p);
-    dva_ctx ctx;
-    dva_ctx_init(&ctx);
-    dva_status st = dva_problem_load(path, p, &ctx);
-    if (st != DVA_OK)
-        fail_msg("loading %s: %s", path, dva_ctx_message(&ctx));
-    return p;
-}
-
-static dva_system *problem_system(const dva_problem *p)
-{
-    dva_system *s = malloc(sizeof *s);
-    assert_non_null(s);
-    dva_ctx ctx;
-    dva_ctx_init(&ctx);
-    if (dva_problem_system(p, s, &ctx) != DVA_OK)
-        fail_msg("system: %s", dva_ctx_message(&ctx));
-    return s;
-}
 
 /* ---- the bundled problem's numbers, copied from gebai2016-dual.cfg ------- */
 
@@ -96,8 +68,8 @@ static void assert_matrix(const double *got, const double *want, int n,
             char what[64];
             snprintf(what, sizeof what, "%s[%d][%d]", name, r, c);
             double w = want[r * n + c];
-            assert_close(got[r * n + c], w, fmax(rel * fabs(w), floor_abs),
-                         what);
+            tu_assert_close(got[r * n + c], w, fmax(rel * fabs(w), floor_abs),
+                            what);
         }
 }
 
@@ -105,9 +77,9 @@ static void assert_matrix(const double *got, const double *want, int n,
 static void test_eq16_gebai_assembly(void **state)
 {
     (void)state;
-    dva_problem *p = load_problem(DUAL);
+    dva_problem *p = tu_load_problem(DUAL);
     check_dual_file_numbers(p);
-    dva_system *s = problem_system(p);
+    dva_system *s = tu_problem_system(p);
     assert_int_equal(s->n_abs, 2);
     double M[25], K[25], C[25];
     dva_model_assemble(&s->arm, &s->device, s->pend, s->n_abs, M, K, C);
@@ -159,14 +131,14 @@ static void test_eq16_gebai_assembly(void **state)
 static void test_eq20_arm_frequencies(void **state)
 {
     (void)state;
-    dva_problem *p = load_problem(DUAL);
+    dva_problem *p = tu_load_problem(DUAL);
     double f[DVA_MAX_SEGMENTS];
     dva_ctx ctx;
     dva_ctx_init(&ctx);
     assert_int_equal(dva_problem_arm_frequencies(p, f, &ctx), DVA_OK);
-    assert_close(f[0], 3.564, 0.001, "f1");
-    assert_close(f[1], 5.296, 0.001, "f2");
-    assert_close(f[2], 12.496, 0.001, "f3");
+    tu_assert_close(f[0], 3.564, 0.001, "f1");
+    tu_assert_close(f[1], 5.296, 0.001, "f2");
+    tu_assert_close(f[2], 12.496, 0.001, "f3");
     free(p);
 }
 
@@ -346,7 +318,7 @@ static void test_rigid_body_mass_matches_kinetic_energy(void **state)
             snprintf(what, sizeof what, "M[%d][%d]", i, j);
             /* scale: Cauchy-Schwarz bound of the entry */
             double scale = sqrt(Mfd[i * nd + i] * Mfd[j * nd + j]);
-            assert_close(M[i * nd + j], Mfd[i * nd + j], 1e-7 * scale, what);
+            tu_assert_close(M[i * nd + j], Mfd[i * nd + j], 1e-7 * scale, what);
         }
     /* The absorbers' own coordinates do not couple. */
     for (int a = 3; a < nd; a++)
@@ -381,7 +353,7 @@ static void test_rigid_body_mass_no_device(void **state)
     fd_mass_matrix(&arm, &dev, pd, n_abs, Mfd);
     for (int i = 0; i < 36; i++) {
         int r = i / 6, c = i % 6;
-        assert_close(M[i], Mfd[i], 1e-7 * sqrt(Mfd[r * 7] * Mfd[c * 7]), "M");
+        tu_assert_close(M[i], Mfd[i], 1e-7 * sqrt(Mfd[r * 7] * Mfd[c * 7]), "M");
     }
 }
 
@@ -402,8 +374,8 @@ static void test_arm_matrices_leading_dimension(void **state)
     fd_mass_matrix(&arm, &dev, pd, 0, Mfd);
     for (int r = 0; r < 3; r++)
         for (int c = 0; c < 3; c++)
-            assert_close(M[r * 5 + c], Mfd[r * 3 + c],
-                         1e-7 * sqrt(Mfd[r * 4] * Mfd[c * 4]), "M");
+            tu_assert_close(M[r * 5 + c], Mfd[r * 3 + c],
+                            1e-7 * sqrt(Mfd[r * 4] * Mfd[c * 4]), "M");
     /* entries outside the n x n block are left alone */
     assert_true(M[3] == 99.0 && M[4] == 99.0 && M[15] == 99.0);
 }
@@ -412,8 +384,8 @@ static void test_arm_matrices_leading_dimension(void **state)
 static void test_rigid_vs_gebai_palm_inertia(void **state)
 {
     (void)state;
-    dva_problem *p = load_problem(DUAL);
-    dva_system *s = problem_system(p);
+    dva_problem *p = tu_load_problem(DUAL);
+    dva_system *s = tu_problem_system(p);
     double Mg[25], Mr[25], K[25], C[25];
     dva_model_assemble(&s->arm, &s->device, s->pend, s->n_abs, Mg, K, C);
     dva_arm rigid = s->arm;
@@ -423,7 +395,7 @@ static void test_rigid_vs_gebai_palm_inertia(void **state)
     for (int r = 0; r < 5; r++)
         for (int c = 0; c < 5; c++) {
             double want = I4 * (w[r] * w[c] - e3[r] * e3[c]);
-            assert_close(Mr[r * 5 + c] - Mg[r * 5 + c], want, 1e-14, "dM");
+            tu_assert_close(Mr[r * 5 + c] - Mg[r * 5 + c], want, 1e-14, "dM");
         }
     free(s);
     free(p);
@@ -456,7 +428,7 @@ static void invariants3(const double *M, const double *K, double *e)
 static void test_rigid_body_third_mode(void **state)
 {
     (void)state;
-    dva_problem *p = load_problem(DUAL);
+    dva_problem *p = tu_load_problem(DUAL);
     dva_arm arm = p->arm;
     arm.form = &dva_formulation_rigid_body;
     double M[9], K[9], C[9], f[3];
@@ -465,16 +437,16 @@ static void test_rigid_body_third_mode(void **state)
     dva_ctx_init(&ctx);
     assert_int_equal(dva_model_natural_frequencies(M, K, 3, f, NULL, &ctx),
                      DVA_OK);
-    assert_close(f[2], 13.79, 0.05, "rigid f3");
+    tu_assert_close(f[2], 13.79, 0.05, "rigid f3");
     assert_true(f[0] <= f[1] && f[1] <= f[2]);
     double lam[3], e[3];
     for (int i = 0; i < 3; i++)
         lam[i] = pow(2 * PI * f[i], 2);
     invariants3(M, K, e);
-    assert_close(lam[0] + lam[1] + lam[2], e[0], 1e-10 * e[0], "e1");
-    assert_close(lam[0] * lam[1] + lam[0] * lam[2] + lam[1] * lam[2], e[1],
-                 1e-10 * e[1], "e2");
-    assert_close(lam[0] * lam[1] * lam[2], e[2], 1e-10 * e[2], "e3");
+    tu_assert_close(lam[0] + lam[1] + lam[2], e[0], 1e-10 * e[0], "e1");
+    tu_assert_close(lam[0] * lam[1] + lam[0] * lam[2] + lam[1] * lam[2], e[1],
+                    1e-10 * e[1], "e2");
+    tu_assert_close(lam[0] * lam[1] * lam[2], e[2], 1e-10 * e[2], "e3");
     free(p);
 }
 
@@ -485,8 +457,8 @@ static void test_rigid_body_third_mode(void **state)
 static void test_modes_are_eigenvectors(void **state)
 {
     (void)state;
-    dva_problem *p = load_problem(DUAL);
-    dva_system *s = problem_system(p);
+    dva_problem *p = tu_load_problem(DUAL);
+    dva_system *s = tu_problem_system(p);
     double M[25], K[25], C[25], f[5], V[25], mm[5];
     dva_model_assemble(&s->arm, &s->device, s->pend, s->n_abs, M, K, C);
     dva_ctx ctx;
@@ -498,7 +470,7 @@ static void test_modes_are_eigenvectors(void **state)
             for (int c = 0; c < 5; c++)
                 mm[i] += V[r * 5 + i] * M[r * 5 + c] * V[c * 5 + i];
         /* model.h: M-normalised, largest component positive */
-        assert_close(mm[i], 1.0, 1e-12, "v^T M v");
+        tu_assert_close(mm[i], 1.0, 1e-12, "v^T M v");
         double big = 0;
         for (int r = 0; r < 5; r++)
             if (fabs(V[r * 5 + i]) > fabs(big))
@@ -516,7 +488,7 @@ static void test_modes_are_eigenvectors(void **state)
                 mv += M[r * 5 + c] * V[c * 5 + j];
                 scale += fabs(K[r * 5 + c]) * vnorm;
             }
-            assert_close(kv, lam * mv, 1e-10 * scale, "K v - lam M v");
+            tu_assert_close(kv, lam * mv, 1e-10 * scale, "K v - lam M v");
         }
         for (int i = 0; i < 5; i++) {
             if (i == j)
@@ -525,7 +497,7 @@ static void test_modes_are_eigenvectors(void **state)
             for (int r = 0; r < 5; r++)
                 for (int c = 0; c < 5; c++)
                     vmv += V[r * 5 + i] * M[r * 5 + c] * V[c * 5 + j];
-            assert_close(vmv, 0.0, 1e-10 * sqrt(mm[i] * mm[j]), "v_i^T M v_j");
+            tu_assert_close(vmv, 0.0, 1e-10 * sqrt(mm[i] * mm[j]), "v_i^T M v_j");
         }
     }
     free(s);
@@ -549,8 +521,8 @@ static void test_natural_frequencies_indefinite(void **state)
 static void test_gebai_topology_errors(void **state)
 {
     (void)state;
-    dva_problem *p = load_problem(DUAL);
-    dva_system *s = problem_system(p);
+    dva_problem *p = tu_load_problem(DUAL);
+    dva_system *s = tu_problem_system(p);
     dva_ctx ctx;
     dva_ctx_init(&ctx);
     assert_int_equal(dva_model_check(&s->arm, &s->device, s->pend, s->n_abs,
@@ -664,8 +636,8 @@ static void test_point_jacobian_fd(void **state)
                     qm[k] -= FD_H;
                     fk_point(&arm, qp, seg, ss[si], &xp, &yp);
                     fk_point(&arm, qm, seg, ss[si], &xm, &ym);
-                    assert_close(jx[k], (xp - xm) / (2 * FD_H), 1e-9, "jx");
-                    assert_close(jy[k], (yp - ym) / (2 * FD_H), 1e-9, "jy");
+                    tu_assert_close(jx[k], (xp - xm) / (2 * FD_H), 1e-9, "jx");
+                    tu_assert_close(jy[k], (yp - ym) / (2 * FD_H), 1e-9, "jy");
                     if (k > seg)
                         assert_true(jx[k] == 0.0 && jy[k] == 0.0);
                 }
@@ -686,7 +658,7 @@ static void test_formulation_find(void **state)
     double post[4];
     dva_model_default_posture(4, post);
     assert_true(post[0] == 0.0 && post[2] == 0.0 && post[3] == 0.0);
-    assert_close(post[1], PI / 2, 1e-15, "posture[1]");
+    tu_assert_close(post[1], PI / 2, 1e-15, "posture[1]");
     dva_model_default_posture(1, post);
     assert_true(post[0] == 0.0);
 }

@@ -22,6 +22,8 @@
 #include "dva/problem.h"
 #include "dva/response.h"
 
+#include "testutil.h"
+
 #define SINGLE DVA_SOURCE_ROOT "/tests/data/single-absorber.cfg"
 #define DESIGN DVA_SOURCE_ROOT "/problems/gebai2016-design.cfg"
 
@@ -29,17 +31,6 @@ static void assert_close(double got, double want, double tol)
 {
     if (!(fabs(got - want) <= tol))
         fail_msg("got %.15g, want %.15g (tol %.3g)", got, want, tol);
-}
-
-static dva_problem *load(const char *path)
-{
-    dva_problem *p = malloc(sizeof *p);
-    dva_ctx ctx;
-    assert_non_null(p);
-    dva_ctx_init(&ctx);
-    if (dva_problem_load(path, p, &ctx) != DVA_OK)
-        fail_msg("%s: %s", path, dva_ctx_message(&ctx));
-    return p;
 }
 
 static dva_opt_result *run(const dva_problem *p, int threads)
@@ -129,7 +120,7 @@ static void refine(const dva_problem *p, const grid2 *g, grid2 *fine, int n)
 static void test_matches_fine_grid(void **state)
 {
     (void)state;
-    dva_problem *p = load(SINGLE);
+    dva_problem *p = tu_load_problem(SINGLE);
     assert_int_equal(p->opt.n_var, 2);
     grid2 g0 = {.lo = {p->opt.var[0].min, p->opt.var[1].min},
                 .hi = {p->opt.var[0].max, p->opt.var[1].max}, .n = 400};
@@ -190,7 +181,7 @@ static void test_matches_fine_grid(void **state)
 static void test_best_feasible_reanalysed(void **state)
 {
     (void)state;
-    dva_problem *p = load(DESIGN);
+    dva_problem *p = tu_load_problem(DESIGN);
     p->opt.starts = 8;
     dva_opt_result *r = run(p, 0);
     assert_true(r->feasible);
@@ -210,10 +201,7 @@ static void test_best_feasible_reanalysed(void **state)
 
     /* write the best design, load it back, analyse it afresh */
     char path[] = "/tmp/dva-test-optimise-XXXXXX";
-    int fd = mkstemp(path);
-    assert_true(fd >= 0);
-    FILE *f = fdopen(fd, "w");
-    assert_non_null(f);
+    FILE *f = tu_temp_file(path);
     assert_int_equal(dva_problem_write(bp, f, &ctx), DVA_OK);
     assert_int_equal(fclose(f), 0);
     if (dva_problem_load(path, q, &ctx) != DVA_OK)
@@ -267,7 +255,7 @@ static void test_best_feasible_reanalysed(void **state)
 static void test_threads_deterministic(void **state)
 {
     (void)state;
-    dva_problem *p = load(DESIGN);
+    dva_problem *p = tu_load_problem(DESIGN);
     dva_opt_result *r1 = run(p, 1);
     for (int t = 2; t <= 3; t++) {
         dva_opt_result *rt = run(p, t);
@@ -320,7 +308,7 @@ static void check_infeasible(const dva_problem *p, const char *name)
 static void test_infeasible_yield(void **state)
 {
     (void)state;
-    dva_problem *p = load(SINGLE);
+    dva_problem *p = tu_load_problem(SINGLE);
     p->opt.limits.has_yield_sf_min = 1;
     p->opt.limits.yield_sf_min = 1e6;
     /* no point of a 40 x 40 grid meets it */
@@ -339,7 +327,7 @@ static void test_infeasible_yield(void **state)
 static void test_infeasible_mass(void **state)
 {
     (void)state;
-    dva_problem *p = load(SINGLE);
+    dva_problem *p = tu_load_problem(SINGLE);
     /* device + copper block + steel beam, none of them a variable here */
     double fixed = 0.052 + 8900.0 * 0.0224 * 0.023 * 0.023
                  + 7800.0 * 0.090 * 0.024 * 0.0003;
@@ -355,7 +343,7 @@ static void test_infeasible_mass(void **state)
 static void test_seed(void **state)
 {
     (void)state;
-    dva_problem *p = load(SINGLE);
+    dva_problem *p = tu_load_problem(SINGLE);
     /* same seed, same run */
     dva_opt_result *a = run(p, 1), *a2 = run(p, 1);
     assert_memory_equal(a->starts, a2->starts, sizeof(dva_start_result) * a->n_starts);
@@ -401,7 +389,7 @@ static void test_seed(void **state)
 static void test_subproblem(void **state)
 {
     (void)state;
-    dva_problem *p = load(DESIGN), *sub = malloc(sizeof *sub);
+    dva_problem *p = tu_load_problem(DESIGN), *sub = malloc(sizeof *sub);
     dva_analysis *an = malloc(sizeof *an);
     assert_true(sub && an);
     assert_int_equal(p->n_abs, 2);
@@ -443,7 +431,7 @@ static void test_subproblem(void **state)
 static void test_added_mass(void **state)
 {
     (void)state;
-    dva_problem *p = load(DESIGN), *q = malloc(sizeof *q);
+    dva_problem *p = tu_load_problem(DESIGN), *q = malloc(sizeof *q);
     assert_non_null(q);
     double blocks = 8900.0 * (0.0224 * 0.023 * 0.023 + 0.024 * 0.020 * 0.020);
     double beams = 7800.0 * (0.090 * 0.024 * 0.0003 + 0.075 * 0.018 * 0.0003);
@@ -465,11 +453,9 @@ static void test_added_mass(void **state)
 /* Worst reduction over the band, by brute force with dva_eval_solve. */
 static double band_brute(const dva_problem *p, const dva_system *sys)
 {
+    dva_eval *ev = tu_make_eval(sys);
     dva_ctx ctx;
     dva_ctx_init(&ctx);
-    dva_eval *ev = dva_eval_create(sys, &ctx);
-    if (!ev)
-        fail_msg("dva_eval_create: %s", dva_ctx_message(&ctx));
     int j = p->opt.joint, n = p->opt.band_points;
     double hw = p->opt.band_half_width_hz, worst = INFINITY;
     for (int k = 0; k < sys->exc.n_freq; k++)
@@ -486,7 +472,7 @@ static double band_brute(const dva_problem *p, const dva_system *sys)
 
 static void check_band(const char *path)
 {
-    dva_problem *p = load(path);
+    dva_problem *p = tu_load_problem(path);
     dva_system *sys = malloc(sizeof *sys);
     dva_analysis *an = malloc(sizeof *an);
     dva_ctx ctx;

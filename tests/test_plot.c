@@ -6,14 +6,14 @@
 #include <setjmp.h>
 #include <cmocka.h>
 
-#include <dirent.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <unistd.h>
 
 #include "dva/plot.h"
+
+#include "testutil.h"
 
 /* A fresh temporary directory per test (state). */
 static int make_dir(void **state)
@@ -27,20 +27,10 @@ static int make_dir(void **state)
     return 0;
 }
 
-/* Remove the files the tests write, then the directory. */
+/* Remove the directory and the files the tests wrote in it. */
 static int remove_dir(void **state)
 {
-    static const char *const names[] = {
-        "frf.csv", "frf.gp", "frf.svg", "frf.png", "pareto.csv", "pareto.gp",
-        "pareto.svg", "pareto.png", "sweep.csv", "sweep.gp", "sweep.svg",
-        "sweep.png", "bad.gp", "bad.svg", "none.csv", "none.gp", "none.svg",
-        "none.png"};
-    char path[4096];
-    for (size_t i = 0; i < sizeof names / sizeof *names; i++) {
-        snprintf(path, sizeof path, "%s/%s", (char *)*state, names[i]);
-        remove(path);
-    }
-    rmdir(*state);
+    tu_remove_tree(*state);
     free(*state);
     return 0;
 }
@@ -58,42 +48,6 @@ static void write_text(const char *path, const char *text)
     assert_int_equal(fclose(f), 0);
 }
 
-/* The whole file, NUL-terminated (caller frees). */
-static char *slurp(const char *path, long *size)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        fail_msg("%s: missing", path);
-    fseek(f, 0, SEEK_END);
-    long n = ftell(f);
-    rewind(f);
-    char *buf = malloc((size_t)n + 1);
-    assert_non_null(buf);
-    assert_int_equal(fread(buf, 1, (size_t)n, f), (size_t)n);
-    buf[n] = '\0';
-    fclose(f);
-    if (size)
-        *size = n;
-    return buf;
-}
-
-static void assert_contains(const char *text, const char *want)
-{
-    if (!strstr(text, want))
-        fail_msg("expected \"%s\" in the script", want);
-}
-
-/* gnuplot draws into "*.tmp.PID" names: none may be left behind. */
-static void assert_no_temporaries(const char *dir)
-{
-    DIR *d = opendir(dir);
-    assert_non_null(d);
-    for (struct dirent *e; (e = readdir(d));)
-        if (strstr(e->d_name, ".tmp."))
-            fail_msg("%s: temporary file %s left behind", dir, e->d_name);
-    closedir(d);
-}
-
 /* When gnuplot drew the plot: both images there, an SVG and a PNG. */
 static void assert_rendered(const dva_plot_files *f)
 {
@@ -103,11 +57,11 @@ static void assert_rendered(const dva_plot_files *f)
     }
     assert_int_equal(f->rendered, 1);
     long n = 0;
-    char *svg = slurp(f->svg, &n);
+    char *svg = tu_read_file(f->svg, &n);
     assert_true(n > 0);
     assert_true(strncmp(svg, "<?xml", 5) == 0 || strstr(svg, "<svg"));
     free(svg);
-    char *png = slurp(f->png, &n);
+    char *png = tu_read_file(f->png, &n);
     assert_true(n > 8);
     assert_memory_equal(png, "\x89PNG", 4);
     free(png);
@@ -145,25 +99,25 @@ static void test_frf(void **state)
     char want[4096];
     join(want, *state, "frf.gp");
     assert_string_equal(f.script, want);
-    char *gp = slurp(f.script, NULL);
-    assert_contains(gp, "data = 'frf.csv'");
-    assert_contains(gp, "'frequency_hz':'shoulder_arm_deg'");
-    assert_contains(gp, "'frequency_hz':'elbow_controlled_deg'");
-    assert_contains(gp, "'frequency_hz':'a1_deg'");
-    assert_contains(gp, "band_lo = 3");
-    assert_contains(gp, "band_hi = 7");
-    assert_contains(gp, "rect from band_lo, graph 0 to band_hi, graph 1");
-    assert_contains(gp, "tremor band 3-7 Hz");
-    assert_contains(gp, "title 'arm alone'");
-    assert_contains(gp, "title 'with absorbers'");
-    assert_contains(gp, "set logscale y");
-    assert_contains(gp, "multiplot layout 3,1 title 'test''s frf'");
+    char *gp = tu_read_file(f.script, NULL);
+    tu_assert_contains(gp, "data = 'frf.csv'");
+    tu_assert_contains(gp, "'frequency_hz':'shoulder_arm_deg'");
+    tu_assert_contains(gp, "'frequency_hz':'elbow_controlled_deg'");
+    tu_assert_contains(gp, "'frequency_hz':'a1_deg'");
+    tu_assert_contains(gp, "band_lo = 3");
+    tu_assert_contains(gp, "band_hi = 7");
+    tu_assert_contains(gp, "rect from band_lo, graph 0 to band_hi, graph 1");
+    tu_assert_contains(gp, "tremor band 3-7 Hz");
+    tu_assert_contains(gp, "title 'arm alone'");
+    tu_assert_contains(gp, "title 'with absorbers'");
+    tu_assert_contains(gp, "set logscale y");
+    tu_assert_contains(gp, "multiplot layout 3,1 title 'test''s frf'");
     /* final names unless dva passes a suffix (`gnuplot frf.gp` by hand) */
-    assert_contains(gp, "if (!exists('suffix')) suffix = ''");
-    assert_contains(gp, "set output out.'.'.fmt.suffix");
+    tu_assert_contains(gp, "if (!exists('suffix')) suffix = ''");
+    tu_assert_contains(gp, "set output out.'.'.fmt.suffix");
     free(gp);
     assert_rendered(&f);
-    assert_no_temporaries(*state);
+    tu_assert_no_temporaries(*state);
 }
 
 static void test_frf_missing_column(void **state)
@@ -205,17 +159,17 @@ static void test_pareto(void **state)
     if (dva_plot_pareto(csv, "fatigue safety factor, minimum",
                         "tremor reduction (%)", &f, &ctx))
         fail_msg("%s", ctx.msg);
-    char *gp = slurp(f.script, NULL);
-    assert_contains(gp, "strcol('status') eq 'optimal'");
-    assert_contains(gp, "column('non_dominated') == 1");
-    assert_contains(gp, "column('knee') == 1");
-    assert_contains(gp, "'level':'objective'");
-    assert_contains(gp, "with labels");
-    assert_contains(gp, "set xlabel 'fatigue safety factor, minimum'");
+    char *gp = tu_read_file(f.script, NULL);
+    tu_assert_contains(gp, "strcol('status') eq 'optimal'");
+    tu_assert_contains(gp, "column('non_dominated') == 1");
+    tu_assert_contains(gp, "column('knee') == 1");
+    tu_assert_contains(gp, "'level':'objective'");
+    tu_assert_contains(gp, "with labels");
+    tu_assert_contains(gp, "set xlabel 'fatigue safety factor, minimum'");
     assert_null(strstr(gp, "no optimal level"));
     free(gp);
     assert_rendered(&f);
-    assert_no_temporaries(*state);
+    tu_assert_no_temporaries(*state);
 }
 
 /* No optimal row: still a plot (empty axes), not a gnuplot error. */
@@ -230,11 +184,11 @@ static void test_pareto_no_optimal(void **state)
     dva_ctx_init(&ctx);
     if (dva_plot_pareto(csv, NULL, NULL, &f, &ctx))
         fail_msg("%s", ctx.msg);
-    char *gp = slurp(f.script, NULL);
-    assert_contains(gp, "no optimal level");
+    char *gp = tu_read_file(f.script, NULL);
+    tu_assert_contains(gp, "no optimal level");
     free(gp);
     assert_rendered(&f);
-    assert_no_temporaries(*state);
+    tu_assert_no_temporaries(*state);
 }
 
 static void test_pareto_missing_column(void **state)
@@ -274,17 +228,17 @@ static void test_sweep(void **state)
     dva_ctx_init(&ctx);
     if (dva_plot_sweep(csv, "mass_kg", 2, ys, "mass sweep", &f, &ctx))
         fail_msg("%s", ctx.msg);
-    char *gp = slurp(f.script, NULL);
-    assert_contains(gp, "data using 'mass_kg':'reduction_pct'");
-    assert_contains(gp, "data using 'mass_kg':'angle_deg'");
-    assert_contains(gp, "STATS_max > 100 * STATS_min");
-    assert_contains(gp, "set logscale x");
+    char *gp = tu_read_file(f.script, NULL);
+    tu_assert_contains(gp, "data using 'mass_kg':'reduction_pct'");
+    tu_assert_contains(gp, "data using 'mass_kg':'angle_deg'");
+    tu_assert_contains(gp, "STATS_max > 100 * STATS_min");
+    tu_assert_contains(gp, "set logscale x");
     free(gp);
     assert_rendered(&f);
-    assert_no_temporaries(*state);
+    tu_assert_no_temporaries(*state);
     /* the log x decision is gnuplot's: its svg has a 0.01 tick */
     if (f.rendered) {
-        char *svg = slurp(f.svg, NULL);
+        char *svg = tu_read_file(f.svg, NULL);
         assert_non_null(strstr(svg, "<text> 0.01</text>"));
         free(svg);
     }
@@ -310,14 +264,14 @@ static void test_render_missing_data(void **state)
     assert_int_equal(dva_plot_frf(csv, 2, joints, 0, NULL, NULL, &f, &ctx),
                      DVA_OK);
     long n_svg, n_png, n;
-    char *svg = slurp(f.svg, &n_svg), *png = slurp(f.png, &n_png);
+    char *svg = tu_read_file(f.svg, &n_svg), *png = tu_read_file(f.png, &n_png);
     assert_int_equal(remove(csv), 0);
     int rendered = 1;
     assert_int_equal(dva_plot_render(f.script, &rendered, &ctx), DVA_EIO);
     assert_int_equal(rendered, 0);
     assert_non_null(strstr(ctx.msg, "frf.csv"));
-    assert_no_temporaries(*state);
-    char *svg2 = slurp(f.svg, &n), *png2 = slurp(f.png, NULL);
+    tu_assert_no_temporaries(*state);
+    char *svg2 = tu_read_file(f.svg, &n), *png2 = tu_read_file(f.png, NULL);
     assert_int_equal(n, n_svg);
     assert_string_equal(svg2, svg);
     assert_memory_equal(png2, png, (size_t)n_png);
@@ -338,7 +292,7 @@ static void test_render_bad_script(void **state)
     dva_ctx_init(&ctx);
     assert_int_equal(dva_plot_render(gp, NULL, &ctx), DVA_EIO);
     assert_non_null(strstr(ctx.msg, "bad.gp"));
-    assert_no_temporaries(*state);
+    tu_assert_no_temporaries(*state);
 }
 
 /* Without gnuplot on PATH: the script, no images, no error, the note. */
@@ -390,8 +344,8 @@ static void test_paths(void **state)
     char want[4096];
     join(want, *state, "sweep.data.gp");
     assert_string_equal(f.script, want);
-    char *gp = slurp(f.script, NULL);
-    assert_contains(gp, "out = 'sweep.data'");
+    char *gp = tu_read_file(f.script, NULL);
+    tu_assert_contains(gp, "out = 'sweep.data'");
     free(gp);
     join(want, *state, "sweep.data.svg");
     assert_string_equal(f.svg, want);

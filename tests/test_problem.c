@@ -24,6 +24,8 @@
 
 #include "dva/problem.h"
 
+#include "testutil.h"
+
 #ifndef DVA_SOURCE_ROOT
 #define DVA_SOURCE_ROOT "."
 #endif
@@ -1091,45 +1093,14 @@ static void test_syntax_error_text(void **state)
     free(text);
 }
 
-static void test_syntax_error_file(void **state)
+/* PEND with one edit, written to a file and loaded: the message starts
+ * "PATH:LINE: want", LINE where the edit's text stands. */
+static void check_file_error(edit ed, const char *want)
 {
-    (void)state;
     char path[] = "/tmp/dva-test-problem-XXXXXX";
-    int fd = mkstemp(path);
-    assert_true(fd >= 0);
-    FILE *f = fdopen(fd, "w");
-    assert_non_null(f);
-    char *text = apply_edits(PEND, (edit[MAX_EDITS]){
-        {"com = 0.13379; }", "com = 0.13379 } }"}});
-    int line = line_of(text, "com = 0.13379 } }", 0);
-    fputs(text, f);
-    fclose(f);
-    dva_ctx ctx;
-    dva_ctx_init(&ctx);
-    dva_status st = dva_problem_load(path, &prob, &ctx);
-    unlink(path);
-    free(text);
-    char prefix[128];
-    snprintf(prefix, sizeof prefix, "%s:%d: syntax error", path, line);
-    if (strncmp(dva_ctx_message(&ctx), prefix, strlen(prefix)) != 0)
-        print_message("message: %s (want prefix %s)\n", dva_ctx_message(&ctx),
-                      prefix);
-    assert_int_equal(st, DVA_EINPUT);
-    assert_true(strncmp(dva_ctx_message(&ctx), prefix, strlen(prefix)) == 0);
-}
-
-/* A semantic error in a loaded file names that file. */
-static void test_semantic_error_file(void **state)
-{
-    (void)state;
-    char path[] = "/tmp/dva-test-problem-XXXXXX";
-    int fd = mkstemp(path);
-    assert_true(fd >= 0);
-    FILE *f = fdopen(fd, "w");
-    assert_non_null(f);
-    char *text = apply_edits(PEND, (edit[MAX_EDITS]){
-        {"mass = 0.105239", "mass = -0.5"}});
-    int line = line_of(text, "mass = -0.5", 0);
+    FILE *f = tu_temp_file(path);
+    char *text = apply_edits(PEND, (edit[MAX_EDITS]){ed});
+    int line = line_of(text, ed.to, 0);
     fputs(text, f);
     fclose(f);
     dva_ctx ctx;
@@ -1138,13 +1109,27 @@ static void test_semantic_error_file(void **state)
     unlink(path);
     free(text);
     char prefix[160];
-    snprintf(prefix, sizeof prefix, "%s:%d: absorbers[0].pendulum.mass: "
-             "expected", path, line);
+    snprintf(prefix, sizeof prefix, "%s:%d: %s", path, line, want);
     if (strncmp(dva_ctx_message(&ctx), prefix, strlen(prefix)) != 0)
         print_message("message: %s (want prefix %s)\n", dva_ctx_message(&ctx),
                       prefix);
     assert_int_equal(st, DVA_EINPUT);
     assert_true(strncmp(dva_ctx_message(&ctx), prefix, strlen(prefix)) == 0);
+}
+
+static void test_syntax_error_file(void **state)
+{
+    (void)state;
+    check_file_error((edit){"com = 0.13379; }", "com = 0.13379 } }"},
+                     "syntax error");
+}
+
+/* A semantic error in a loaded file names that file. */
+static void test_semantic_error_file(void **state)
+{
+    (void)state;
+    check_file_error((edit){"mass = 0.105239", "mass = -0.5"},
+                     "absorbers[0].pendulum.mass: expected");
 }
 
 static void test_missing_file(void **state)

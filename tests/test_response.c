@@ -23,6 +23,8 @@
 #include "dva/problem.h"
 #include "dva/response.h"
 
+#include "testutil.h"
+
 #define PI 3.14159265358979323846
 #define DUAL DVA_SOURCE_ROOT "/problems/gebai2016-dual.cfg"
 
@@ -53,13 +55,6 @@ void free(void *p)
     __libc_free(p);
 }
 
-static void assert_close(double got, double want, double tol, const char *what)
-{
-    if (!(fabs(got - want) <= tol))
-        fail_msg("%s: got %.15g, want %.15g (diff %.3g, tol %.3g)", what, got,
-                 want, got - want, tol);
-}
-
 static void assert_cclose(double complex got, double complex want, double rel,
                           const char *what)
 {
@@ -70,49 +65,6 @@ static void assert_cclose(double complex got, double complex want, double rel,
                  cimag(want), cabs(got - want), tol);
 }
 
-static dva_problem *load_problem(const char *path)
-{
-    dva_problem *p = malloc(sizeof *p);
-    assert_non_null(p);
-    dva_ctx ctx;
-    dva_ctx_init(&ctx);
-    if (dva_problem_load(path, p, &ctx) != DVA_OK)
-        fail_msg("loading %s: %s", path, dva_ctx_message(&ctx));
-    return p;
-}
-
-static dva_problem *parse_problem(const char *text)
-{
-    dva_problem *p = malloc(sizeof *p);
-    assert_non_null(p);
-    dva_ctx ctx;
-    dva_ctx_init(&ctx);
-    if (dva_problem_parse(text, "inline.cfg", p, &ctx) != DVA_OK)
-        fail_msg("parsing: %s", dva_ctx_message(&ctx));
-    return p;
-}
-
-static dva_system *problem_system(const dva_problem *p)
-{
-    dva_system *s = malloc(sizeof *s);
-    assert_non_null(s);
-    dva_ctx ctx;
-    dva_ctx_init(&ctx);
-    if (dva_problem_system(p, s, &ctx) != DVA_OK)
-        fail_msg("system: %s", dva_ctx_message(&ctx));
-    return s;
-}
-
-static dva_eval *make_eval(const dva_system *s)
-{
-    dva_ctx ctx;
-    dva_ctx_init(&ctx);
-    dva_eval *ev = dva_eval_create(s, &ctx);
-    if (!ev)
-        fail_msg("dva_eval_create: %s", dva_ctx_message(&ctx));
-    return ev;
-}
-
 static void run_eval(dva_eval *ev, dva_response *r)
 {
     dva_ctx ctx;
@@ -121,24 +73,13 @@ static void run_eval(dva_eval *ev, dva_response *r)
         fail_msg("dva_eval_run: %s", dva_ctx_message(&ctx));
 }
 
-static dva_analysis *analyse(const dva_problem *p)
-{
-    dva_analysis *a = malloc(sizeof *a);
-    assert_non_null(a);
-    dva_ctx ctx;
-    dva_ctx_init(&ctx);
-    if (dva_analysis_run(p, a, &ctx) != DVA_OK)
-        fail_msg("dva_analysis_run: %s", dva_ctx_message(&ctx));
-    return a;
-}
-
 /* ---- 1, 2: Tables 5 and 7 -------------------------------------------- */
 
 static void test_table5_dual_reduction(void **state)
 {
     (void)state;
-    dva_problem *p = load_problem(DUAL);
-    dva_analysis *a = analyse(p);
+    dva_problem *p = tu_load_problem(DUAL);
+    dva_analysis *a = tu_analyse(p);
     /* paper ranges, +- 1.5 points */
     const double lo[3] = {98.3, 97.0, 97.4}, hi[3] = {99.5, 97.3, 97.5};
     const char *joint[3] = {"shoulder", "elbow", "wrist"};
@@ -155,13 +96,13 @@ static void test_table5_dual_reduction(void **state)
 static void test_table7_dual_angles(void **state)
 {
     (void)state;
-    dva_problem *p = load_problem(DUAL);
-    dva_analysis *a = analyse(p);
+    dva_problem *p = tu_load_problem(DUAL);
+    dva_analysis *a = tu_analyse(p);
     const double deg = 180.0 / PI;
-    assert_close(a->abs[0].angle_envmin * deg, 49.43, 1.5, "absorber 1 min");
-    assert_close(a->abs[0].angle_peak * deg, 49.96, 1.5, "absorber 1 max");
-    assert_close(a->abs[1].angle_envmin * deg, 43.00, 1.5, "absorber 2 min");
-    assert_close(a->abs[1].angle_peak * deg, 43.53, 1.5, "absorber 2 max");
+    tu_assert_close(a->abs[0].angle_envmin * deg, 49.43, 1.5, "absorber 1 min");
+    tu_assert_close(a->abs[0].angle_peak * deg, 49.96, 1.5, "absorber 1 max");
+    tu_assert_close(a->abs[1].angle_envmin * deg, 43.00, 1.5, "absorber 2 min");
+    tu_assert_close(a->abs[1].angle_peak * deg, 43.53, 1.5, "absorber 2 max");
     /* the analysis's figures are the response's absorber DOFs */
     assert_true(a->abs[0].angle_peak == a->resp.peak[3]);
     assert_true(a->abs[1].angle_envmin == a->resp.envmin[4]);
@@ -241,7 +182,7 @@ static void test_one_segment_closed_form(void **state)
     (void)state;
     dva_system *s = malloc(sizeof *s);
     one_segment_system(s);
-    dva_eval *ev = make_eval(s);
+    dva_eval *ev = tu_make_eval(s);
     double J0 = S_Ic + S_m * S_c * S_c;
     double w_arm = sqrt(S_k1 / J0);                        /* arm alone */
     double w_abs = sqrt(S_ka / (S_ma * S_a * S_a + S_Ia)); /* absorber */
@@ -275,7 +216,7 @@ static void test_eval_system_in_place_change(void **state)
     (void)state;
     dva_system *s = malloc(sizeof *s);
     one_segment_system(s);
-    dva_eval *ev = make_eval(s);
+    dva_eval *ev = tu_make_eval(s);
     dva_system *es = dva_eval_system(ev);
     assert_non_null(es);
     es->pend[0].stiffness = 2 * S_ka;
@@ -305,27 +246,27 @@ static void test_summary_definitions(void **state)
     double pk, em, rms;
     const double a2[2] = {3.0, 1.0};
     dva_response_summary(a2, 2, &pk, &em, &rms);
-    assert_close(pk, 4.0, 1e-15, "peak 2");
-    assert_close(em, 2.0, 1e-15, "envmin 2");
-    assert_close(rms, sqrt(5.0), 1e-15, "rms 2");
+    tu_assert_close(pk, 4.0, 1e-15, "peak 2");
+    tu_assert_close(em, 2.0, 1e-15, "envmin 2");
+    tu_assert_close(rms, sqrt(5.0), 1e-15, "rms 2");
     const double a3[3] = {1.0, 2.0, 4.0};      /* 2 max - sum = 1 */
     dva_response_summary(a3, 3, &pk, &em, &rms);
-    assert_close(pk, 7.0, 1e-15, "peak 3");
-    assert_close(em, 1.0, 1e-15, "envmin 3");
-    assert_close(rms, sqrt(21.0 / 2), 1e-15, "rms 3");
+    tu_assert_close(pk, 7.0, 1e-15, "peak 3");
+    tu_assert_close(em, 1.0, 1e-15, "envmin 3");
+    tu_assert_close(rms, sqrt(21.0 / 2), 1e-15, "rms 3");
     const double b3[3] = {2.0, 2.0, 3.0};      /* 2 max - sum = -1 -> 0 */
     dva_response_summary(b3, 3, &pk, &em, &rms);
-    assert_close(pk, 7.0, 1e-15, "peak 3b");
-    assert_close(em, 0.0, 0.0, "envmin 3b");
-    assert_close(rms, sqrt(17.0 / 2), 1e-15, "rms 3b");
+    tu_assert_close(pk, 7.0, 1e-15, "peak 3b");
+    tu_assert_close(em, 0.0, 0.0, "envmin 3b");
+    tu_assert_close(rms, sqrt(17.0 / 2), 1e-15, "rms 3b");
     const double a1[1] = {2.5};
     dva_response_summary(a1, 1, &pk, &em, &rms);
-    assert_close(pk, 2.5, 0, "peak 1");
-    assert_close(em, 2.5, 0, "envmin 1");
-    assert_close(rms, 2.5 / sqrt(2.0), 1e-14, "rms 1");
+    tu_assert_close(pk, 2.5, 0, "peak 1");
+    tu_assert_close(em, 2.5, 0, "envmin 1");
+    tu_assert_close(rms, 2.5 / sqrt(2.0), 1e-14, "rms 1");
     const double eq[2] = {1.5, 1.5};
     dva_response_summary(eq, 2, &pk, &em, &rms);
-    assert_close(em, 0.0, 0, "envmin equal");
+    tu_assert_close(em, 0.0, 0, "envmin equal");
 }
 
 /* Two incommensurate harmonics on the one-segment system: dva_eval_run's
@@ -341,7 +282,7 @@ static void test_two_harmonics_time_domain(void **state)
     s->exc.omega[1] = w2;
     s->exc.force[0][0] = 1.0;
     s->exc.force[1][0] = 0.6 * cexp(I * 1.1);
-    dva_eval *ev = make_eval(s);
+    dva_eval *ev = tu_make_eval(s);
     dva_response *r = malloc(sizeof *r);
     run_eval(ev, r);
     assert_int_equal(r->n_arm, 1);
@@ -353,16 +294,16 @@ static void test_two_harmonics_time_domain(void **state)
     closed_form(w2, s->exc.force[1][0], &X[1][0], &X[1][1], &X0[1]);
     for (int j = 0; j < 2; j++) {
         double A1 = cabs(X[0][j]), A2 = cabs(X[1][j]);
-        assert_close(r->peak[j], A1 + A2, 1e-10 * (A1 + A2), "peak");
-        assert_close(r->envmin[j], fabs(A1 - A2), 1e-10 * (A1 + A2), "envmin");
-        assert_close(r->rms[j], sqrt((A1 * A1 + A2 * A2) / 2),
-                     1e-10 * (A1 + A2), "rms");
+        tu_assert_close(r->peak[j], A1 + A2, 1e-10 * (A1 + A2), "peak");
+        tu_assert_close(r->envmin[j], fabs(A1 - A2), 1e-10 * (A1 + A2), "envmin");
+        tu_assert_close(r->rms[j], sqrt((A1 * A1 + A2 * A2) / 2),
+                        1e-10 * (A1 + A2), "rms");
     }
     double B1 = cabs(X0[0]), B2 = cabs(X0[1]);
-    assert_close(r->peak0[0], B1 + B2, 1e-10 * (B1 + B2), "peak0");
-    assert_close(r->envmin0[0], fabs(B1 - B2), 1e-10 * (B1 + B2), "envmin0");
-    assert_close(r->rms0[0], sqrt((B1 * B1 + B2 * B2) / 2), 1e-10 * (B1 + B2),
-                 "rms0");
+    tu_assert_close(r->peak0[0], B1 + B2, 1e-10 * (B1 + B2), "peak0");
+    tu_assert_close(r->envmin0[0], fabs(B1 - B2), 1e-10 * (B1 + B2), "envmin0");
+    tu_assert_close(r->rms0[0], sqrt((B1 * B1 + B2 * B2) / 2), 1e-10 * (B1 + B2),
+                    "rms0");
 
     /* brute force: x(t) = Re(X1 e^{j w1 t}) + Re(X2 e^{j w2 t}) */
     for (int j = 0; j < 2; j++) {
@@ -378,10 +319,10 @@ static void test_two_harmonics_time_domain(void **state)
             envlo = fmin(envlo, cabs(z)); /* analytic-signal envelope */
         }
         double pk = r->peak[j];
-        assert_close(sqrt(sum2 / n), r->rms[j], 2e-3 * r->rms[j], "rms(t)");
+        tu_assert_close(sqrt(sum2 / n), r->rms[j], 2e-3 * r->rms[j], "rms(t)");
         assert_true(xmax <= pk * (1 + 1e-12));
-        assert_close(xmax, pk, 2e-3 * pk, "max|x(t)|");
-        assert_close(envlo, r->envmin[j], 2e-3 * pk, "min envelope(t)");
+        tu_assert_close(xmax, pk, 2e-3 * pk, "max|x(t)|");
+        tu_assert_close(envlo, r->envmin[j], 2e-3 * pk, "min envelope(t)");
     }
     free(r);
     dva_eval_destroy(ev);
@@ -485,16 +426,16 @@ static void paper_response(int n, double w, const double complex *F,
 static void test_dual_against_second_solver(void **state)
 {
     (void)state;
-    dva_problem *p = load_problem(DUAL);
-    dva_analysis *a = analyse(p);
+    dva_problem *p = tu_load_problem(DUAL);
+    dva_analysis *a = tu_analyse(p);
     const dva_response *r = &a->resp;
     assert_int_equal(r->n_arm, 3);
     assert_int_equal(r->n_dof, 5);
     assert_int_equal(r->n_freq, 2);
     /* eq. (27): 1 N m at shoulder and elbow at each of eq. (20)'s first two
      * frequencies */
-    assert_close(a->exc_hz[0], 3.564, 0.001, "exc 1");
-    assert_close(a->exc_hz[1], 5.296, 0.001, "exc 2");
+    tu_assert_close(a->exc_hz[0], 3.564, 0.001, "exc 1");
+    tu_assert_close(a->exc_hz[1], 5.296, 0.001, "exc 2");
     for (int k = 0; k < 2; k++) {
         assert_cclose(a->sys.exc.force[k][0], 1.0, 1e-15, "F shoulder");
         assert_cclose(a->sys.exc.force[k][1], 1.0, 1e-15, "F elbow");
@@ -517,15 +458,15 @@ static void test_dual_against_second_solver(void **state)
         }
     }
     for (int j = 0; j < 5; j++)
-        assert_close(r->peak[j], pk[j], 1e-9 * pk[j], "peak");
+        tu_assert_close(r->peak[j], pk[j], 1e-9 * pk[j], "peak");
     for (int j = 0; j < 3; j++) {
-        assert_close(r->peak0[j], pk0[j], 1e-9 * pk0[j], "peak0");
+        tu_assert_close(r->peak0[j], pk0[j], 1e-9 * pk0[j], "peak0");
         double red = 100.0 * (pk0[j] - pk[j]) / pk0[j];
-        assert_close(r->reduction[j], red, 1e-7, "reduction (second solver)");
+        tu_assert_close(r->reduction[j], red, 1e-7, "reduction (second solver)");
         /* eq. (39) from the response's own peaks */
-        assert_close(r->reduction[j],
-                     100.0 * (r->peak0[j] - r->peak[j]) / r->peak0[j], 1e-12,
-                     "reduction identity");
+        tu_assert_close(r->reduction[j],
+                        100.0 * (r->peak0[j] - r->peak[j]) / r->peak0[j], 1e-12,
+                        "reduction identity");
     }
     free(a);
     free(p);
@@ -534,18 +475,18 @@ static void test_dual_against_second_solver(void **state)
 static void test_no_absorbers_no_reduction(void **state)
 {
     (void)state;
-    dva_problem *p = load_problem(DUAL);
-    dva_system *s = problem_system(p);
+    dva_problem *p = tu_load_problem(DUAL);
+    dva_system *s = tu_problem_system(p);
     s->n_abs = 0; /* device still "present": it comes only with absorbers */
-    dva_eval *ev = make_eval(s);
+    dva_eval *ev = tu_make_eval(s);
     dva_response *r = malloc(sizeof *r);
     run_eval(ev, r);
     assert_int_equal(r->n_dof, 3);
     for (int j = 0; j < 3; j++) {
-        assert_close(r->peak[j], r->peak0[j], 1e-12 * r->peak0[j], "peak");
-        assert_close(r->envmin[j], r->envmin0[j], 1e-12 * r->peak0[j], "envmin");
-        assert_close(r->rms[j], r->rms0[j], 1e-12 * r->peak0[j], "rms");
-        assert_close(r->reduction[j], 0.0, 1e-9, "reduction");
+        tu_assert_close(r->peak[j], r->peak0[j], 1e-12 * r->peak0[j], "peak");
+        tu_assert_close(r->envmin[j], r->envmin0[j], 1e-12 * r->peak0[j], "envmin");
+        tu_assert_close(r->rms[j], r->rms0[j], 1e-12 * r->peak0[j], "rms");
+        tu_assert_close(r->reduction[j], 0.0, 1e-9, "reduction");
         for (int k = 0; k < r->n_freq; k++)
             assert_cclose(r->X[k][j], r->X0[k][j], 1e-12, "X = X0");
     }
@@ -562,21 +503,7 @@ static char *problem_text(const char *excitation, const char *absorbers)
     static char buf[8192];
     int n = snprintf(buf, sizeof buf,
         "name = \"inline\";\n"
-        "arm = {\n"
-        "  formulation = \"gebai2016\";\n"
-        "  posture_deg = [0.0, 90.0, 0.0];\n"
-        "  segments = (\n"
-        "    { name = \"upper_arm\"; joint = \"shoulder\"; mass = 2.070; inertia = 0.0228; length = 0.34280; com = 0.14946; },\n"
-        "    { name = \"forearm\";   joint = \"elbow\";    mass = 1.160; inertia = 0.0082; length = 0.31113; com = 0.13379; },\n"
-        "    { name = \"palm\";      joint = \"wrist\";    mass = 0.540; inertia = 0.0012; length = 0.16559; com = 0.08379; }\n"
-        "  );\n"
-        "  muscles = (\n"
-        "    { name = \"shoulder\"; spans = [\"shoulder\"];          stiffness = 180.0; beta = 0.002; },\n"
-        "    { name = \"elbow\";    spans = [\"elbow\"];             stiffness = 70.0;  beta = 0.002; },\n"
-        "    { name = \"biceps\";   spans = [\"shoulder\", \"elbow\"]; stiffness = 40.0;  beta = 0.002; },\n"
-        "    { name = \"wrist\";    spans = [\"wrist\"];             stiffness = 10.0;  beta = 0.001; }\n"
-        "  );\n"
-        "};\n"
+        TU_GEBAI2016_ARM
         "excitation = (\n%s\n);\n"
         "%s",
         excitation, absorbers);
@@ -597,14 +524,14 @@ static const char dual_absorbers[] =
 static void test_inline_matches_file(void **state)
 {
     (void)state;
-    dva_problem *p = parse_problem(problem_text(
+    dva_problem *p = tu_parse_problem(problem_text(
         "{ joint = \"shoulder\"; amplitude = 1.0; frequency = \"mode1\"; },\n"
         "{ joint = \"shoulder\"; amplitude = 1.0; frequency = \"mode2\"; },\n"
         "{ joint = \"elbow\";    amplitude = 1.0; frequency = \"mode1\"; },\n"
         "{ joint = \"elbow\";    amplitude = 1.0; frequency = \"mode2\"; }",
-        dual_absorbers));
-    dva_problem *q = load_problem(DUAL);
-    dva_analysis *a = analyse(p), *b = analyse(q);
+        dual_absorbers), "inline.cfg");
+    dva_problem *q = tu_load_problem(DUAL);
+    dva_analysis *a = tu_analyse(p), *b = tu_analyse(q);
     for (int j = 0; j < 5; j++)
         assert_true(a->resp.peak[j] == b->resp.peak[j]);
     free(a);
@@ -618,16 +545,16 @@ static void test_inline_matches_file(void **state)
 static void test_same_frequency_opposite_phase_cancels(void **state)
 {
     (void)state;
-    dva_problem *p = parse_problem(problem_text(
+    dva_problem *p = tu_parse_problem(problem_text(
         "{ joint = \"elbow\"; amplitude = 1.0; frequency = 4.0; },\n"
         "{ joint = \"elbow\"; amplitude = 1.0; frequency = 4.0; phase_deg = 180.0; }",
-        dual_absorbers));
-    dva_system *s = problem_system(p);
+        dual_absorbers), "inline.cfg");
+    dva_system *s = tu_problem_system(p);
     assert_int_equal(s->exc.n_freq, 1);
-    assert_close(s->exc.omega[0], 2 * PI * 4.0, 1e-12, "omega");
+    tu_assert_close(s->exc.omega[0], 2 * PI * 4.0, 1e-12, "omega");
     /* 1 + e^{j pi} = 0 up to sin(pi) in double */
     assert_true(cabs(s->exc.force[0][1]) < 1e-15);
-    dva_eval *ev = make_eval(s);
+    dva_eval *ev = tu_make_eval(s);
     dva_response *r = malloc(sizeof *r);
     run_eval(ev, r);
     /* a 1 N m moment at 4 Hz moves the joints by ~1e-2 rad; the residual
@@ -645,17 +572,17 @@ static void test_same_frequency_opposite_phase_cancels(void **state)
 static void test_same_frequency_different_joints_superpose(void **state)
 {
     (void)state;
-    dva_problem *p = parse_problem(problem_text(
+    dva_problem *p = tu_parse_problem(problem_text(
         "{ joint = \"shoulder\"; amplitude = 1.0; frequency = 4.2; },\n"
         "{ joint = \"elbow\"; amplitude = 0.7; frequency = 4.2; phase_deg = 30.0; },\n"
         "{ joint = \"wrist\"; amplitude = 0.2; frequency = 6.5; }",
-        dual_absorbers));
-    dva_system *s = problem_system(p);
+        dual_absorbers), "inline.cfg");
+    dva_system *s = tu_problem_system(p);
     assert_int_equal(s->exc.n_freq, 2);
     const double complex Fc[3] = {1.0, 0.7 * cexp(I * PI / 6), 0.0};
     for (int j = 0; j < 3; j++)
         assert_cclose(s->exc.force[0][j], Fc[j], 1e-15, "grouped force");
-    dva_eval *ev = make_eval(s);
+    dva_eval *ev = tu_make_eval(s);
     dva_response *r = malloc(sizeof *r);
     run_eval(ev, r);
     const double complex F1[3] = {1.0, 0, 0},
@@ -679,7 +606,7 @@ static void test_same_frequency_different_joints_superpose(void **state)
         assert_cclose(r->X[0][j], xp[j], 1e-9, "second solver");
         assert_cclose(r->X[1][j], xw[j], 1e-12, "second frequency");
         double A1 = cabs(x1[j] + x2[j]), A2 = cabs(xw[j]);
-        assert_close(r->peak[j], A1 + A2, 1e-12 * (A1 + A2), "peak");
+        tu_assert_close(r->peak[j], A1 + A2, 1e-12 * (A1 + A2), "peak");
     }
     for (int j = 0; j < 3; j++)
         assert_cclose(r->X0[0][j], x01[j] + x02[j], 1e-12, "X0 superposition");
@@ -702,11 +629,11 @@ static void test_eval_run_does_not_allocate(void **state)
     free(sink);
     assert_true(n_alloc > before);
 
-    dva_problem *p = load_problem(DUAL);
-    dva_system *s = problem_system(p);
+    dva_problem *p = tu_load_problem(DUAL);
+    dva_system *s = tu_problem_system(p);
     dva_response *r = malloc(sizeof *r);
     before = n_alloc;
-    dva_eval *ev = make_eval(s);
+    dva_eval *ev = tu_make_eval(s);
     assert_true(n_alloc > before); /* the workspace itself: seen */
     dva_ctx ctx;
     dva_ctx_init(&ctx);
@@ -735,9 +662,9 @@ static void test_eval_run_does_not_allocate(void **state)
 static void test_solver_matches_gsl_lu(void **state)
 {
     (void)state;
-    dva_problem *p = load_problem(DUAL);
-    dva_system *s = problem_system(p);
-    dva_eval *ev = make_eval(s);
+    dva_problem *p = tu_load_problem(DUAL);
+    dva_system *s = tu_problem_system(p);
+    dva_eval *ev = tu_make_eval(s);
     double M[25], K[25], C[25];
     dva_model_assemble(&s->arm, &s->device, s->pend, s->n_abs, M, K, C);
     gsl_matrix_complex *A = gsl_matrix_complex_alloc(5, 5);
@@ -782,29 +709,29 @@ static void test_solver_matches_gsl_lu(void **state)
 static void test_phase_rotates_only(void **state)
 {
     (void)state;
-    dva_problem *p0 = parse_problem(problem_text(
+    dva_problem *p0 = tu_parse_problem(problem_text(
         "{ joint = \"shoulder\"; amplitude = 1.0; frequency = \"mode1\"; }",
-        dual_absorbers));
-    dva_problem *p90 = parse_problem(problem_text(
+        dual_absorbers), "inline.cfg");
+    dva_problem *p90 = tu_parse_problem(problem_text(
         "{ joint = \"shoulder\"; amplitude = 1.0; frequency = \"mode1\"; phase_deg = 90.0; }",
-        dual_absorbers));
-    assert_close(p90->exc[0].phase, PI / 2, 1e-15, "phase rad");
-    dva_analysis *a = analyse(p0), *b = analyse(p90);
+        dual_absorbers), "inline.cfg");
+    tu_assert_close(p90->exc[0].phase, PI / 2, 1e-15, "phase rad");
+    dva_analysis *a = tu_analyse(p0), *b = tu_analyse(p90);
     assert_int_equal(b->resp.n_freq, 1);
     assert_cclose(b->sys.exc.force[0][0], I, 1e-15, "F = j");
     for (int j = 0; j < 5; j++) {
-        assert_close(b->resp.peak[j], a->resp.peak[j], 1e-12 * a->resp.peak[j],
-                     "peak");
-        assert_close(b->resp.rms[j], a->resp.rms[j], 1e-12 * a->resp.peak[j],
-                     "rms");
+        tu_assert_close(b->resp.peak[j], a->resp.peak[j], 1e-12 * a->resp.peak[j],
+                        "peak");
+        tu_assert_close(b->resp.rms[j], a->resp.rms[j], 1e-12 * a->resp.peak[j],
+                        "rms");
         /* linearity: X(j F) = j X(F) */
         assert_cclose(b->resp.X[0][j], I * a->resp.X[0][j], 1e-12, "X");
     }
     for (int j = 0; j < 3; j++) {
-        assert_close(b->resp.peak0[j], a->resp.peak0[j],
-                     1e-12 * a->resp.peak0[j], "peak0");
-        assert_close(b->resp.reduction[j], a->resp.reduction[j], 1e-9,
-                     "reduction");
+        tu_assert_close(b->resp.peak0[j], a->resp.peak0[j],
+                        1e-12 * a->resp.peak0[j], "peak0");
+        tu_assert_close(b->resp.reduction[j], a->resp.reduction[j], 1e-9,
+                        "reduction");
     }
     free(a);
     free(b);

@@ -26,6 +26,8 @@
 #include "dva/problem.h"
 #include "dva/study.h"
 
+#include "testutil.h"
+
 #define DESIGN DVA_SOURCE_ROOT "/problems/gebai2016-design.cfg"
 
 /* Scratch directory of the group (made by setup, removed by teardown). */
@@ -44,23 +46,6 @@ static int teardown(void **state)
     snprintf(path, sizeof path, "%s/pareto.json", scratch);
     unlink(path);
     return rmdir(scratch);
-}
-
-static void assert_close(double got, double want, double rel, const char *what)
-{
-    if (!(fabs(got - want) <= rel * fabs(want)))
-        fail_msg("%s: got %.17g, want %.17g (rel tol %.3g)", what, got, want, rel);
-}
-
-static dva_problem *load(const char *path)
-{
-    dva_problem *p = malloc(sizeof *p);
-    dva_ctx ctx;
-    assert_non_null(p);
-    dva_ctx_init(&ctx);
-    if (dva_problem_load(path, p, &ctx) != DVA_OK)
-        fail_msg("%s: %s", path, dva_ctx_message(&ctx));
-    return p;
 }
 
 /* ---- 1. dva_pareto_mark on hand-made rows ------------------------------ */
@@ -298,21 +283,7 @@ static void test_mark_front_out_of_level_order(void **state)
  * 0.052 (the device). Levels 0.04 and 0.06 are below 0.052 + 0.01. */
 static const char SYNTHETIC[] =
     "name = \"synthetic-mass\";\n"
-    "arm = {\n"
-    "  formulation = \"gebai2016\";\n"
-    "  posture_deg = [0.0, 90.0, 0.0];\n"
-    "  segments = (\n"
-    "    { name = \"upper_arm\"; joint = \"shoulder\"; mass = 2.070; inertia = 0.0228; length = 0.34280; com = 0.14946; },\n"
-    "    { name = \"forearm\";   joint = \"elbow\";    mass = 1.160; inertia = 0.0082; length = 0.31113; com = 0.13379; },\n"
-    "    { name = \"palm\";      joint = \"wrist\";    mass = 0.540; inertia = 0.0012; length = 0.16559; com = 0.08379; }\n"
-    "  );\n"
-    "  muscles = (\n"
-    "    { name = \"shoulder\"; spans = [\"shoulder\"];          stiffness = 180.0; beta = 0.002; },\n"
-    "    { name = \"elbow\";    spans = [\"elbow\"];             stiffness = 70.0;  beta = 0.002; },\n"
-    "    { name = \"biceps\";   spans = [\"shoulder\", \"elbow\"]; stiffness = 40.0;  beta = 0.002; },\n"
-    "    { name = \"wrist\";    spans = [\"wrist\"];             stiffness = 10.0;  beta = 0.001; }\n"
-    "  );\n"
-    "};\n"
+    TU_GEBAI2016_ARM
     "excitation = (\n"
     "  { joint = \"shoulder\"; amplitude = 1.0; frequency = \"mode1\"; },\n"
     "  { joint = \"elbow\";    amplitude = 1.0; frequency = \"mode1\"; }\n"
@@ -330,17 +301,6 @@ static const char SYNTHETIC[] =
     "  seed = 1;\n"
     "};\n"
     "pareto = { constraint = \"max_added_mass\"; from = 0.04; to = 0.14; points = 6; };\n";
-
-static dva_problem *parse_synthetic(void)
-{
-    dva_problem *p = malloc(sizeof *p);
-    dva_ctx ctx;
-    assert_non_null(p);
-    dva_ctx_init(&ctx);
-    if (dva_problem_parse(SYNTHETIC, "synthetic", p, &ctx) != DVA_OK)
-        fail_msg("synthetic problem: %s", dva_ctx_message(&ctx));
-    return p;
-}
 
 /* Objective and the largest constraint value of q at mass x. */
 static double eval_mass(const dva_problem *q, double x, double *cmax)
@@ -389,7 +349,8 @@ static void run_isolated(const dva_problem *p, dva_pareto_row *shared,
 static void test_front_known(void **state)
 {
     (void)state;
-    dva_problem *p = parse_synthetic(), *q = malloc(sizeof *q);
+    dva_problem *p = tu_parse_problem(SYNTHETIC, "synthetic");
+    dva_problem *q = malloc(sizeof *q);
     int n = p->pareto.points;
     assert_non_null(q);
     assert_int_equal(n, 6);
@@ -411,7 +372,7 @@ static void test_front_known(void **state)
     memset(rows, 0, sizeof *rows * n);
     dva_pareto_levels(p, rows);
     for (int k = 0; k < n; k++) {
-        assert_close(rows[k].level, 0.04 + 0.02 * k, 1e-14, "level");
+        tu_assert_rel(rows[k].level, 0.04 + 0.02 * k, 1e-14, "level");
         assert_int_equal(rows[k].status, DVA_ROW_PENDING);
     }
     dva_pareto_options o = {.threads = 1};
@@ -428,7 +389,8 @@ static void test_front_known(void **state)
             eval_mass(q, lo, &cmax);
             assert_true(cmax > 0);
             if (r->status != DVA_ROW_INFEASIBLE)
-                fail_msg("level %g: status %d, want infeasible", level, r->status);
+                fail_msg("level %g: status %d, want infeasible (%s)", level,
+                         r->status, r->message);
             if (!strstr(r->message, "added mass"))
                 fail_msg("level %g: message \"%s\" does not name the mass "
                          "constraint", level, r->message);
@@ -451,13 +413,13 @@ static void test_front_known(void **state)
                 b = m;
         }
         double want = eval_mass(q, a, &cmax);
-        assert_close(a, level - device, 1e-9, "root of the mass constraint");
-        assert_close(r->objective, want, 1e-6, "front objective");
-        assert_close(r->x[0], a, 1e-6, "front mass");
+        tu_assert_rel(a, level - device, 1e-9, "root of the mass constraint");
+        tu_assert_rel(r->objective, want, 1e-6, "front objective");
+        tu_assert_rel(r->x[0], a, 1e-6, "front mass");
         /* it meets its level, and no grid design that does beats it */
         if (!(r->added_mass <= level * (1 + 1e-12)))
             fail_msg("level %g: added mass %.17g over the limit", level, r->added_mass);
-        assert_close(r->added_mass, device + r->x[0], 1e-12, "added mass");
+        tu_assert_rel(r->added_mass, device + r->x[0], 1e-12, "added mass");
         for (int i = 0; i <= 200; i++) {
             double x = lo + (hi - lo) * i / 200.0, f = eval_mass(q, x, &cmax);
             if (cmax <= 0 && f > r->objective * (1 + 1e-6))
@@ -486,7 +448,7 @@ static void test_front_known(void **state)
 
 static dva_problem *small_design(int points)
 {
-    dva_problem *p = load(DESIGN);
+    dva_problem *p = tu_load_problem(DESIGN);
     p->opt.starts = 4;
     p->pareto.points = points;
     return p;
@@ -707,16 +669,16 @@ static void test_sweep_axis(void **state)
     assert_string_equal(ax.keys[0], "absorbers.absorber1.beta");
     assert_int_equal(ax.n, 5);
     assert_int_equal(ax.log, 0);
-    assert_close(ax.from, 0.001, 0, "from");
-    assert_close(ax.to, 0.005, 0, "to");
+    tu_assert_rel(ax.from, 0.001, 0, "from");
+    tu_assert_rel(ax.to, 0.005, 0, "to");
     for (int k = 0; k < 5; k++)
-        assert_close(dva_sweep_value(&ax, k), 0.001 * (k + 1), 1e-15, "linear value");
+        tu_assert_rel(dva_sweep_value(&ax, k), 0.001 * (k + 1), 1e-15, "linear value");
 
     assert_int_equal(dva_sweep_parse_axis("arm.muscles.elbow.stiffness=80:40:3",
                                           &ax, &ctx), 1);
-    assert_close(dva_sweep_value(&ax, 0), 80, 0, "descending axis");
-    assert_close(dva_sweep_value(&ax, 1), 60, 0, "descending axis");
-    assert_close(dva_sweep_value(&ax, 2), 40, 0, "descending axis");
+    tu_assert_rel(dva_sweep_value(&ax, 0), 80, 0, "descending axis");
+    tu_assert_rel(dva_sweep_value(&ax, 1), 60, 0, "descending axis");
+    tu_assert_rel(dva_sweep_value(&ax, 2), 40, 0, "descending axis");
 
     assert_int_equal(dva_sweep_parse_axis("a.beta,b.beta=0.0002:0.02:3:log", &ax,
                                           &ctx), 1);
@@ -725,14 +687,14 @@ static void test_sweep_axis(void **state)
     assert_string_equal(ax.keys[1], "b.beta");
     assert_int_equal(ax.log, 1);
     assert_int_equal(ax.n, 3);
-    assert_close(dva_sweep_value(&ax, 0), 0.0002, 1e-15, "log value 0");
-    assert_close(dva_sweep_value(&ax, 1), 0.002, 1e-15, "log value 1");
-    assert_close(dva_sweep_value(&ax, 2), 0.02, 1e-15, "log value 2");
+    tu_assert_rel(dva_sweep_value(&ax, 0), 0.0002, 1e-15, "log value 0");
+    tu_assert_rel(dva_sweep_value(&ax, 1), 0.002, 1e-15, "log value 1");
+    tu_assert_rel(dva_sweep_value(&ax, 2), 0.02, 1e-15, "log value 2");
 
     /* four decades in 5 points: 1, 10, 100, 1000, 10000 */
     assert_int_equal(dva_sweep_parse_axis("k=1:1e4:5:log", &ax, &ctx), 1);
     for (int k = 0; k < 5; k++)
-        assert_close(dva_sweep_value(&ax, k), pow(10.0, k), 1e-14, "decades");
+        tu_assert_rel(dva_sweep_value(&ax, k), pow(10.0, k), 1e-14, "decades");
 
     assert_int_equal(dva_sweep_parse_axis("a,b,c,d=1:2:2", &ax, &ctx), 1);
     assert_int_equal(ax.n_keys, 4);
