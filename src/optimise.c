@@ -467,7 +467,11 @@ static dva_status search(ws *w, nlopt_algorithm alg, long maxeval, double *u,
 {
     dva_status st = DVA_OK;
     out->nlopt_result = optimise_once(w, alg, maxeval, u, margin, &st, ctx);
-    if (!st && (w->failed || finish_start(w, u, out)))
+    /* after a proposal it could not evaluate, the search ends where it
+     * last stood (SLSQP proposes NaN on some hopeless subproblems) */
+    if (!st && w->failed && w->cache_ok)
+        memcpy(u, w->cx, sizeof(double) * w->n);
+    if (!st && ((w->failed && !w->cache_ok) || finish_start(w, u, out)))
         fail_start(w, u0, out);
     return st;
 }
