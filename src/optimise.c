@@ -5,6 +5,7 @@
 #include <string.h>
 #include <time.h>
 
+#include <gsl/gsl_errno.h>
 #include <gsl/gsl_qrng.h>
 #include <gsl/gsl_rng.h>
 #include <nlopt.h>
@@ -562,14 +563,16 @@ static dva_status make_starts(const dva_problem *p, const dva_opt_options *o,
     double shift[DVA_MAX_VARIABLES], pt[DVA_MAX_VARIABLES];
     for (int i = 0; i < n; i++)
         shift[i] = gsl_rng_uniform(r);
-    for (; k < total; k++) {
-        gsl_qrng_get(q, pt);
+    int gs = GSL_SUCCESS;
+    for (; k < total && gs == GSL_SUCCESS; k++) {
+        gs = gsl_qrng_get(q, pt);
         for (int i = 0; i < n; i++)
             U[k * n + i] = fmod(pt[i] + shift[i], 1.0);
     }
     gsl_qrng_free(q);
     gsl_rng_free(r);
-    return DVA_OK;
+    return gs == GSL_SUCCESS ? DVA_OK
+        : dva_fail(ctx, DVA_ECOMPUTE, "Sobol start points: %s", gsl_strerror(gs));
 }
 
 /* Feasible finals whose objectives agree (SAME_OPTIMUM) are one optimum. */
