@@ -32,7 +32,9 @@ typedef int (*dva_row_fn)(const dva_pareto_row *rows, int n, int done,
 
 typedef struct {
     int threads;       /* 0: OpenMP's default */
-    int max_new_rows;  /* stop after this many new rows (0: no limit) */
+    int max_new_rows;  /* start at most this many new rows (0: no limit);
+                          with several threads, which ones is a matter of
+                          timing, their contents are not */
     dva_row_fn on_row;
     void *arg;
 } dva_pareto_options;
