@@ -167,7 +167,7 @@ static dva_status write_problem(FILE *f, void *arg, dva_ctx *ctx)
 
 static void print_report(const dva_problem *p, const dva_opt_result *r,
                          const dva_problem *bp, const dva_analysis *a,
-                         const double *c)
+                         const double *c, json_t *doc)
 {
     const dva_start_result *b = &r->starts[r->best];
     printf("%s: %s design, objective %.6f %% (%s reduction at %s)\n", p->name,
@@ -209,12 +209,10 @@ static void print_report(const dva_problem *p, const dva_opt_result *r,
                r->optima[k].count > 1 ? "s" : "", r->optima[k].start);
     printf("\n%d starts, %ld evaluations, %.3f s; stop reasons:", r->n_starts,
            r->evaluations, r->seconds);
-    int cnt[32] = {0}; /* nlopt_result codes run from -5 to 6 */
-    for (int s = 0; s < r->n_starts; s++)
-        cnt[(r->starts[s].nlopt_result + 16) & 31]++;
-    for (int k = 0; k < 32; k++)
-        if (cnt[k])
-            printf(" %s %d", nlopt_result_to_string((nlopt_result)(k - 16)), cnt[k]);
+    const char *why;
+    json_t *count;
+    json_object_foreach(json_object_get(doc, "stop_reasons"), why, count)
+        printf(" %s %lld", why, (long long)json_integer_value(count));
     putchar('\n');
 }
 
@@ -276,7 +274,7 @@ int cli_optimize_one(const dva_problem *p, const cli_opt_args *a,
     if (print && a->json)
         rc = dva_report_dump_json(doc, stdout, &ctx) ? cli_fail(&ctx) : CLI_OK;
     else if (print)
-        print_report(p, &r, bp, an, c);
+        print_report(p, &r, bp, an, c, doc);
     if (print && r.feasible)
         cli_note("optimize: written: %s/best.cfg, %s/optimum.json, "
                  "%s/starts.csv", dir, dir, dir);
