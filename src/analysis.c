@@ -35,6 +35,10 @@ static void beam_life(const dva_material *bm, double se,
         return;
     }
     double s_rev = s->sa_pa / (1.0 - s->sm_pa / bm->Sut);
+    if (s_rev <= se) { /* at or below the endurance limit, S-N line or not */
+        r->life_cycles = r->life_hours = INFINITY;
+        return;
+    }
     if (dva_strength_sn_line_from_sut(bm->Sut, se, &sn) == 0
         && dva_strength_cycles_to_failure(&sn, s_rev, &r->life_cycles) == 0)
         dva_strength_life_hours(r->life_cycles, r->dominant_hz, &r->life_hours);

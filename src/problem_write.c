@@ -28,6 +28,19 @@ static void kv_real(FILE *f, const char *key, double v)
     fprintf(f, " %s = %s;", key, buf);
 }
 
+/* Degrees that the parser (deg * M_PI / 180.0) turns back into exactly
+ * rad: the plain conversion, or one of its nearest neighbours. */
+static double exact_degrees(double rad)
+{
+    double d0 = rad * 180.0 / M_PI, d = d0;
+    for (int k = 0; k < 64 && d * M_PI / 180.0 != rad; k++) {
+        d = d0;
+        for (int j = 0; j <= k / 2; j++)
+            d = nextafter(d, k % 2 ? -INFINITY : INFINITY);
+    }
+    return d * M_PI / 180.0 == rad ? d : d0;
+}
+
 /* " key = "v";" with quotes and backslashes escaped. */
 static void kv_str(FILE *f, const char *key, const char *v)
 {
@@ -88,7 +101,7 @@ static void write_arm(FILE *f, const dva_problem *p)
     kv_str(f, "formulation", a->form->name);
     fprintf(f, "\n  posture_deg = [");
     for (int i = 0; i < a->n_segments; i++) {
-        snprintf(buf, sizeof buf, "%.17g", a->posture[i] * 180.0 / M_PI);
+        snprintf(buf, sizeof buf, "%.17g", exact_degrees(a->posture[i]));
         if (!strpbrk(buf, ".eE"))
             strcat(buf, ".0");
         fprintf(f, "%s%s", i ? ", " : "", buf);
@@ -113,7 +126,7 @@ static void write_excitation(FILE *f, const dva_problem *p)
             kv_str(f, "frequency", mode);
         else
             kv_real(f, "frequency", h->freq_hz);
-        kv_real(f, "phase_deg", h->phase * 180.0 / M_PI);
+        kv_real(f, "phase_deg", exact_degrees(h->phase));
         fprintf(f, " }%s\n", i + 1 < p->n_exc ? "," : "");
     }
     fprintf(f, ");\n");
@@ -143,9 +156,7 @@ static void write_materials(FILE *f, const dva_problem *p)
             kv_real(f, "endurance_limit", m->endurance_limit);
         fprintf(f, " }%s\n", i + 1 < p->n_mat ? "," : "");
     }
-    fprintf(f, ");\nfatigue = {");
-    kv_str(f, "method", p->fatigue_method);
-    fprintf(f, " };\n");
+    fprintf(f, ");\n");
 }
 
 static void write_beam_form(FILE *f, const dva_problem *p, const dva_absorber *a)
@@ -206,7 +217,7 @@ static void write_constraints(FILE *f, const dva_limits *L)
     if (L->has_yield_sf_min)
         kv_real(f, "yield_sf_min", L->yield_sf_min);
     if (L->has_max_angle)
-        kv_real(f, "max_angle_deg", L->max_angle * 180.0 / M_PI);
+        kv_real(f, "max_angle_deg", exact_degrees(L->max_angle));
     if (L->has_max_added_mass)
         kv_real(f, "max_added_mass", L->max_added_mass);
     if (L->has_beam_mode_ratio_min)
@@ -269,6 +280,9 @@ dva_status dva_problem_write(const dva_problem *p, FILE *f, dva_ctx *ctx)
         fprintf(f, " };\n");
     }
     write_materials(f, p);
+    fprintf(f, "fatigue = {");
+    kv_str(f, "method", p->fatigue_method);
+    fprintf(f, " };\n");
     write_absorbers(f, p);
     write_optimize(f, p);
     return ferror(f) ? dva_fail(ctx, DVA_EIO, "cannot write the problem file")

@@ -13,8 +13,12 @@ foreach t : test_modules
     dependencies : [libdva_dep, cmocka_dep],
     c_args : ['-DDVA_SOURCE_ROOT="' + meson.project_source_root() + '"',
               '-DDVA_BUILD_ROOT="' + meson.project_build_root() + '"'])
+  # cli runs the dva binary, and plot runs beside it (`meson test cli plot`):
+  # both depend on dva, so that meson test rebuilds it before running them
+  # rather than testing a stale binary.
   test(t, exe, workdir : meson.project_source_root(), timeout : 300,
-    env : ['CMOCKA_MESSAGE_OUTPUT=stdout'])
+    env : ['CMOCKA_MESSAGE_OUTPUT=stdout'],
+    depends : t in ['cli', 'plot'] ? [dva_exe] : [])
 endforeach
 
 # The committed results/ against a fresh run of scripts/results (numbers to

@@ -1,11 +1,12 @@
 /* Unit tests for dva/absorber.h: physical (beam + tip block) absorbers.
  *
  * Every expected value is derived independently of the library: the
- * paper's tables (Gebai et al. 2016, Tables 2-4, eq. 20 and 25, with the
- * known deviations of the project's docs/MODEL.md copied here as numbers),
- * or a closed form evaluated in the test from the Table 2 dimensions and
+ * paper's tables (Gebai et al. 2016, Tables 2-4, eq. 20 and 25), or a
+ * closed form evaluated in the test from the Table 2 dimensions and
  * eq. (24) material constants written out below (eq. 21-23, 3EI/a^3 for
- * Euler-Bernoulli, the inverse of the pendulum frequency formula). */
+ * Euler-Bernoulli, the inverse of the pendulum frequency formula, a
+ * bisection of the test's own eq. 21-23). The docs/MODEL.md figures are
+ * checked only as the rounding of those hand values. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -146,12 +147,34 @@ static dva_status tune(dva_absorber *abs, const dva_material *mats,
     return dva_absorber_tune(abs, mats, key, lo, hi, hz, kind, ctx);
 }
 
-/* The paper's way (eq. 21-23, Dunkerley) gives a3 = 7.70 cm, a5 = 5.28 cm
- * (docs/MODEL.md, known inconsistency 2; the paper prints 7.76 and 5.31). */
+/* The test's own root of dunkerley_gebai_hz(i, a) = hz by bisection on
+ * [lo, hi]: the frequency falls with a there (k_a / (m a^2) =
+ * 6EI / (m a^2 (3L - a)) and a^2 (3L - a) rises for a < 2L). */
+static double bisect_dunkerley_a(int i, double lo, double hi, double hz)
+{
+    double flo = dunkerley_gebai_hz(i, lo) - hz,
+           fhi = dunkerley_gebai_hz(i, hi) - hz;
+    if (!(flo > 0 && fhi < 0))
+        fail_msg("bisection: %g Hz not bracketed by [%g, %g] (%g, %g Hz)", hz,
+                 lo, hi, flo + hz, fhi + hz);
+    for (int it = 0; it < 200 && hi - lo > 1e-16; it++) {
+        double m = 0.5 * (lo + hi);
+        if (dunkerley_gebai_hz(i, m) > hz)
+            lo = m;
+        else
+            hi = m;
+    }
+    return 0.5 * (lo + hi);
+}
+
+/* The paper's way (eq. 21-23, Dunkerley): the tuned position against the
+ * test's own bisection of the closed form, and that rounds to the
+ * a3 = 7.70 cm, a5 = 5.28 cm docs/MODEL.md states (known inconsistency 2;
+ * the paper prints 7.76 and 5.31). */
 static void test_tune_paper_dunkerley(void **state)
 {
     (void)state;
-    static const double a_want[2] = {0.0770, 0.0528};
+    static const double a_doc_cm[2] = {7.70, 5.28};
     dva_problem *p = tu_load_problem(PHYSICAL);
     double f[DVA_MAX_SEGMENTS];
     arm_modes(p, f);
@@ -164,8 +187,13 @@ static void test_tune_paper_dunkerley(void **state)
                              &ctx);
         if (st != DVA_OK)
             fail_msg("tune: %s", dva_ctx_message(&ctx));
-        /* 2-decimal rounding in cm: +-0.005 cm = 5e-5 m */
-        tu_assert_close(abs->mass_position, a_want[i], 5e-5, "a3 / a5");
+        double a_hand = bisect_dunkerley_a(i, TIP_L[i] / 2,
+                                           BEAM_L[i] - TIP_L[i] / 2, f[i]);
+        tu_assert_rel(abs->mass_position, a_hand, 1e-9,
+                      "a3 / a5 vs the test's bisection");
+        /* MODEL.md's figures are the hand root rounded to 0.01 cm */
+        tu_assert_close(round(a_hand * 1e4) / 100, a_doc_cm[i], 1e-9,
+                        "hand a3 / a5 to 2 decimals in cm vs MODEL.md");
         tu_assert_rel(dva_absorber_frequency_hz(abs, p->mat, DVA_TUNE_DUNKERLEY),
                       f[i], 1e-9, "tuned frequency on target");
         /* eq. (21)-(23) by hand at the tuned position */
@@ -332,17 +360,128 @@ static void test_model_item2_detuned(void **state)
     dva_absorber *abs = &p->abs[0];
     assert_non_null(abs->stiffness_model);
     assert_string_equal(abs->stiffness_model->name, "euler-bernoulli");
-    abs->mass_position = 0.0770;
+    const double a = 0.0770;
+    abs->mass_position = a;
     double fd = dva_absorber_frequency_hz(abs, p->mat, DVA_TUNE_DUNKERLEY);
-    tu_assert_close(fd, 3.98, 0.01, "MODEL.md inconsistency 2");
-    double a = 0.0770;
     double fp = sqrt(3 * E_STEEL * inertia_of(0) / (tip_mass_of(0) * a * a * a))
               / (2 * PI);
     tu_assert_rel(dva_absorber_frequency_hz(abs, p->mat, DVA_TUNE_PENDULUM), fp,
                   1e-12, "pendulum frequency closed form");
     double wb = omega_beam(0), wp = 2 * PI * fp;
-    tu_assert_rel(fd, 1.0 / sqrt(1.0 / (wb * wb) + 1.0 / (wp * wp)) / (2 * PI),
-                  1e-12, "Dunkerley closed form");
+    double fd_hand = 1.0 / sqrt(1.0 / (wb * wb) + 1.0 / (wp * wp)) / (2 * PI);
+    tu_assert_rel(fd, fd_hand, 1e-12, "Dunkerley closed form");
+    /* MODEL.md's "3.98 Hz" is that closed form to 2 decimals */
+    tu_assert_close(round(fd_hand * 100) / 100, 3.98, 1e-9,
+                    "MODEL.md inconsistency 2 (hand value)");
+    free(p);
+}
+
+/* ---- geometry, beam mass, beam modes ---------------------------------- */
+
+/* dva_absorber_geometry: (tip/2 - a) / L, (a + tip/2 - L) / L and
+ * (position + L - host) / host, each <= 0 when met, by hand for the Table 2
+ * absorbers and for a block on / off each end and a beam over its host. */
+static void test_geometry_by_hand(void **state)
+{
+    (void)state;
+    dva_problem *p = tu_load_problem(PHYSICAL);
+    double host = p->arm.seg[p->abs[0].segment].length;
+    tu_assert_close(host, 0.31113, 0.0, "forearm length (file)");
+    typedef struct {
+        const char *what;
+        double a, position;
+        int sign[3]; /* -1: < 0 (met with room), 0: == 0, 1: > 0 (violated) */
+    } geo_case;
+    for (int i = 0; i < 2; i++) {
+        const double L = BEAM_L[i], h = TIP_L[i] / 2;
+        const geo_case cases[] = {
+            {"Table 2 design", A_PAPER[i], 0.2007, {-1, -1, -1}},
+            {"block flush with the clamp end", h, 0.2007, {0, -1, -1}},
+            {"block over the clamp end", 0.5 * h, 0.2007, {1, -1, -1}},
+            {"block flush with the free end", L - h, 0.2007, {-1, 0, -1}},
+            {"block over the free end", L - 0.5 * h, 0.2007, {-1, 1, -1}},
+            {"beam flush with the host's end", A_PAPER[i], host - L, {-1, -1, 0}},
+            {"beam over the host's end", A_PAPER[i], host - 0.5 * L, {-1, -1, 1}},
+        };
+        for (size_t k = 0; k < sizeof cases / sizeof *cases; k++) {
+            const geo_case *gc = &cases[k];
+            dva_absorber ab = p->abs[i];
+            ab.mass_position = gc->a;
+            ab.position = gc->position;
+            double c[3] = {NAN, NAN, NAN};
+            dva_absorber_geometry(&ab, host, c);
+            const double want[3] = {(h - gc->a) / L, (gc->a + h - L) / L,
+                                    (gc->position + L - host) / host};
+            for (int j = 0; j < 3; j++) {
+                char what[128];
+                snprintf(what, sizeof what, "absorber %d, %s, c[%d]", i + 1,
+                         gc->what, j);
+                tu_assert_close(c[j], want[j], 1e-15, what);
+                if (gc->sign[j] == 0)
+                    tu_assert_close(c[j], 0.0, 1e-15, what);
+                else if (!(gc->sign[j] * c[j] > 1e-6))
+                    fail_msg("%s: %.17g has the wrong sign", what, c[j]);
+            }
+        }
+    }
+    free(p);
+}
+
+/* dva_absorber_beam_mass = density x L x w x t (Table 2 beams, and the
+ * same beam resized). */
+static void test_beam_mass_by_hand(void **state)
+{
+    (void)state;
+    dva_problem *p = tu_load_problem(PHYSICAL);
+    for (int i = 0; i < 2; i++) {
+        dva_absorber ab = p->abs[i];
+        tu_assert_rel(dva_absorber_beam_mass(&ab, p->mat), beam_mass_of(i),
+                      1e-14, "beam mass, Table 2");
+        ab.beam_length = 0.05;
+        ab.beam_width = 0.011;
+        ab.beam_thickness = 0.0007;
+        tu_assert_rel(dva_absorber_beam_mass(&ab, p->mat),
+                      RHO_STEEL * 0.05 * 0.011 * 0.0007, 1e-14,
+                      "beam mass, resized");
+    }
+    /* 7800 x 9 x 2.4 x 0.03 cm^3 = 5.0544 g */
+    tu_assert_close(beam_mass_of(0), 0.0050544, 1e-12, "beam 1 arithmetic");
+    free(p);
+}
+
+/* dva_absorber_beam_modes: eq. (22) 3.5160 sqrt(EI / (m_b L^3)) and
+ * Dunkerley's 1 / sqrt(1/wb^2 + 1/wp^2) (eq. 21) at a given pendulum
+ * frequency, by hand. */
+static void test_beam_modes_by_hand(void **state)
+{
+    (void)state;
+    dva_problem *p = tu_load_problem(PHYSICAL);
+    const double pend_hz[] = {1.0, 3.564, 5.296, 40.0};
+    for (int i = 0; i < 2; i++) {
+        double fb = omega_beam(i) / (2 * PI);
+        for (size_t k = 0; k < sizeof pend_hz / sizeof *pend_hz; k++) {
+            double beam_hz = NAN, dk_hz = NAN;
+            dva_absorber_beam_modes(&p->abs[i], p->mat, pend_hz[k], &beam_hz,
+                                    &dk_hz);
+            tu_assert_rel(beam_hz, fb, 1e-12, "eq. (22) beam mode");
+            double want = 1.0 / sqrt(1.0 / (fb * fb)
+                                     + 1.0 / (pend_hz[k] * pend_hz[k]));
+            tu_assert_rel(dk_hz, want, 1e-12, "eq. (21) Dunkerley");
+            assert_true(dk_hz < fmin(fb, pend_hz[k])); /* a lower bound */
+        }
+        /* a thicker, shorter beam: the mode by hand again */
+        dva_absorber ab = p->abs[i];
+        ab.beam_length = 0.06;
+        ab.beam_thickness = 0.0005;
+        double ib = BEAM_W[i] * pow(0.0005, 3) / 12,
+               mb = RHO_STEEL * 0.06 * BEAM_W[i] * 0.0005;
+        double fb2 = 3.5160 * sqrt(E_STEEL * ib / (mb * pow(0.06, 3))) / (2 * PI);
+        double beam_hz, dk_hz;
+        dva_absorber_beam_modes(&ab, p->mat, 4.0, &beam_hz, &dk_hz);
+        tu_assert_rel(beam_hz, fb2, 1e-12, "eq. (22), resized beam");
+        tu_assert_rel(dk_hz, 1.0 / sqrt(1.0 / (fb2 * fb2) + 1.0 / 16.0), 1e-12,
+                      "eq. (21), resized beam");
+    }
     free(p);
 }
 
@@ -437,6 +576,9 @@ int main(void)
         cmocka_unit_test(test_tune_width_thickness),
         cmocka_unit_test(test_tune_unreachable),
         cmocka_unit_test(test_model_item2_detuned),
+        cmocka_unit_test(test_geometry_by_hand),
+        cmocka_unit_test(test_beam_mass_by_hand),
+        cmocka_unit_test(test_beam_modes_by_hand),
         cmocka_unit_test(test_field_beam),
         cmocka_unit_test(test_field_pendulum),
     };

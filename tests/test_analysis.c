@@ -2,11 +2,11 @@
  * analysis judges it.
  *
  * Expected values are independent of the library: the paper's Tables 7-10
- * (Gebai et al. 2016), the project's docs/MODEL.md figures copied here as
- * numbers, or a hand computation in the test (eq. 43 stress
- * sigma = k_a theta (t/2) / I, the Goodman line, the Basquin S-N line, the
- * eq. 22 beam mode) from the Table 2 dimensions and the sec. 3.3 material
- * constants written out below. */
+ * (Gebai et al. 2016), or a hand computation in the test (eq. 43 stress
+ * sigma = k_a theta (t/2) / I, the Goodman line, the Basquin S-N line with
+ * Shigley's Fig. 6-18 fraction, the eq. 22 beam mode) from the Table 2
+ * dimensions and the sec. 3.3 material constants written out below. The
+ * docs/MODEL.md figures are checked only as the rounding of hand values. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -193,10 +193,13 @@ static void test_fully_reversed(void **state)
         assert_true(r.fatigue_sf < 1.0);
     }
     /* docs/MODEL.md, known inconsistency 3: absorber 1 alone, N_f = 0.43
-     * instead of 1.07 */
+     * instead of 1.07; by hand Se / sigma(61.45 deg) with Table 3's k_a */
     dva_absorber_result r;
     judge_table(p, 0, 61.45, 42.97, &r);
-    tu_assert_close(r.fatigue_sf, 0.43, 0.01, "MODEL.md inconsistency 3");
+    double nf_hand = se / stress(0, KA_T3[0], 61.45 * DEG);
+    tu_assert_rel(r.fatigue_sf, nf_hand, 1e-12, "Se / sigma(peak)");
+    tu_assert_close(round(nf_hand * 100) / 100, 0.43, 1e-9,
+                    "MODEL.md inconsistency 3 (hand value to 2 decimals)");
     free(p);
 }
 
@@ -240,6 +243,165 @@ static void test_life_basquin(void **state)
     assert_true(isinf(r.life_cycles) && r.life_cycles > 0);
     assert_true(isinf(r.life_hours) && r.life_hours > 0);
     assert_true(r.fatigue_sf > 1.0);
+    free(p);
+}
+
+/* Shigley Fig. 6-18 fit, f = 1.06 - 2.8e-3 S + 6.9e-6 S^2 with Sut in kpsi
+ * (70 to 200 kpsi, the paper's steel at the top end). */
+static double fatigue_fraction_hand(double sut)
+{
+    double s = fmin(sut / 6.894757e6, 200.0);
+    return 1.06 - 2.8e-3 * s + 6.9e-6 * s * s;
+}
+
+/* The paper's convention (mean stress): life on the Basquin line at the
+ * Goodman-equivalent reversed stress s_rev = sa / (1 - sm/Sut) (analysis.h),
+ * a = (f Sut)^2 / Se, b = -log10(f Sut / Se) / 3, all by hand. */
+static void test_life_mean_stress(void **state)
+{
+    (void)state;
+    dva_problem *p = tu_load_problem(PHYSICAL);
+    set_method(p, "gebai2016");
+    dva_pendulum pd;
+    dva_absorber_pendulum(&p->abs[0], p->mat, &pd);
+    double ka = 3 * E_STEEL * inertia_of(0) / 0.0776;
+    tu_assert_rel(pd.stiffness, ka, 1e-12, "k_a");
+    const double se = se_hand(), f = fatigue_fraction_hand(SUT), fdom = 4.25;
+    double flib = 0;
+    assert_int_equal(dva_strength_fatigue_fraction(SUT, &flib), 0);
+    tu_assert_rel(flib, f, 1e-12, "f from the Fig. 6-18 fit");
+    double A = (f * SUT) * (f * SUT) / se, b = -log10(f * SUT / se) / 3;
+    static const double ang[][2] = {{45.0, 5.0}, {50.0, 30.0}, {60.0, 10.0},
+                                    {40.0, 0.0}};
+    for (size_t k = 0; k < sizeof ang / sizeof *ang; k++) {
+        double smax = stress(0, ka, ang[k][0] * DEG),
+               smin = stress(0, ka, ang[k][1] * DEG);
+        double sa = (smax - smin) / 2, sm = (smax + smin) / 2;
+        double s_rev = sa / (1 - sm / SUT);
+        assert_true(s_rev > se && sm > 0 && sm < SUT); /* on the line */
+        dva_absorber_result r;
+        dva_analysis_judge(p, 0, &pd, ang[k][0] * DEG, ang[k][1] * DEG, fdom,
+                           F_ARM[1], &r);
+        tu_assert_rel(r.stress_alt, sa, 1e-9, "sa");
+        tu_assert_rel(r.stress_mean, sm, 1e-12, "sm");
+        double n = pow(s_rev / A, 1.0 / b);
+        tu_assert_rel(r.life_cycles, n, 1e-9, "cycles at s_rev");
+        tu_assert_rel(r.life_hours, n / (fdom * 3600), 1e-9, "hours");
+        /* the mean counts: less life than sa alone would give */
+        if (sa > se)
+            assert_true(r.life_cycles < pow(sa / A, 1.0 / b));
+    }
+    /* a mean at or above Sut: no life at all (80 deg on both ends) */
+    double th = 80 * DEG;
+    assert_true(stress(0, ka, th) > SUT);
+    dva_absorber_result r;
+    dva_analysis_judge(p, 0, &pd, th, th, fdom, F_ARM[1], &r);
+    assert_true(r.stress_mean >= SUT);
+    assert_true(r.life_cycles == 0.0);
+    assert_true(r.life_hours == 0.0);
+    /* a mean over Sut with a small alternating part too */
+    dva_analysis_judge(p, 0, &pd, 85 * DEG, 78 * DEG, fdom, F_ARM[1], &r);
+    assert_true(stress(0, ka, 78 * DEG) > SUT);
+    assert_true(r.life_cycles == 0.0 && r.life_hours == 0.0);
+    free(p);
+}
+
+/* No S-N line: an endurance limit above f Sut (here 1200 MPa against
+ * 0.776 x 1379 = 1070 MPa) but below Sut, which the parser accepts; the
+ * life is NaN (analysis.h), not a finite or infinite number. */
+static void test_life_without_sn_line(void **state)
+{
+    (void)state;
+    const dva_override ov = {"materials.steel301.endurance_limit", "1200e6"};
+    dva_problem *p = malloc(sizeof *p);
+    assert_non_null(p);
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    if (dva_problem_load_with(PHYSICAL, &ov, 1, p, &ctx) != DVA_OK)
+        fail_msg("endurance_limit 1200 MPa refused: %s", dva_ctx_message(&ctx));
+    const double se = 1200e6, f = fatigue_fraction_hand(SUT);
+    assert_true(p->mat[0].endurance_limit == se);
+    assert_true(f * SUT < se && se < SUT);
+    dva_pendulum pd;
+    dva_absorber_pendulum(&p->abs[0], p->mat, &pd);
+    const char *methods[] = {"fully-reversed", "gebai2016"};
+    for (int m = 0; m < 2; m++) {
+        set_method(p, methods[m]);
+        /* 1300 MPa at the peak, 1300/2 at the envelope minimum */
+        double th = 1300e6 / stress(0, pd.stiffness, 1.0);
+        dva_absorber_result r;
+        dva_analysis_judge(p, 0, &pd, th, m ? 0.0 : 0.5 * th, 3.5, F_ARM[1], &r);
+        tu_assert_rel(r.endurance_limit, se, 1e-15, "Se overridden");
+        tu_assert_rel(r.stress_max, 1300e6, 1e-12, "peak stress");
+        assert_true(r.stress_mean < SUT);
+        if (!isnan(r.life_cycles) || !isnan(r.life_hours))
+            fail_msg("%s: life %g cycles, %g h; want NaN (no S-N line)",
+                     methods[m], r.life_cycles, r.life_hours);
+        /* the Goodman factor is still defined: by hand */
+        double sa = m ? 650e6 : 1300e6, sm = m ? 650e6 : 0.0;
+        tu_assert_rel(r.fatigue_sf, 1.0 / (sa / se + sm / SUT), 1e-9, "N_f");
+    }
+    free(p);
+}
+
+/* The life is counted at the frequency the absorber swings at most: two
+ * harmonics where the second (mode 2, the larger moment) dominates the
+ * absorber's swing; f_dominant from the test's own comparison of |X_k| in
+ * dva_eval_run's response, hours = N / (f_dominant 3600), N by hand from
+ * the response's peak angle. */
+static void test_life_dominant_frequency(void **state)
+{
+    (void)state;
+    dva_problem *p = tu_load_problem(PHYSICAL);
+    assert_int_equal(p->n_exc, 4);
+    /* the mode-1 harmonics small, the mode-2 ones large */
+    for (int i = 0; i < p->n_exc; i++)
+        p->exc[i].amplitude = p->exc[i].mode == 1 ? 0.05 : 4.0;
+    dva_system *s = tu_problem_system(p);
+    assert_int_equal(s->exc.n_freq, 2);
+    dva_eval *ev = tu_make_eval(s);
+    dva_response *resp = malloc(sizeof *resp);
+    assert_non_null(resp);
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    assert_int_equal(dva_eval_run(ev, resp, &ctx), DVA_OK);
+    dva_analysis *a = tu_analyse(p);
+    assert_int_equal(p->n_abs, 2);
+    for (int i = 0; i < p->n_abs; i++) {
+        int dof = resp->n_arm + i, kd = 0;
+        double amp[DVA_MAX_FREQ], sum = 0;
+        for (int k = 0; k < resp->n_freq; k++) {
+            amp[k] = cabs(resp->X[k][dof]);
+            sum += amp[k];
+            if (amp[k] > amp[kd])
+                kd = k;
+        }
+        /* the premise: the second harmonic dominates */
+        if (kd != 1)
+            fail_msg("absorber %d: |X| %g at %g Hz, %g at %g Hz: the test "
+                     "needs the second to dominate", i, amp[0],
+                     s->exc.omega[0] / (2 * PI), amp[1], s->exc.omega[1] / (2 * PI));
+        double f_dom = s->exc.omega[kd] / (2 * PI);
+        const dva_absorber_result *r = &a->abs[i];
+        tu_assert_rel(r->angle_peak, sum, 1e-12, "peak angle = sum |X_k|");
+        tu_assert_rel(r->dominant_hz, f_dom, 1e-15, "dominant frequency");
+        double sig = stress(i, r->pend.stiffness, sum);
+        tu_assert_rel(r->stress_alt, sig, 1e-12, "fully reversed stress");
+        assert_true(sig > se_hand()); /* finite life, so hours say something */
+        double f = fatigue_fraction_hand(SUT), se = se_hand();
+        double A = (f * SUT) * (f * SUT) / se, b = -log10(f * SUT / se) / 3;
+        double n = pow(sig / A, 1.0 / b);
+        tu_assert_rel(r->life_cycles, n, 1e-9, "cycles");
+        tu_assert_rel(r->life_hours, n / (f_dom * 3600), 1e-9,
+                      "hours at the dominant frequency");
+        /* and not at the first harmonic's */
+        assert_true(fabs(r->life_hours - n / (s->exc.omega[0] / (2 * PI) * 3600))
+                    > 1e-3 * r->life_hours);
+    }
+    free(a);
+    free(resp);
+    dva_eval_destroy(ev);
+    free(s);
     free(p);
 }
 
@@ -318,6 +480,9 @@ int main(void)
         cmocka_unit_test(test_tables_8_10_paper_convention),
         cmocka_unit_test(test_fully_reversed),
         cmocka_unit_test(test_life_basquin),
+        cmocka_unit_test(test_life_mean_stress),
+        cmocka_unit_test(test_life_without_sn_line),
+        cmocka_unit_test(test_life_dominant_frequency),
         cmocka_unit_test(test_beam_mode_warning),
         cmocka_unit_test(test_pendulum_form_has_no_beam),
     };

@@ -1,8 +1,11 @@
 /* End-to-end tests of the dva command: the binary is run with fork/execv,
  * its stdout and stderr captured to files in a scratch directory, its exit
  * status checked, and its outputs (JSON with jansson, CSV by hand) checked
- * against identities and against a second command (an analysis of the
- * written best.cfg, an uninterrupted run against a resumed one). */
+ * against identities, closed forms, the library called from the test
+ * (the same problem loaded, solved, tuned or optimised in-process) and a
+ * second command (an analysis of the written best.cfg, an uninterrupted run
+ * against a resumed one). */
+#define _XOPEN_SOURCE 700 /* posix_openpt, ptsname */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -19,11 +22,13 @@
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
+#include <termios.h>
 #include <time.h>
 #include <unistd.h>
 
 #include <jansson.h>
 
+#include "dva/optimise.h"
 #include "testutil.h"
 
 #define DVA DVA_BUILD_ROOT "/src/cli/dva"
@@ -52,6 +57,7 @@ static void subdir(char *out, size_t n, const char *name)
 typedef struct {
     long fsize;   /* > 0: RLIMIT_FSIZE for the child, SIGXFSZ ignored */
     int wait;     /* 0: return the pid at once (run in the background) */
+    const char *err_tty; /* non-NULL: stderr is this terminal, err unused */
 } run_opts;
 
 /* Run dva with argv (argv[0] = "dva", NULL-terminated), stdout to out and
@@ -64,7 +70,8 @@ static int run_with(const run_opts *o, const char *out, const char *err,
     assert_true(pid >= 0);
     if (pid == 0) {
         int fo = open(out, O_WRONLY | O_CREAT | O_TRUNC, 0666);
-        int fe = open(err, O_WRONLY | O_CREAT | O_TRUNC, 0666);
+        int fe = o->err_tty ? open(o->err_tty, O_RDWR | O_NOCTTY)
+                            : open(err, O_WRONLY | O_CREAT | O_TRUNC, 0666);
         int fi = open("/dev/null", O_RDONLY);
         if (fo < 0 || fe < 0 || fi < 0 || dup2(fo, 1) < 0 || dup2(fe, 2) < 0
             || dup2(fi, 0) < 0)
@@ -101,7 +108,7 @@ static int run(const char *name, ...)
     argv[n] = NULL;
     snprintf(out, sizeof out, "%s/%s.out", scratch, name);
     snprintf(err, sizeof err, "%s/%s.err", scratch, name);
-    run_opts o = {0, 1};
+    run_opts o = {0, 1, NULL};
     return run_with(&o, out, err, argv);
 }
 
@@ -263,6 +270,54 @@ static void copy_replacing(const char *src, const char *dst, const char *from,
     free(s);
 }
 
+/* path loaded with the overrides key=value ... (NULL-terminated pairs) by
+ * the library, as dva's --set would apply them; malloc'd. */
+static dva_problem *load_with(const char *path, ...)
+{
+    dva_override ov[16];
+    int n = 0;
+    va_list ap;
+    va_start(ap, path);
+    for (const char *k; n < 16 && (k = va_arg(ap, const char *));) {
+        ov[n].key = k;
+        ov[n++].value = va_arg(ap, const char *);
+    }
+    va_end(ap);
+    dva_problem *p = malloc(sizeof *p);
+    assert_non_null(p);
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    if (dva_problem_load_with(path, ov, n, p, &ctx) != DVA_OK)
+        fail_msg("loading %s: %s", path, dva_ctx_message(&ctx));
+    return p;
+}
+
+/* Digits after the decimal point of a printed number. */
+static int decimals(const char *s)
+{
+    const char *dot = strchr(s, '.');
+    return dot ? (int)strspn(dot + 1, "0123456789") : 0;
+}
+
+/* printed is v rounded to printed's own number of decimals. */
+static void assert_printed(const char *printed, double v, const char *what)
+{
+    char want[64];
+    snprintf(want, sizeof want, "%.*f", decimals(printed), v);
+    if (strcmp(printed, want) != 0)
+        fail_msg("%s: printed %s, the JSON's %.17g rounds to %s", what, printed,
+                 v, want);
+}
+
+/* Some entry of the JSON array of strings list is s. */
+static int json_list_has(json_t *list, const char *s)
+{
+    for (size_t i = 0; i < json_array_size(list); i++)
+        if (strcmp(json_string_value(json_array_get(list, i)), s) == 0)
+            return 1;
+    return 0;
+}
+
 static int setup(void **state)
 {
     (void)state;
@@ -358,7 +413,7 @@ static void test_stdout_full(void **state)
     char *argv[] = {"dva", "analyze", DUAL, NULL};
     char err[600];
     path_in(err, sizeof err, scratch, "full.err");
-    run_opts o = {0, 1};
+    run_opts o = {0, 1, NULL};
     if (!exists("/dev/full"))
         skip();
     assert_int_equal(run_with(&o, "/dev/full", err, argv), 1);
@@ -429,9 +484,12 @@ static void check_absorber(json_t *a, int beam)
         tu_assert_rel(num(a, "fatigue_sf"),
                       num(a, "endurance_limit_mpa") / num(a, "stress_alt_mpa"), 1e-12,
                       "fatigue_sf = Se / stress_alt");
-        /* the pendulum frequency combined with the beam's (Dunkerley) is below both */
-        double fd = num(a, "dunkerley_frequency_hz");
-        assert_true(fd < num(a, "frequency_hz") && fd < num(a, "beam_frequency_hz"));
+        /* Dunkerley (eq. 21): 1/f^2 = 1/f_beam^2 + 1/f_pendulum^2, from the
+         * report's own two frequencies */
+        double fb = num(a, "beam_frequency_hz"), fp = num(a, "frequency_hz");
+        tu_assert_rel(num(a, "dunkerley_frequency_hz"),
+                      1.0 / sqrt(1.0 / (fb * fb) + 1.0 / (fp * fp)), 1e-12,
+                      "dunkerley = 1 / sqrt(1/f_beam^2 + 1/f_pendulum^2)");
     }
 }
 
@@ -474,6 +532,105 @@ static void test_analyze_json(void **state)
     for (size_t i = 0; i < 2; i++)
         check_absorber(json_array_get(abs, i), 1);
     json_decref(doc);
+}
+
+/* The text report's joint table: each line's reduction is 100 (unc - ctl) /
+ * unc of its own printed peaks (to what the rounding allows), and every
+ * figure is the JSON's rounded to the printed digits. */
+static void check_text_joints(const char *file, const char *name)
+{
+    char jname[64];
+    snprintf(jname, sizeof jname, "%s-json", name);
+    assert_status(run(name, "analyze", file, NULL), 0, name);
+    assert_status(run(jname, "analyze", file, "--json", NULL), 0, jname);
+    char *text = output(name, "out");
+    json_t *doc = json_output(jname), *joints = get(doc, "joints");
+    char *at = strstr(text, "\n  joint ");
+    if (!at)
+        fail_msg("%s: no joint table in:\n%s", file, text);
+    at = strchr(at + 1, '\n') + 1; /* the first line below the header */
+    size_t j = 0;
+    for (char *line = at; *line && *line != '\n'; j++) {
+        char *end = strchr(line, '\n');
+        assert_non_null(end);
+        *end = '\0';
+        char jn[64], su[64], sc[64], sr[64], rest[8] = "";
+        if (sscanf(line, " %63s %63s deg %63s deg %63s %7s", jn, su, sc, sr, rest)
+                != 5 || strcmp(rest, "%") != 0)
+            fail_msg("%s: joint line \"%s\"", file, line);
+        if (j >= json_array_size(joints))
+            fail_msg("%s: more joint lines than the JSON's %zu joints", file,
+                     json_array_size(joints));
+        json_t *o = json_array_get(joints, j);
+        assert_string_equal(jn, json_string_value(get(o, "name")));
+        double u = strtod(su, NULL), c = strtod(sc, NULL), r = strtod(sr, NULL);
+        /* half a unit of the last printed digit of each figure */
+        double eu = 0.5 * pow(10, -decimals(su)), ec = 0.5 * pow(10, -decimals(sc));
+        double er = 0.5 * pow(10, -decimals(sr));
+        double want = 100.0 * (u - c) / u;
+        /* |d(c/u)| <= (ec + (c/u) eu) / (u - eu) for the rounded peaks */
+        double tol = er + 100.0 * (ec + fabs(c / u) * eu) / (u - eu) + 1e-12;
+        if (!(fabs(r - want) <= tol))
+            fail_msg("%s %s: reduction %s %%, 100 (%s - %s) / %s = %.6f (tol %.3g)",
+                     file, jn, sr, su, sc, su, want, tol);
+        assert_printed(su, num(o, "uncontrolled_peak_deg"), "uncontrolled peak");
+        assert_printed(sc, num(o, "controlled_peak_deg"), "controlled peak");
+        assert_printed(sr, num(o, "reduction_pct"), "reduction");
+        line = end + 1;
+    }
+    assert_int_equal(j, json_array_size(joints));
+    assert_int_equal(j, 3);
+    json_decref(doc);
+    free(text);
+}
+
+static void test_analyze_text(void **state)
+{
+    (void)state;
+    check_text_joints(DUAL, "an-text-dual");
+    check_text_joints(PHYS, "an-text-phys");
+}
+
+/* --set reaches the analysis: a stiffer elbow muscle moves the arm's modes
+ * to those of the library on the same override, and the excitation (mode1,
+ * mode2) follows them. */
+static void test_analyze_set(void **state)
+{
+    (void)state;
+    assert_status(run("an-set", "analyze", DUAL, "--json", "--set",
+                      "arm.muscles.elbow.stiffness=80", NULL), 0, "an-set");
+    json_t *doc = json_output("an-set");
+    json_t *arm = get(get(doc, "natural_frequencies_hz"), "arm");
+    json_t *exc = get(doc, "excitation_hz");
+    dva_problem *p = load_with(DUAL, "arm.muscles.elbow.stiffness", "80", NULL);
+    dva_problem *p0 = tu_load_problem(DUAL);
+    /* the override is the one the library applied */
+    int m = 0;
+    while (m < p->arm.n_muscles && strcmp(p->arm.mus[m].name, "elbow") != 0)
+        m++;
+    assert_true(m < p->arm.n_muscles);
+    assert_true(p->arm.mus[m].stiffness == 80.0 && p0->arm.mus[m].stiffness != 80.0);
+    double f[DVA_MAX_SEGMENTS], f0[DVA_MAX_SEGMENTS];
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    if (dva_problem_arm_frequencies(p, f, &ctx)
+        || dva_problem_arm_frequencies(p0, f0, &ctx))
+        fail_msg("arm frequencies: %s", dva_ctx_message(&ctx));
+    assert_int_equal(json_array_size(arm), 3);
+    double moved = 0;
+    for (size_t k = 0; k < 3; k++) {
+        double got = json_number_value(json_array_get(arm, k));
+        tu_assert_rel(got, f[k], 1e-12, "arm mode with the stiffer elbow");
+        moved = fmax(moved, fabs(got - f0[k]) / f0[k]);
+    }
+    if (!(moved > 1e-3))
+        fail_msg("--set arm.muscles.elbow.stiffness=80 moved the modes by %g", moved);
+    for (size_t k = 0; k < 2; k++)
+        tu_assert_rel(json_number_value(json_array_get(exc, k)), f[k], 1e-12,
+                      "excitation at the modified modes");
+    json_decref(doc);
+    free(p);
+    free(p0);
 }
 
 /* ---- 3. bad input -------------------------------------------------------- */
@@ -587,6 +744,42 @@ static void test_frf(void **state)
                      arm_cols[j], csv_num(c, near, 0), f1, m,
                      csv_num(c, near - 1, col), csv_num(c, near + 1, col));
     }
+    /* every column at a few rows, against the library's receptance to unit
+     * in-phase moments at the excitation joints (|x| in degrees) */
+    dva_problem *p = tu_load_problem(DUAL);
+    dva_system *sys = tu_problem_system(p);
+    dva_eval *ev = tu_make_eval(sys);
+    double complex F[DVA_MAX_SEGMENTS] = {0};
+    for (int i = 0; i < p->n_exc; i++)
+        F[p->exc[i].joint] = 1.0;
+    int n = p->arm.n_segments;
+    assert_int_equal(c->n_cols, 1 + 2 * n + p->n_abs);
+    const int rows[] = {0, near - 1, near, 24, 49};
+    for (size_t r = 0; r < sizeof rows / sizeof *rows; r++) {
+        int k = rows[r];
+        double complex x0[DVA_MAX_SEGMENTS], x[DVA_MAX_DOF];
+        dva_ctx ctx;
+        dva_ctx_init(&ctx);
+        if (dva_eval_solve(ev, 2 * M_PI * csv_num(c, k, 0), F, x0, x, &ctx))
+            fail_msg("dva_eval_solve: %s", dva_ctx_message(&ctx));
+        char col[128];
+        for (int j = 0; j < n; j++) {
+            snprintf(col, sizeof col, "%s_arm_deg", p->arm.seg[j].joint);
+            tu_assert_rel(csv_num(c, k, csv_col(c, col)), cabs(x0[j]) * 180 / M_PI,
+                          1e-12, col);
+            snprintf(col, sizeof col, "%s_controlled_deg", p->arm.seg[j].joint);
+            tu_assert_rel(csv_num(c, k, csv_col(c, col)), cabs(x[j]) * 180 / M_PI,
+                          1e-12, col);
+        }
+        for (int i = 0; i < p->n_abs; i++) {
+            snprintf(col, sizeof col, "%s_deg", p->abs[i].name);
+            tu_assert_rel(csv_num(c, k, csv_col(c, col)),
+                          cabs(x[n + i]) * 180 / M_PI, 1e-12, col);
+        }
+    }
+    dva_eval_destroy(ev);
+    free(sys);
+    free(p);
     csv_free(c);
     tu_assert_no_temporaries(dir);
 
@@ -625,6 +818,97 @@ static void test_tune(void **state)
                       "--target", "mode9", NULL), 2, "tune-bad");
 }
 
+/* The value `dva tune` prints: "NAME KEY = VALUE m". */
+static double tuned_value(const char *name, const char *absorber, const char *key)
+{
+    char *o = output(name, "out"), want[160];
+    snprintf(want, sizeof want, "%s %s = %%lf m", absorber, key);
+    double v = NAN;
+    if (sscanf(o, want, &v) != 1)
+        fail_msg("%s: no \"%s %s = VALUE m\" in:\n%s", name, absorber, key, o);
+    free(o);
+    return v;
+}
+
+/* Successful tunings: the printed value against the library's own tuning
+ * and a closed form, and the written file analysed again. */
+static void test_tune_success(void **state)
+{
+    (void)state;
+    char out1[600], out2[600];
+    path_in(out1, sizeof out1, scratch, "tuned1.cfg");
+    path_in(out2, sizeof out2, scratch, "tuned2.cfg");
+
+    /* mass_position (the default) on Dunkerley's frequency, paper stiffness */
+    assert_status(run("tune-dk", "tune", PHYS, "--absorber", "absorber1",
+                      "--frequency", "dunkerley", "--set",
+                      "absorbers.absorber1.stiffness_model=gebai2016", "-o", out1,
+                      NULL), 0, "tune-dk");
+    double a1 = tuned_value("tune-dk", "absorber1", "mass_position");
+    /* the library on the same problem: the default target is the arm mode
+     * nearest the present Dunkerley frequency (mode 1 here), the bracket
+     * keeps the block on the beam */
+    dva_problem *p = load_with(PHYS, "absorbers.absorber1.stiffness_model",
+                               "gebai2016", NULL);
+    dva_absorber *ab = &p->abs[dva_problem_absorber(p, "absorber1")];
+    double arm[DVA_MAX_SEGMENTS];
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    if (dva_problem_arm_frequencies(p, arm, &ctx))
+        fail_msg("%s", dva_ctx_message(&ctx));
+    double now = dva_absorber_frequency_hz(ab, p->mat, DVA_TUNE_DUNKERLEY);
+    int mode = 0;
+    for (int j = 1; j < p->arm.n_segments; j++)
+        if (fabs(arm[j] - now) < fabs(arm[mode] - now))
+            mode = j;
+    assert_int_equal(mode, 0);
+    double half = ab->tip_length / 2;
+    if (dva_absorber_tune(ab, p->mat, "mass_position", half, ab->beam_length - half,
+                          arm[0], DVA_TUNE_DUNKERLEY, &ctx))
+        fail_msg("dva_absorber_tune: %s", dva_ctx_message(&ctx));
+    tu_assert_rel(a1, ab->mass_position, 1e-12, "tuned mass_position = library's");
+    free(p);
+    /* the written problem: its Dunkerley frequency is the arm's mode 1 */
+    assert_status(run("tune-dk-an", "analyze", out1, "--json", NULL), 0, "tune-dk-an");
+    json_t *doc = json_output("tune-dk-an");
+    double f1 = json_number_value(json_array_get(
+        get(get(doc, "natural_frequencies_hz"), "arm"), 0));
+    json_t *j1 = json_array_get(get(doc, "absorbers"), 0);
+    assert_string_equal(json_string_value(get(j1, "name")), "absorber1");
+    tu_assert_rel(num(j1, "arm_m"), a1, 1e-15, "written mass_position");
+    tu_assert_rel(num(j1, "dunkerley_frequency_hz"), f1, 1e-9,
+                  "tuned Dunkerley frequency = arm mode 1");
+    json_decref(doc);
+
+    /* beam.width on the pendulum frequency (the default), Euler-Bernoulli:
+     * k_a = k_x a^2 = 3 E I / a with I = w t^3 / 12 equals m a^2 omega^2 at
+     * the target, so w = 4 m a^3 omega^2 / (E t^3); absorber2 (6.75 Hz)
+     * goes to the nearest arm mode, mode 2 */
+    assert_status(run("tune-w", "tune", PHYS, "--absorber", "absorber2", "--vary",
+                      "beam.width", "-o", out2, NULL), 0, "tune-w");
+    double w = tuned_value("tune-w", "absorber2", "beam.width");
+    assert_status(run("tune-w-an0", "analyze", PHYS, "--json", NULL), 0, "tune-w-an0");
+    doc = json_output("tune-w-an0");
+    double f2 = json_number_value(json_array_get(
+        get(get(doc, "natural_frequencies_hz"), "arm"), 1));
+    json_decref(doc);
+    p = tu_load_problem(PHYS);
+    ab = &p->abs[dva_problem_absorber(p, "absorber2")];
+    assert_string_equal(ab->stiffness_model->name, "euler-bernoulli");
+    const dva_material *tip = &p->mat[ab->tip_material], *beam = &p->mat[ab->beam_material];
+    double m = tip->density * ab->tip_length * ab->tip_width * ab->tip_height;
+    double a = ab->mass_position, t = ab->beam_thickness, om = 2 * M_PI * f2;
+    tu_assert_rel(w, 4 * m * a * a * a * om * om / (beam->E * t * t * t), 1e-12,
+                  "tuned width = 4 m a^3 omega^2 / (E t^3)");
+    free(p);
+    assert_status(run("tune-w-an", "analyze", out2, "--json", NULL), 0, "tune-w-an");
+    doc = json_output("tune-w-an");
+    json_t *j2 = json_array_get(get(doc, "absorbers"), 1);
+    assert_string_equal(json_string_value(get(j2, "name")), "absorber2");
+    tu_assert_rel(num(j2, "frequency_hz"), f2, 1e-9, "tuned frequency = arm mode 2");
+    json_decref(doc);
+}
+
 /* ---- 5. nothing half-written -------------------------------------------- */
 
 static void test_atomic_outputs(void **state)
@@ -652,7 +936,7 @@ static void test_atomic_outputs(void **state)
     char out[600], err[600];
     path_in(out, sizeof out, scratch, "atomic-fsize.out");
     path_in(err, sizeof err, scratch, "atomic-fsize.err");
-    run_opts o = {8192, 1};
+    run_opts o = {8192, 1, NULL};
     st = run_with(&o, out, err, argv);
     if (st != 1)
         fail_msg("write past the file size limit: exit status %d, want 1", st);
@@ -723,19 +1007,58 @@ static void test_optimize(void **state)
     if (num(wj, "reduction_pct") != wrist)
         fail_msg("analyze best.cfg: wrist %.17g, optimize %.17g",
                  num(wj, "reduction_pct"), wrist);
-    /* and its variables are the file's values */
-    json_t *a0 = json_array_get(get(an, "absorbers"), 0);
-    assert_true(json_is_number(get(a0, "fatigue_sf")));
-    assert_true(num(a0, "fatigue_sf") >= 1.5 && num(a0, "yield_sf") >= 1.5);
+    /* both absorbers: the fatigue limit is what holds the design back (met
+     * to 1e-6), the yield factor is Sy / stress_max (Sy of the file's
+     * steel), far above its limit since Sy / Se = 2.8 */
+    json_t *abs = get(an, "absorbers");
+    assert_int_equal(json_array_size(abs), 2);
+    dva_problem *p = tu_load_problem(DESIGN);
+    double fs[2], ys[2];
+    for (size_t i = 0; i < 2; i++) {
+        json_t *ai = json_array_get(abs, i);
+        const dva_absorber *ab = &p->abs[i];
+        assert_string_equal(json_string_value(get(ai, "name")), ab->name);
+        fs[i] = num(ai, "fatigue_sf");
+        ys[i] = num(ai, "yield_sf");
+        tu_assert_close(fs[i], 1.5, 1e-6 * 1.5, "best design: fatigue_sf on its limit");
+        tu_assert_rel(ys[i], p->mat[ab->beam_material].Sy / 1e6
+                      / num(ai, "stress_max_mpa"), 1e-12, "yield_sf = Sy / stress_max");
+        tu_assert_rel(fs[i], num(ai, "endurance_limit_mpa") / num(ai, "stress_alt_mpa"),
+                      1e-12, "fatigue_sf = Se / stress_alt");
+        if (!(ys[i] > 1.5 * 1.5))
+            fail_msg("%s: yield_sf %g not well above its limit 1.5", ab->name, ys[i]);
+    }
     json_decref(an);
-    json_decref(doc);
 
     path_in(path, sizeof path, dir, "starts.csv");
     assert_int_equal(csv_rows(path), 8);
     path_in(path, sizeof path, dir, "optimum.json");
-    doc = json_file(path);
-    assert_true(num(get(doc, "best"), "objective") == objective);
+    json_t *oj = json_file(path);
+    assert_true(num(get(oj, "best"), "objective") == objective);
+    /* active constraints: both fatigue limits, neither yield limit; a
+     * limit is listed exactly when the re-analysed design meets it within
+     * the reported 1e-5 (limit / factor - 1 > -1e-5) */
+    json_t *act = get(get(oj, "best"), "active_constraints");
+    assert_true(json_is_array(act));
+    assert_true(json_equal(act, get(best, "active_constraints")));
+    for (size_t i = 0; i < 2; i++) {
+        char name[128];
+        snprintf(name, sizeof name, "%s fatigue_sf >= 1.5", p->abs[i].name);
+        if (!json_list_has(act, name))
+            fail_msg("active_constraints lacks \"%s\" (fatigue_sf %.17g)", name, fs[i]);
+        assert_true(1.5 / fs[i] - 1 > -1e-5);
+        snprintf(name, sizeof name, "%s yield_sf >= 1.5", p->abs[i].name);
+        if (json_list_has(act, name))
+            fail_msg("active_constraints has \"%s\" (yield_sf %.17g)", name, ys[i]);
+        assert_false(1.5 / ys[i] - 1 > -1e-5);
+    }
+    for (size_t k = 0; k < json_array_size(act); k++)
+        if (strstr(json_string_value(json_array_get(act, k)), "yield"))
+            fail_msg("active constraint \"%s\"",
+                     json_string_value(json_array_get(act, k)));
+    json_decref(oj);
     json_decref(doc);
+    free(p);
     tu_assert_no_temporaries(dir);
 }
 
@@ -792,6 +1115,49 @@ static void assert_same_file(const char *a, const char *b)
 
 #define PARETO_SET "--set", "optimize.starts=4", "--set", "pareto.points=9"
 
+/* Every optimal row of a fatigue_sf_min sweep of DESIGN re-analysed by the
+ * library from its design variables: the swept limit is active (the
+ * smallest factor is the level to 1e-6), every absorber meets it, the row's
+ * fatigue_sf is the smallest of the absorbers' and its objective the wrist
+ * reduction. */
+static void check_pareto_rows(const csv *c)
+{
+    dva_problem *p = tu_load_problem(DESIGN), *q = malloc(sizeof *q);
+    assert_non_null(q);
+    int st = csv_col(c, "status"), lv = csv_col(c, "level"), fs = csv_col(c, "fatigue_sf");
+    int ob = csv_col(c, "objective"), wrist = dva_problem_joint(p, "wrist");
+    for (int k = 0; k < c->n_rows; k++) {
+        if (strcmp(csv_str(c, k, st), "optimal") != 0)
+            continue;
+        double level = csv_num(c, k, lv), x[DVA_MAX_VARIABLES];
+        tu_assert_close(csv_num(c, k, fs), level, 1e-6 * level,
+                        "the swept limit is active: fatigue_sf = level");
+        for (int v = 0; v < p->opt.n_var; v++) {
+            char col[160];
+            snprintf(col, sizeof col, "%s.%s", p->abs[p->opt.var[v].absorber].name,
+                     p->opt.var[v].key);
+            x[v] = csv_num(c, k, csv_col(c, col));
+        }
+        dva_optimise_apply(p, x, q);
+        dva_analysis *a = tu_analyse(q);
+        double least = INFINITY;
+        for (int i = 0; i < q->n_abs; i++) {
+            double f = a->abs[i].fatigue_sf;
+            if (!(f >= level * (1 - 1e-9)))
+                fail_msg("level %g: %s fatigue_sf %.17g below the level", level,
+                         q->abs[i].name, f);
+            tu_assert_close(f, level, 1e-6 * level, "each absorber's fatigue_sf");
+            least = fmin(least, f);
+        }
+        tu_assert_rel(csv_num(c, k, fs), least, 1e-12, "fatigue_sf = smallest absorber's");
+        tu_assert_rel(csv_num(c, k, ob), a->resp.reduction[wrist], 1e-12,
+                      "objective = wrist reduction of the row's design");
+        free(a);
+    }
+    free(q);
+    free(p);
+}
+
 static void test_pareto_resume(void **state)
 {
     (void)state;
@@ -811,12 +1177,14 @@ static void test_pareto_resume(void **state)
     for (int k = 0; k < 9; k++) {
         assert_string_equal(csv_str(c, k, st), "optimal");
         tu_assert_rel(csv_num(c, k, lv), 1.0 + 0.25 * k, 1e-15, "level");
-        /* each optimum meets its level */
-        assert_true(csv_num(c, k, fs) >= csv_num(c, k, lv));
+        /* each optimum meets its level, with the limit active */
+        tu_assert_close(csv_num(c, k, fs), csv_num(c, k, lv), 1e-6 * csv_num(c, k, lv),
+                        "fatigue_sf = level");
         knees += (int)csv_num(c, k, kn);
         assert_true(csv_num(c, k, kn) == 0 || csv_num(c, k, nd) == 1);
     }
     assert_true(knees <= 1);
+    check_pareto_rows(c);
     csv_free(c);
     path_in(path, sizeof path, t1, "pareto.json");
     int ok;
@@ -832,13 +1200,18 @@ static void test_pareto_resume(void **state)
                       PARETO_SET, NULL), 0, "p2b");
     assert_same_file(path, csv1);
 
-    /* T3: killed once pareto.json has a row, then resumed */
+    /* T3: killed once pareto.json has a row, then resumed. This run is left
+     * to timing: the whole sweep takes tens of milliseconds, so the kill
+     * may land after the last row ("finished before the kill"); both
+     * outcomes must resume to T1's table. That a kill mid-run is resumed is
+     * guaranteed by test_pareto_kill_stopped, which freezes dva after its
+     * first row. */
     char *argv[] = {"dva", "pareto", DESIGN, "-o", t3, "--quiet", PARETO_SET, NULL};
     char out[600], err[600], json3[600];
     path_in(out, sizeof out, scratch, "p3a.out");
     path_in(err, sizeof err, scratch, "p3a.err");
     path_in(json3, sizeof json3, t3, "pareto.json");
-    run_opts bg = {0, 0};
+    run_opts bg = {0, 0, NULL};
     pid_t pid = (pid_t)run_with(&bg, out, err, argv);
     int ws = 0, finished = 0;
     struct timespec t0, now, nap = {0, 200000};
@@ -893,6 +1266,81 @@ static void test_pareto_resume(void **state)
     assert_same_file(csv1, path);
 }
 
+/* Killed mid-run, deterministically: dva's stderr is a terminal whose
+ * output is stopped (tcflow TCOOFF, as ^S would), so the progress line it
+ * writes after saving the first row blocks it there, inside the sweep's
+ * row callback; the other rows wait for that callback. The kill then
+ * always lands with exactly one row saved and the rest to do, and the
+ * resumed sweep must equal an uninterrupted one. */
+static void test_pareto_kill_stopped(void **state)
+{
+    (void)state;
+    char t1[512], t2[512], ref[600], json2[600], path[600], out[600], err[600];
+    subdir(t1, sizeof t1, "pareto-ref");
+    subdir(t2, sizeof t2, "pareto-stopped");
+    assert_status(run("pk1", "pareto", DESIGN, "-o", t1, "--quiet", PARETO_SET, NULL),
+                  0, "pk1");
+    path_in(ref, sizeof ref, t1, "pareto.csv");
+
+    int master = posix_openpt(O_RDWR | O_NOCTTY);
+    if (master < 0 || grantpt(master) != 0 || unlockpt(master) != 0)
+        fail_msg("no pseudo-terminal: %s", strerror(errno));
+    char tty[256];
+    snprintf(tty, sizeof tty, "%s", ptsname(master));
+    int slave = open(tty, O_RDWR | O_NOCTTY);
+    assert_true(slave >= 0);
+    assert_true(isatty(slave));
+    assert_int_equal(tcflow(slave, TCOOFF), 0);
+
+    /* not --quiet: the progress line is what blocks */
+    char *argv[] = {"dva", "pareto", DESIGN, "-o", t2, PARETO_SET, NULL};
+    path_in(out, sizeof out, scratch, "pk2.out");
+    path_in(err, sizeof err, scratch, "pk2.err");
+    path_in(json2, sizeof json2, t2, "pareto.json");
+    run_opts bg = {0, 0, tty};
+    pid_t pid = (pid_t)run_with(&bg, out, err, argv);
+    struct timespec t0, now, nap = {0, 1000000};
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    int ok = 0, rows = 0, ws = 0;
+    for (;;) {
+        pid_t w = waitpid(pid, &ws, WNOHANG);
+        assert_true(w >= 0);
+        if (w == pid)
+            fail_msg("pareto ended (status %d) on a stopped terminal", ws);
+        if (exists(json2) && (rows = pareto_json_rows(json2, &ok)) >= 1)
+            break;
+        clock_gettime(CLOCK_MONOTONIC, &now);
+        if (now.tv_sec - t0.tv_sec > 120) {
+            kill(pid, SIGKILL);
+            waitpid(pid, &ws, 0);
+            fail_msg("pareto wrote no row in 120 s");
+        }
+        nanosleep(&nap, NULL);
+    }
+    /* blocked, not finishing: still one row a little later */
+    struct timespec settle = {0, 100000000};
+    nanosleep(&settle, NULL);
+    assert_int_equal(waitpid(pid, &ws, WNOHANG), 0);
+    assert_int_equal(pareto_json_rows(json2, &ok), 1);
+    assert_true(ok);
+    assert_int_equal(kill(pid, SIGKILL), 0);
+    assert_int_equal(waitpid(pid, &ws, 0), pid);
+    assert_true(WIFSIGNALED(ws) && WTERMSIG(ws) == SIGKILL);
+    close(slave);
+    close(master);
+    print_message("pareto killed mid-run with 1 of 9 rows saved\n");
+    path_in(path, sizeof path, t2, "pareto.csv");
+    assert_int_equal(csv_rows(path), 1);
+
+    assert_status(run("pk3", "pareto", DESIGN, "-o", t2, "--quiet", "--resume",
+                      PARETO_SET, NULL), 0, "pk3");
+    char *e = output("pk3", "err");
+    assert_string_equal(e, "");
+    free(e);
+    assert_same_file(path, ref);
+    tu_assert_no_temporaries(t2);
+}
+
 /* --max-rows N: at most N new rows whatever the thread count */
 static void test_pareto_max_rows_threads(void **state)
 {
@@ -900,6 +1348,21 @@ static void test_pareto_max_rows_threads(void **state)
     char dir[512], path[600];
     subdir(dir, sizeof dir, "pareto5");
     path_in(path, sizeof path, dir, "pareto.csv");
+    /* deterministic: one thread solves the levels in order, so --max-rows 2
+     * is exactly the first two levels */
+    assert_status(run("p5s", "pareto", DESIGN, "-o", dir, "--quiet", "--max-rows",
+                      "2", "--threads", "1", PARETO_SET, NULL), 0, "p5s");
+    csv *c = csv_read(path);
+    assert_int_equal(c->n_rows, 2);
+    for (int k = 0; k < 2; k++)
+        tu_assert_rel(csv_num(c, k, csv_col(c, "level")), 1.0 + 0.25 * k, 1e-15,
+                      "level of the first rows");
+    csv_free(c);
+    char *e = output("p5s", "err");
+    assert_string_equal(e, ""); /* --quiet: not even the levels-left note */
+    free(e);
+    /* with two threads which rows is a matter of timing, how many is not;
+     * repeated to give a wrong count a chance to show */
     for (int t = 0; t < 5; t++) {
         remove(path);
         assert_status(run("p5", "pareto", DESIGN, "-o", dir, "--quiet", "--max-rows",
@@ -1039,6 +1502,42 @@ static void test_sweep_optimize(void **state)
     path_in(path, sizeof path, dir, "sweep.csv");
     assert_int_equal(csv_rows(path), 2);
     tu_assert_no_temporaries(dir);
+
+    /* a key that is not a design variable: each point is the optimum of a
+     * separate `dva optimize` with that value set */
+    char dir2[512];
+    subdir(dir2, sizeof dir2, "sweep-opt2");
+    assert_status(run("sweep-ok", "sweep", DESIGN, "--optimize", "--set",
+                      "device.mass=0.04:0.06:2", "--set", "optimize.starts=4", "-o",
+                      dir2, "--quiet", NULL), 0, "sweep-ok");
+    path_in(path, sizeof path, dir2, "sweep.csv");
+    csv *c = csv_read(path);
+    assert_int_equal(c->n_rows, 2);
+    assert_string_equal(c->head[0], "device.mass");
+    int fe = csv_col(c, "feasible"), ob = csv_col(c, "objective");
+    int w = csv_col(c, "wrist_reduction_pct");
+    static const double mass[] = {0.04, 0.06};
+    for (int r = 0; r < 2; r++) {
+        tu_assert_rel(csv_num(c, r, 0), mass[r], 1e-15, "axis value");
+        assert_string_equal(csv_str(c, r, fe), "1");
+        char set[128], odir[600], name[32];
+        /* the axis value as the CSV printed it (%.17g: the same double) */
+        snprintf(set, sizeof set, "device.mass=%s", csv_str(c, r, 0));
+        snprintf(name, sizeof name, "sweep-ok-opt%d", r);
+        path_in(odir, sizeof odir, dir2, name);
+        assert_status(run(name, "optimize", DESIGN, "--set", set, "--set",
+                          "optimize.starts=4", "--json", "-o", odir, "--quiet",
+                          NULL), 0, name);
+        json_t *doc = json_output(name);
+        double want = num(get(doc, "best"), "objective");
+        tu_assert_rel(csv_num(c, r, ob), want, 1e-12, "sweep optimum = dva optimize's");
+        tu_assert_rel(csv_num(c, r, w), want, 1e-12, "wrist reduction = objective");
+        json_decref(doc);
+    }
+    /* a heavier device changes the optimum: the rows are not one result */
+    assert_true(csv_num(c, 0, ob) != csv_num(c, 1, ob));
+    csv_free(c);
+    tu_assert_no_temporaries(dir2);
 }
 
 /* ---- 9. compare ---------------------------------------------------------- */
@@ -1076,6 +1575,41 @@ static void test_compare(void **state)
     /* an absorber not in a configuration has empty cells */
     assert_string_equal(csv_str(c, 0, csv_col(c, "absorber2_fatigue_sf")), "");
     assert_string_equal(csv_str(c, 1, csv_col(c, "absorber1_fatigue_sf")), "");
+    /* each single-absorber row is the optimum of its subproblem, by the
+     * library (same starts, one thread) and in DIR/<config>/optimum.json */
+    dva_problem *p = load_with(DESIGN, "optimize.starts", "4", NULL);
+    dva_problem *q = malloc(sizeof *q), *bp = malloc(sizeof *bp);
+    dva_analysis *an = malloc(sizeof *an);
+    assert_true(q && bp && an);
+    int wrist = dva_problem_joint(p, "wrist");
+    for (int r = 0; r < 2; r++) {
+        int mask[DVA_MAX_ABSORBERS] = {0};
+        mask[r] = 1;
+        dva_optimise_subproblem(p, mask, q);
+        assert_int_equal(q->n_abs, 1);
+        assert_string_equal(q->abs[0].name, names[r]);
+        dva_opt_options oo = {1, 0, NULL, NULL, NULL};
+        dva_opt_result res = {0};
+        double cv[DVA_MAX_CONSTRAINTS];
+        dva_ctx ctx;
+        dva_ctx_init(&ctx);
+        if (dva_optimise_run(q, &oo, &res, &ctx) != DVA_OK || !res.feasible
+            || dva_optimise_best(q, &res, bp, an, cv, &ctx) != DVA_OK)
+            fail_msg("optimising %s alone: %s", names[r], dva_ctx_message(&ctx));
+        tu_assert_rel(csv_num(c, r, w), an->resp.reduction[wrist], 1e-12,
+                      "compare row = the subproblem's optimum (library)");
+        dva_opt_result_clear(&res);
+        char sub[700];
+        snprintf(sub, sizeof sub, "%s/%s/optimum.json", dir, names[r]);
+        json_t *oj = json_file(sub);
+        tu_assert_rel(csv_num(c, r, w), num(get(oj, "best"), "wrist_reduction_pct"),
+                      1e-12, "compare row = its optimum.json");
+        json_decref(oj);
+    }
+    free(an);
+    free(bp);
+    free(q);
+    free(p);
     /* the "all" row is its best.cfg, analysed again */
     path_in(path, sizeof path, dir, "all/best.cfg");
     assert_status(run("cmp-an", "analyze", path, "--json", NULL), 0, "cmp-an");
@@ -1116,15 +1650,19 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_usage),
         cmocka_unit_test(test_analyze_json),
+        cmocka_unit_test(test_analyze_text),
+        cmocka_unit_test(test_analyze_set),
         cmocka_unit_test(test_bad_input),
         cmocka_unit_test(test_set_integer_key),
         cmocka_unit_test(test_stdout_full),
         cmocka_unit_test(test_frf),
         cmocka_unit_test(test_tune),
+        cmocka_unit_test(test_tune_success),
         cmocka_unit_test(test_atomic_outputs),
         cmocka_unit_test(test_optimize),
         cmocka_unit_test(test_optimize_infeasible),
         cmocka_unit_test(test_pareto_resume),
+        cmocka_unit_test(test_pareto_kill_stopped),
         cmocka_unit_test(test_pareto_max_rows_threads),
         cmocka_unit_test(test_pareto_resume_other_sweep),
         cmocka_unit_test(test_pareto_none_optimal),

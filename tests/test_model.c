@@ -423,12 +423,52 @@ static void invariants3(const double *M, const double *K, double *e)
          + A[2] * (A[3] * A[7] - A[4] * A[6]);
 }
 
-/* MODEL.md item 7: the rigid-body third arm mode is about 13.79 Hz; and
- * the eigen-solver's frequencies satisfy the characteristic invariants. */
+/* Roots of the monic cubic x^3 - e1 x^2 + e2 x - e3 with three real
+ * positive roots, ascending: each by bisection between the stationary
+ * points of the cubic (the test's own solver, no library involved). */
+static double cubic_at(const double *e, double x)
+{
+    return ((x - e[0]) * x + e[1]) * x - e[2];
+}
+
+static double bisect_cubic(const double *e, double lo, double hi)
+{
+    double flo = cubic_at(e, lo);
+    if (!(flo * cubic_at(e, hi) <= 0))
+        fail_msg("cubic: no sign change on [%g, %g]", lo, hi);
+    for (int it = 0; it < 400 && hi - lo > 1e-15 * fabs(hi); it++) {
+        double m = 0.5 * (lo + hi), fm = cubic_at(e, m);
+        if ((fm < 0) == (flo < 0)) {
+            lo = m;
+            flo = fm;
+        } else
+            hi = m;
+    }
+    return 0.5 * (lo + hi);
+}
+
+static void cubic_roots(const double *e, double *x)
+{
+    /* stationary points of the cubic: 3x^2 - 2 e1 x + e2 = 0 */
+    double d = sqrt(e[0] * e[0] - 3 * e[1]);
+    double s1 = (e[0] - d) / 3, s2 = (e[0] + d) / 3;
+    x[0] = bisect_cubic(e, 0.0, s1);
+    x[1] = bisect_cubic(e, s1, s2);
+    x[2] = bisect_cubic(e, s2, e[0]); /* every root <= the trace */
+}
+
+/* The rigid-body third arm mode, derived here: the test's own mass matrix
+ * (finite-difference Hessian of its kinetic energy) and stiffness matrix
+ * (k s s^T per muscle, eq. 13), the characteristic cubic det(K - lam M) = 0
+ * from its invariants, solved by bisection. dva's eigen-solver must give
+ * the same three frequencies; docs/MODEL.md's "about 13.79 Hz" is a loose
+ * documentation check. Also: dva's frequencies satisfy the invariants of
+ * its own matrices. */
 static void test_rigid_body_third_mode(void **state)
 {
     (void)state;
     dva_problem *p = tu_load_problem(DUAL);
+    check_dual_file_numbers(p);
     dva_arm arm = p->arm;
     arm.form = &dva_formulation_rigid_body;
     double M[9], K[9], C[9], f[3];
@@ -437,8 +477,29 @@ static void test_rigid_body_third_mode(void **state)
     dva_ctx_init(&ctx);
     assert_int_equal(dva_model_natural_frequencies(M, K, 3, f, NULL, &ctx),
                      DVA_OK);
-    tu_assert_close(f[2], 13.79, 0.05, "rigid f3");
     assert_true(f[0] <= f[1] && f[1] <= f[2]);
+
+    /* the test's own matrices: FD mass matrix of the rigid-body kinetic
+     * energy (kinetic_energy turns every body at its absolute rate), and
+     * K from Table 1 (shoulder, elbow, biceps over both, wrist) */
+    double Mfd[9], e_fd[3], lam_fd[3];
+    fd_mass_matrix(&arm, NULL, NULL, 0, Mfd);
+    const double Kt[9] = {k1 + k3, k3, 0, k3, k2 + k3, 0, 0, 0, k4};
+    invariants3(Mfd, Kt, e_fd);
+    cubic_roots(e_fd, lam_fd);
+    for (int i = 0; i < 3; i++) {
+        char what[64];
+        double f_hand = sqrt(lam_fd[i]) / (2 * PI);
+        snprintf(what, sizeof what, "rigid-body f%d vs the test's cubic", i + 1);
+        tu_assert_rel(f[i], f_hand, 1e-9, what);
+        /* the root is a root */
+        tu_assert_close(cubic_at(e_fd, lam_fd[i]), 0.0,
+                        1e-9 * e_fd[0] * e_fd[0] * e_fd[0], "cubic residual");
+    }
+    /* MODEL.md: "about 13.79 Hz" (documentation check) */
+    tu_assert_close(sqrt(lam_fd[2]) / (2 * PI), 13.79, 0.05, "rigid f3 (MODEL.md)");
+
+    /* dva's frequencies against the invariants of dva's own matrices */
     double lam[3], e[3];
     for (int i = 0; i < 3; i++)
         lam[i] = pow(2 * PI * f[i], 2);
@@ -450,10 +511,9 @@ static void test_rigid_body_third_mode(void **state)
     free(p);
 }
 
-/* Modes are generalised eigenvectors: K v_j = lam_j M v_j, and
- * M-orthogonal. (Their scale is not asserted: model.h promises
- * "M-normalised" but GSL's gensymmv returns unit Euclidean norm; see the
- * report.) */
+/* Modes are generalised eigenvectors: K v_j = lam_j M v_j, M-orthogonal,
+ * and scaled as model.h promises: M-normalised (v^T M v = 1) with the
+ * largest component positive. */
 static void test_modes_are_eigenvectors(void **state)
 {
     (void)state;

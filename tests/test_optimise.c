@@ -1,7 +1,9 @@
 /* Unit tests for dva/optimise.h. Every expected value is derived in the test
  * itself: a fine grid search over the design box, a re-analysis of the
- * reported design after a file round trip, a brute-force frequency loop, or
- * a hand computation of masses. */
+ * reported design after a file round trip (every field of the problem
+ * compared with the one written), a brute-force frequency loop, constraint
+ * values from dva_analysis_run and the dimensions by hand, or a hand
+ * computation of masses. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -172,6 +174,24 @@ static void test_matches_fine_grid(void **state)
     /* the best optimum is the best start's */
     assert_true(r->n_optima >= 1);
     assert_true(r->optima[0].objective == b->objective);
+
+    /* the vertex: the fatigue limit of the file (1.5) active in the
+     * re-analysed design, beta on its upper bound */
+    dva_problem *bp = malloc(sizeof *bp);
+    dva_analysis *a = malloc(sizeof *a);
+    double c[DVA_MAX_CONSTRAINTS];
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    assert_true(bp && a);
+    if (dva_optimise_best(p, r, bp, a, c, &ctx) != DVA_OK)
+        fail_msg("dva_optimise_best: %s", dva_ctx_message(&ctx));
+    assert_true(a->abs[0].has_beam);
+    tu_assert_rel(a->abs[0].fatigue_sf, 1.5, 1e-6, "fatigue limit active");
+    assert_true(a->abs[0].fatigue_sf >= 1.5 * (1 - 1e-9));
+    assert_close(b->x[1], p->opt.var[1].max,
+                 1e-6 * (p->opt.var[1].max - p->opt.var[1].min));
+    free(a);
+    free(bp);
     result_free(r);
     free(p);
 }
@@ -210,14 +230,18 @@ static void test_best_feasible_reanalysed(void **state)
     if (dva_analysis_run(q, a2, &ctx) != DVA_OK)
         fail_msg("analysis: %s", dva_ctx_message(&ctx));
 
-    /* the file holds the reported design exactly */
+    /* the file holds the reported design exactly, and every other field
+     * of the problem written */
     for (int k = 0; k < p->opt.n_var; k++) {
         const dva_variable *v = &p->opt.var[k];
         double got = *dva_absorber_field(&q->abs[v->absorber], v->key);
         if (got != b->x[k])
             fail_msg("%s: %.17g written, %.17g reported", v->key, got, b->x[k]);
     }
-    const dva_limits *L = &q->opt.limits;
+    tu_assert_same_problem(bp, q);
+    /* the limits the design must meet are the original problem's, not
+     * whatever the file says */
+    const dva_limits *L = &p->opt.limits;
     assert_true(L->has_fatigue_sf_min && L->has_yield_sf_min);
     for (int i = 0; i < q->n_abs; i++) {
         const dva_absorber *ab = &q->abs[i];
@@ -448,6 +472,373 @@ static void test_added_mass(void **state)
     free(p);
 }
 
+/* ---- 7b. a round trip of every field ---------------------------------- */
+
+/* DESIGN with every optional key set to something other than its default
+ * (and no angle: see the next test), written and read back. */
+static void test_write_round_trip_every_field(void **state)
+{
+    (void)state;
+    static const dva_override ov[] = {
+        {"description", "round trip: \"quotes\" and \\ backslash"},
+        {"excitation.1.frequency", "4.321"},
+        {"excitation.2.amplitude", "0.6180339887498949"},
+        {"materials.steel301.temperature_c", "35.5"},
+        {"materials.steel301.reliability", "0.95"},
+        {"materials.steel301.endurance_limit", "401.3e6"},
+        {"materials.steel301.surface", "ground"},
+        {"fatigue.method", "gebai2016"},
+        {"absorbers.absorber2.stiffness_model", "gebai2016"},
+        {"optimize.objective.measure", "band"},
+        {"optimize.objective.joint", "elbow"},
+        {"optimize.constraints.max_added_mass", "0.654321"},
+        {"optimize.algorithm", "LN_COBYLA"},
+        {"optimize.starts", "3"},
+        {"optimize.seed", "12345"},
+        {"optimize.max_evaluations", "777"},
+        {"optimize.xtol_rel", "3.3e-7"},
+        {"pareto.constraint", "max_added_mass"},
+        {"pareto.from", "0.25"},
+        {"pareto.to", "0.4"},
+        {"pareto.points", "4"},
+    };
+    /* what --set cannot do, by editing the text: elbow damping instead of
+     * beta, a band block */
+    char *text = tu_read_file(DESIGN, NULL);
+    const char *from = "stiffness = 70.0;  beta = 0.002;";
+    char *at = strstr(text, from);
+    assert_non_null(at);
+    memcpy(at, "stiffness = 70.0;  damping=0.37;", strlen(from));
+    const char *obj = "measure = \"peak\"; };\n";
+    at = strstr(text, obj);
+    assert_non_null(at);
+    at += strlen(obj);
+    char in[] = "/tmp/dva-test-rt-in-XXXXXX";
+    FILE *f = tu_temp_file(in);
+    fprintf(f, "%.*s  band = { half_width_hz = 0.123456789; points = 7; };\n%s",
+            (int)(at - text), text, at);
+    assert_int_equal(fclose(f), 0);
+    free(text);
+
+    dva_problem *a = malloc(sizeof *a), *b = malloc(sizeof *b);
+    assert_true(a && b);
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    if (dva_problem_load_with(in, ov, sizeof ov / sizeof *ov, a, &ctx) != DVA_OK)
+        fail_msg("load: %s", dva_ctx_message(&ctx));
+    unlink(in);
+    /* the premises: the values took */
+    assert_false(a->arm.mus[1].use_beta);
+    assert_true(a->arm.mus[1].damping == 0.37);
+    assert_int_equal(a->exc[1].mode, 0);
+    assert_true(a->exc[1].freq_hz == 4.321);
+    assert_true(a->mat[0].endurance_limit == 401.3e6);
+    assert_string_equal(a->fatigue_method, "gebai2016");
+    assert_int_equal(a->opt.measure, DVA_MEASURE_BAND);
+    assert_true(a->opt.limits.has_max_added_mass);
+    assert_true(a->opt.band_points == 7 && a->opt.band_half_width_hz == 0.123456789);
+    assert_int_equal(a->opt.joint, 1);
+    assert_int_equal(a->pareto.limit, DVA_LIMIT_MAX_MASS);
+    /* tip given by mass on absorber 1 */
+    a->abs[0].tip_material = -1;
+    a->abs[0].tip_mass = 0.1003;
+    a->abs[0].tip_width = a->abs[0].tip_height = 0.0; /* as the parser leaves them */
+    /* and a design: the variables moved off the file's values */
+    double x[DVA_MAX_VARIABLES];
+    for (int k = 0; k < a->opt.n_var; k++)
+        x[k] = a->opt.var[k].min + (a->opt.var[k].max - a->opt.var[k].min) / 3.0;
+    dva_problem *d = malloc(sizeof *d);
+    assert_non_null(d);
+    dva_optimise_apply(a, x, d);
+
+    char out[] = "/tmp/dva-test-rt-out-XXXXXX";
+    f = tu_temp_file(out);
+    assert_int_equal(dva_problem_write(d, f, &ctx), DVA_OK);
+    assert_int_equal(fclose(f), 0);
+    if (dva_problem_load(out, b, &ctx) != DVA_OK)
+        fail_msg("reload: %s", dva_ctx_message(&ctx));
+    unlink(out);
+    tu_assert_same_problem(d, b);
+    free(d);
+    free(b);
+    free(a);
+}
+
+/* The angles a file gives in degrees (posture_deg, phase_deg,
+ * max_angle_deg) read back to the same radians: values whose
+ * deg -> rad -> deg -> rad trip is not the identity in double arithmetic
+ * (75 and 150 deg, 69 deg, 17.3 deg among them). */
+static void test_write_round_trip_angles(void **state)
+{
+    (void)state;
+    static const double deg[] = {75.0, 150.0, 69.0, 17.3, 30.0, 90.0};
+    int bad = 0;
+    for (size_t k = 0; k < sizeof deg / sizeof *deg; k++) {
+        char v[32];
+        snprintf(v, sizeof v, "%.17g", deg[k]);
+        const dva_override ov[] = {
+            {"arm.posture_deg.1", v},
+            {"excitation.1.phase_deg", v},
+            {"optimize.constraints.max_angle_deg", v},
+        };
+        dva_problem *a = malloc(sizeof *a), *b = malloc(sizeof *b);
+        assert_true(a && b);
+        dva_ctx ctx;
+        dva_ctx_init(&ctx);
+        if (dva_problem_load_with(DESIGN, ov, 3, a, &ctx) != DVA_OK)
+            fail_msg("load: %s", dva_ctx_message(&ctx));
+        /* the parser's own conversion */
+        assert_true(a->arm.posture[1] == deg[k] * M_PI / 180.0);
+        assert_true(a->opt.limits.has_max_angle);
+        char out[] = "/tmp/dva-test-rt-angle-XXXXXX";
+        FILE *f = tu_temp_file(out);
+        assert_int_equal(dva_problem_write(a, f, &ctx), DVA_OK);
+        assert_int_equal(fclose(f), 0);
+        if (dva_problem_load(out, b, &ctx) != DVA_OK)
+            fail_msg("reload: %s", dva_ctx_message(&ctx));
+        unlink(out);
+        const double got[3] = {b->arm.posture[1], b->exc[1].phase,
+                               b->opt.limits.max_angle},
+                     want[3] = {a->arm.posture[1], a->exc[1].phase,
+                                a->opt.limits.max_angle};
+        static const char *const what[3] = {"posture_deg", "phase_deg",
+                                            "max_angle_deg"};
+        for (int m = 0; m < 3; m++)
+            if (got[m] != want[m]) {
+                print_message("%s = %g: written %.17g rad, read back %.17g\n",
+                              what[m], deg[k], want[m], got[m]);
+                bad++;
+            }
+        /* everything else the same too */
+        b->arm.posture[1] = a->arm.posture[1];
+        b->exc[1].phase = a->exc[1].phase;
+        b->opt.limits.max_angle = a->opt.limits.max_angle;
+        tu_assert_same_problem(a, b);
+        free(b);
+        free(a);
+    }
+    if (bad)
+        fail_msg("%d angles do not read back to the radians written", bad);
+}
+
+/* ---- 7c. constraint values by hand ----------------------------------- */
+
+/* The constraint names of p (a one-start run cut at 2 evaluations). */
+static void constraint_names(const dva_problem *p, dva_opt_result *r)
+{
+    dva_problem *q = malloc(sizeof *q);
+    assert_non_null(q);
+    *q = *p;
+    q->opt.starts = 1;
+    q->opt.max_evaluations = 2;
+    strcpy(q->opt.algorithm, "LN_COBYLA");
+    dva_opt_options o = {.threads = 1};
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    if (dva_optimise_run(q, &o, r, &ctx) != DVA_OK)
+        fail_msg("dva_optimise_run: %s", dva_ctx_message(&ctx));
+    free(q);
+}
+
+/* Each value dva_optimise_evaluate returns against limit/achieved - 1 (and
+ * achieved/limit - 1 for the upper limits) from dva_analysis_run of the
+ * same design, the beam mode and the geometry and mass from the
+ * dimensions by hand. */
+static void check_constraints_at(const dva_problem *p, const double *x,
+                                 const dva_opt_result *names)
+{
+    dva_problem *d = malloc(sizeof *d);
+    dva_analysis *a = malloc(sizeof *a);
+    assert_true(d && a);
+    dva_optimise_apply(p, x, d);
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    if (dva_analysis_run(d, a, &ctx) != DVA_OK)
+        fail_msg("analysis: %s", dva_ctx_message(&ctx));
+    double f, c[DVA_MAX_CONSTRAINTS];
+    int n = -1;
+    if (dva_optimise_evaluate(p, x, &f, c, &n, &ctx) != DVA_OK)
+        fail_msg("evaluate: %s", dva_ctx_message(&ctx));
+    const dva_limits *L = &p->opt.limits;
+    assert_true(L->has_fatigue_sf_min && L->has_yield_sf_min && L->has_max_angle
+                && L->has_max_added_mass && L->has_beam_mode_ratio_min);
+    /* 7 per beam absorber, and the mass */
+    assert_int_equal(n, 7 * d->n_abs + 1);
+    assert_int_equal(names->n_con, n);
+    tu_assert_close(f, a->resp.reduction[p->opt.joint], 1e-9, "objective");
+    double top = 0;
+    for (int k = 0; k < a->sys.exc.n_freq; k++)
+        top = fmax(top, a->exc_hz[k]);
+    double mass = 0.052;
+    int matched[DVA_MAX_CONSTRAINTS] = {0};
+    for (int i = 0; i < d->n_abs; i++) {
+        const dva_absorber *ab = &d->abs[i];
+        const dva_absorber_result *ar = &a->abs[i];
+        assert_true(ar->has_beam);
+        double L_b = ab->beam_length, w = ab->beam_width, t = ab->beam_thickness;
+        double mb = 7800.0 * L_b * w * t;
+        double tip = 8900.0 * ab->tip_length * ab->tip_width * ab->tip_height;
+        mass += mb + tip;
+        double fb = 3.5160 * sqrt(189.6e9 * w * t * t * t / 12 / (mb * L_b * L_b * L_b))
+                  / (2 * M_PI);
+        tu_assert_rel(ar->beam_frequency_hz, fb, 1e-12, "beam mode by hand");
+        double host = d->arm.seg[ab->segment].length, h = ab->tip_length / 2;
+        struct {
+            const char *kind;
+            double want;
+        } want[7] = {
+            {"fatigue_sf", L->fatigue_sf_min / ar->fatigue_sf - 1},
+            {"yield_sf", L->yield_sf_min / ar->yield_sf - 1},
+            {"angle_peak_deg", ar->angle_peak / L->max_angle - 1},
+            {"beam mode", L->beam_mode_ratio_min * top / fb - 1},
+            {"clamp end", (h - ab->mass_position) / L_b},
+            {"free end", (ab->mass_position + h - L_b) / L_b},
+            {"fits on its host", (ab->position + L_b - host) / host},
+        };
+        for (int m = 0; m < 7; m++) {
+            int hit = -1;
+            for (int k = 0; k < n; k++)
+                if (strncmp(names->con_name[k], ab->name, strlen(ab->name)) == 0
+                    && names->con_name[k][strlen(ab->name)] == ' '
+                    && strstr(names->con_name[k], want[m].kind)) {
+                    if (hit >= 0)
+                        fail_msg("two constraints match %s %s", ab->name,
+                                 want[m].kind);
+                    hit = k;
+                }
+            if (hit < 0)
+                fail_msg("no constraint %s %s", ab->name, want[m].kind);
+            matched[hit]++;
+            char what[160];
+            snprintf(what, sizeof what, "%s", names->con_name[hit]);
+            tu_assert_close(c[hit], want[m].want, 1e-9, what);
+        }
+    }
+    tu_assert_rel(dva_optimise_added_mass(d), mass, 1e-12, "added mass by hand");
+    for (int k = 0; k < n; k++)
+        if (!matched[k]) {
+            assert_non_null(strstr(names->con_name[k], "added mass"));
+            tu_assert_close(c[k], mass / L->max_added_mass - 1, 1e-12,
+                            names->con_name[k]);
+            matched[k] = 1;
+        }
+    free(a);
+    free(d);
+}
+
+static void test_constraint_values_by_hand(void **state)
+{
+    (void)state;
+    dva_problem *p = tu_load_problem(DESIGN);
+    p->opt.limits.has_max_angle = 1;
+    p->opt.limits.max_angle = 40.0 * M_PI / 180.0;
+    p->opt.limits.has_max_added_mass = 1;
+    p->opt.limits.max_added_mass = 0.25;
+    dva_opt_result *names = calloc(1, sizeof *names);
+    assert_non_null(names);
+    constraint_names(p, names);
+    double x[DVA_MAX_VARIABLES];
+    /* the file's design, the box centre and a point near the low corner */
+    for (int k = 0; k < p->opt.n_var; k++)
+        x[k] = *dva_absorber_field(&p->abs[p->opt.var[k].absorber],
+                                   p->opt.var[k].key);
+    check_constraints_at(p, x, names);
+    for (int k = 0; k < p->opt.n_var; k++)
+        x[k] = 0.5 * (p->opt.var[k].min + p->opt.var[k].max);
+    check_constraints_at(p, x, names);
+    for (int k = 0; k < p->opt.n_var; k++)
+        x[k] = p->opt.var[k].min + 0.1 * (p->opt.var[k].max - p->opt.var[k].min);
+    check_constraints_at(p, x, names);
+    result_free(names);
+    free(p);
+}
+
+/* ---- 7d. the angle limit, the rms measure ----------------------------- */
+
+/* SINGLE without its fatigue limit and with max_angle_deg = 20: the
+ * unconstrained optimum swings wider (checked), so the limit binds and the
+ * optimum's re-analysed angle peak sits on it. */
+static void test_max_angle_binds(void **state)
+{
+    (void)state;
+    dva_problem *p = tu_load_problem(SINGLE);
+    p->opt.limits.has_fatigue_sf_min = 0;
+    const double limit = 20.0 * M_PI / 180.0;
+    dva_problem *bp = malloc(sizeof *bp);
+    dva_analysis *a = malloc(sizeof *a);
+    double c[DVA_MAX_CONSTRAINTS];
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    assert_true(bp && a);
+
+    dva_opt_result *r0 = run(p, 0);
+    assert_true(r0->feasible);
+    if (dva_optimise_best(p, r0, bp, a, c, &ctx) != DVA_OK)
+        fail_msg("dva_optimise_best: %s", dva_ctx_message(&ctx));
+    double free_angle = a->abs[0].angle_peak, free_obj = r0->starts[r0->best].objective;
+    if (!(free_angle > 1.2 * limit))
+        fail_msg("premise: the free optimum swings %g deg", free_angle * 180 / M_PI);
+    result_free(r0);
+
+    p->opt.limits.has_max_angle = 1;
+    p->opt.limits.max_angle = limit;
+    dva_opt_result *r = run(p, 0);
+    assert_true(r->feasible);
+    if (dva_optimise_best(p, r, bp, a, c, &ctx) != DVA_OK)
+        fail_msg("dva_optimise_best: %s", dva_ctx_message(&ctx));
+    tu_assert_rel(a->abs[0].angle_peak, limit, 1e-6, "angle peak on the limit");
+    assert_true(a->abs[0].angle_peak <= limit * (1 + 1e-9));
+    /* the reported objective is the design's reduction, and the limit costs */
+    const dva_start_result *b = &r->starts[r->best];
+    tu_assert_close(b->objective, a->resp.reduction[p->opt.joint], 1e-9,
+                    "objective = reduction");
+    assert_true(b->objective < free_obj);
+    result_free(r);
+    free(a);
+    free(bp);
+    free(p);
+}
+
+/* The rms measure: the objective is 100 (1 - rms/rms0) at the objective
+ * joint in dva_analysis_run of the best design, and no worse there than
+ * the peak-optimal design scored the rms way. */
+static void test_rms_measure(void **state)
+{
+    (void)state;
+    dva_problem *p = tu_load_problem(SINGLE);
+    dva_problem *bp = malloc(sizeof *bp);
+    dva_analysis *a = malloc(sizeof *a);
+    double c[DVA_MAX_CONSTRAINTS];
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    assert_true(bp && a);
+    int j = p->opt.joint;
+
+    dva_opt_result *rp = run(p, 0); /* peak, as in the file */
+    assert_int_equal(p->opt.measure, DVA_MEASURE_PEAK);
+    double xpeak[DVA_MAX_VARIABLES];
+    memcpy(xpeak, rp->starts[rp->best].x, sizeof xpeak);
+    result_free(rp);
+
+    p->opt.measure = DVA_MEASURE_RMS;
+    dva_opt_result *r = run(p, 0);
+    assert_true(r->feasible);
+    const dva_start_result *b = &r->starts[r->best];
+    if (dva_optimise_best(p, r, bp, a, c, &ctx) != DVA_OK)
+        fail_msg("dva_optimise_best: %s", dva_ctx_message(&ctx));
+    double want = 100.0 * (1.0 - a->resp.rms[j] / a->resp.rms0[j]);
+    tu_assert_close(b->objective, want, 1e-9 * fabs(want), "rms objective");
+    /* it is not the peak reduction */
+    assert_true(fabs(b->objective - a->resp.reduction[j]) > 1e-6);
+    double fpk;
+    assert_true(eval_at(p, xpeak, &fpk, NULL, NULL));
+    assert_true(b->objective >= fpk - 1e-6);
+    result_free(r);
+    free(a);
+    free(bp);
+    free(p);
+}
+
 /* ---- 8. the band measure ---------------------------------------------- */
 
 /* Worst reduction over the band, by brute force with dva_eval_solve. */
@@ -533,6 +924,11 @@ int main(void)
         cmocka_unit_test(test_seed),
         cmocka_unit_test(test_subproblem),
         cmocka_unit_test(test_added_mass),
+        cmocka_unit_test(test_write_round_trip_every_field),
+        cmocka_unit_test(test_write_round_trip_angles),
+        cmocka_unit_test(test_constraint_values_by_hand),
+        cmocka_unit_test(test_max_angle_binds),
+        cmocka_unit_test(test_rms_measure),
         cmocka_unit_test(test_band_measure),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

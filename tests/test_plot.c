@@ -1,5 +1,8 @@
-/* Unit tests for dva/plot.h: the scripts written, and, when gnuplot is on
- * PATH, the SVG and PNG it renders from them. */
+/* Unit tests for dva/plot.h: the scripts written, and the SVG and PNG
+ * gnuplot renders from them. gnuplot is a required test dependency
+ * (scripts/setup installs gnuplot-nox): without it on PATH every rendering
+ * test fails instead of passing untested; only test_without_gnuplot, which
+ * empties PATH itself, checks what dva does when it is missing. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -48,13 +51,19 @@ static void write_text(const char *path, const char *text)
     assert_int_equal(fclose(f), 0);
 }
 
-/* When gnuplot drew the plot: both images there, an SVG and a PNG. */
+/* gnuplot must be there: a missing one fails the test (not a skip). */
+static void require_gnuplot(void)
+{
+    if (!dva_plot_have_gnuplot())
+        fail_msg("gnuplot is not on PATH (PATH=%s): it is a required test "
+                 "dependency (scripts/setup installs gnuplot-nox)",
+                 getenv("PATH") ? getenv("PATH") : "(unset)");
+}
+
+/* gnuplot drew the plot: both images there, an SVG and a PNG. */
 static void assert_rendered(const dva_plot_files *f)
 {
-    if (!dva_plot_have_gnuplot()) {
-        assert_int_equal(f->rendered, 0);
-        return;
-    }
+    require_gnuplot();
     assert_int_equal(f->rendered, 1);
     long n = 0;
     char *svg = tu_read_file(f->svg, &n);
@@ -203,6 +212,42 @@ static void test_pareto_missing_column(void **state)
     assert_non_null(strstr(ctx.msg, "non_dominated"));
 }
 
+/* Some <text> element of the SVG at path reads want, once its markup
+ * (<tspan> and the like, gnuplot versions differ) and surrounding white
+ * space are stripped. */
+static int svg_has_text(const char *path, const char *want)
+{
+    char *svg = tu_read_file(path, NULL);
+    int found = 0;
+    for (char *p = svg; !found && (p = strstr(p, "<text"));) {
+        char *body = strchr(p, '>'), *end = body ? strstr(body, "</text>") : NULL;
+        if (!end)
+            break;
+        char buf[256];
+        size_t n = 0;
+        int in_tag = 0;
+        for (char *c = body + 1; c < end && n + 1 < sizeof buf; c++) {
+            if (*c == '<')
+                in_tag = 1;
+            else if (*c == '>')
+                in_tag = 0;
+            else if (!in_tag)
+                buf[n++] = *c;
+        }
+        buf[n] = '\0';
+        char *s = buf;
+        while (*s == ' ' || *s == '\t' || *s == '\n')
+            s++;
+        while (n > 0 && (buf[n - 1] == ' ' || buf[n - 1] == '\t'
+                         || buf[n - 1] == '\n'))
+            buf[--n] = '\0';
+        found = strcmp(s, want) == 0;
+        p = end;
+    }
+    free(svg);
+    return found;
+}
+
 static void write_sweep_csv(const char *path, double x0, double ratio)
 {
     FILE *f = fopen(path, "w");
@@ -236,25 +281,32 @@ static void test_sweep(void **state)
     free(gp);
     assert_rendered(&f);
     tu_assert_no_temporaries(*state);
-    /* the log x decision is gnuplot's: its svg has a 0.01 tick */
-    if (f.rendered) {
-        char *svg = tu_read_file(f.svg, NULL);
-        assert_non_null(strstr(svg, "<text> 0.01</text>"));
-        free(svg);
-    }
+    /* the log x decision is gnuplot's: its svg has a 0.01 tick (a linear
+     * axis over 0.001..1000 would tick at 0, 200, ...) */
+    assert_true(svg_has_text(f.svg, "0.01"));
     static const char *const missing[] = {"nope"};
     assert_int_equal(dva_plot_sweep(csv, "mass_kg", 1, missing, NULL, NULL,
                                     &ctx), DVA_EINPUT);
     assert_int_equal(dva_plot_sweep(csv, "mass_kg", 0, ys, NULL, NULL, &ctx),
                      DVA_EINPUT);
+
+    /* under two decades (0.01..0.64, max < 100 min) the x axis stays
+     * linear: ticks 0, 0.1, ..., and no 0.01, which a log axis over the
+     * same data would show */
+    join(csv, *state, "sweep2.csv");
+    write_sweep_csv(csv, 0.01, 2.0);
+    if (dva_plot_sweep(csv, "mass_kg", 2, ys, "mass sweep", &f, &ctx))
+        fail_msg("%s", ctx.msg);
+    assert_rendered(&f);
+    assert_false(svg_has_text(f.svg, "0.01"));
+    assert_true(svg_has_text(f.svg, "0.1"));
 }
 
 /* gnuplot exits non-zero on a missing data file: render reports it, and
  * the images of the last good run stay as they were, no temporary left. */
 static void test_render_missing_data(void **state)
 {
-    if (!dva_plot_have_gnuplot())
-        skip();
+    require_gnuplot();
     char csv[4096];
     join(csv, *state, "frf.csv");
     write_frf_csv(csv);
@@ -283,8 +335,7 @@ static void test_render_missing_data(void **state)
 
 static void test_render_bad_script(void **state)
 {
-    if (!dva_plot_have_gnuplot())
-        skip();
+    require_gnuplot();
     char gp[4096];
     join(gp, *state, "bad.gp");
     write_text(gp, "set terminal svg\nset output 'bad.svg'\nplot 1 +\n");

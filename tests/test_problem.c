@@ -19,6 +19,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
+#include <dirent.h>
 
 #include <gsl/gsl_errno.h>
 
@@ -79,6 +80,25 @@ static const char PEND[] = L_NAME L_DESC ARM EXC DEVICE ABSORBERS;
 /* One physical absorber (steel beam, copper block). */
 static const char BEAM[] = L_NAME L_DESC ARM EXC DEVICE MATERIALS FATIGUE
     BEAM_ABS;
+
+/* A beam absorber and a pendulum one, with an optimize and a pareto block
+ * using every key (each on a line of its own). */
+#define OPT_ABS "absorbers = (\n" BEAM_A BEAM_B BEAM_C BEAM_D "    beta = 0.0002; },\n" \
+    ABS1A ABS1B ");\n"
+#define OPT_OBJ "  objective = { joint = \"wrist\"; measure = \"peak\"; };\n"
+#define OPT_BAND "  band = { half_width_hz = 0.3; points = 13; };\n"
+#define OPT_VAR0 "    { absorber = \"beam1\"; key = \"mass_position\"; min = 0.0112; max = 0.0788; },\n"
+#define OPT_VAR1 "    { absorber = \"beam1\"; key = \"beta\"; min = 0.0002; max = 0.05; },\n"
+#define OPT_VAR2 "    { absorber = \"absorber2\"; key = \"pendulum.stiffness\"; min = 0.1; max = 0.5; }\n"
+#define OPT_VARS "  variables = (\n" OPT_VAR0 OPT_VAR1 OPT_VAR2 "  );\n"
+#define OPT_CONS "  constraints = { fatigue_sf_min = 1.5; yield_sf_min = 1.25; max_angle_deg = 30.0; max_added_mass = 0.5; beam_mode_ratio_min = 5.0; };\n"
+#define OPT_SEARCH "  algorithm = \"LN_COBYLA\";\n  starts = 8;\n  seed = 3;\n" \
+    "  max_evaluations = 1000;\n  xtol_rel = 1e-6;\n"
+#define OPTIMIZE "optimize = {\n" OPT_OBJ OPT_BAND OPT_VARS OPT_CONS OPT_SEARCH "};\n"
+#define PARETO "pareto = { constraint = \"fatigue_sf_min\"; from = 1.0; to = 3.0; points = 5; };\n"
+
+static const char OPT[] = L_NAME L_DESC ARM EXC DEVICE MATERIALS FATIGUE
+    OPT_ABS OPTIMIZE PARETO;
 
 /* ---- helpers ----------------------------------------------------------- */
 
@@ -612,6 +632,125 @@ static const bad_case bad_cases[] = {
      "fatigue", NULL, 0, "group", "a list"},
     {"materials as a group", BEAM, E1(MATERIALS, "materials = { name = \"x\"; };\n"),
      "materials", NULL, 0, "list", "a group"},
+    {"endurance_limit equal to Sut", BEAM,
+     E1("reliability = 0.90;", "reliability = 0.90; endurance_limit = 1379e6;"),
+     "materials[0].endurance_limit", "endurance_limit", 0, "below Sut",
+     "1.379e+09"},
+    {"endurance_limit above Sut", BEAM,
+     E1("reliability = 0.90;", "reliability = 0.90; endurance_limit = 1500e6;"),
+     "materials[0].endurance_limit", "endurance_limit", 0, "below Sut",
+     "1.5e+09"},
+
+    /* -- the problem's name names the output directory -- */
+    {"name containing '/'", PEND, E1("name = \"base\";", "name = \"a/b\";"),
+     "name", NULL, 0, "without '/'", "\"a/b\""},
+    {"name starting with '.'", PEND, E1("name = \"base\";", "name = \".hidden\";"),
+     "name", NULL, 0, "not start with '.'", "\".hidden\""},
+    {"name \"..\"", PEND, E1("name = \"base\";", "name = \"..\";"),
+     "name", NULL, 0, "not start with '.'", "\"..\""},
+
+    /* -- optimize: unknown keys at every level -- */
+    {"unknown key in optimize", OPT, E1("  starts = 8;\n", "  starts = 8; strats = 2;\n"),
+     "optimize.strats", NULL, 0, "xtol_rel", NULL},
+    {"unknown key in objective", OPT,
+     E1("measure = \"peak\";", "measure = \"peak\"; weight = 1.0;"),
+     "optimize.objective.weight", NULL, 0, "measure", NULL},
+    {"unknown key in band", OPT, E1("points = 13;", "points = 13; width = 1.0;"),
+     "optimize.band.width", NULL, 0, "half_width_hz", NULL},
+    {"unknown key in constraints", OPT,
+     E1("beam_mode_ratio_min = 5.0;", "beam_mode_ratio_min = 5.0; max_stress = 1.0;"),
+     "optimize.constraints.max_stress", NULL, 0, "max_angle_deg", NULL},
+    {"unknown key in a variables entry", OPT,
+     E1("key = \"pendulum.stiffness\";", "key = \"pendulum.stiffness\"; step = 0.1;"),
+     "optimize.variables[2].step", NULL, 0, "absorber", NULL},
+    {"unknown key in pareto", OPT, E1("points = 5;", "points = 5; steps = 3;"),
+     "pareto.steps", NULL, 0, "constraint", NULL},
+
+    /* -- optimize: the variables -- */
+    {"variable of an unknown absorber", OPT,
+     E1("absorber = \"absorber2\"; key", "absorber = \"absorber3\"; key"),
+     "optimize.variables[2].absorber", NULL, 0, "absorber", "\"absorber3\""},
+    {"beam key on a pendulum absorber", OPT,
+     E1("key = \"pendulum.stiffness\"", "key = \"beam.length\""),
+     "optimize.variables[2].key", NULL, 0, "absorber \"absorber2\" has",
+     "\"beam.length\""},
+    {"pendulum key on a beam absorber", OPT,
+     E1("key = \"mass_position\"", "key = \"pendulum.mass\""),
+     "optimize.variables[0].key", NULL, 0, "absorber \"beam1\" has",
+     "\"pendulum.mass\""},
+    {"beta of an absorber that gives damping", OPT,
+     {{"mass_position = 0.0776;\n    beta = 0.0002; },",
+       "mass_position = 0.0776;\n    damping = 0.25; },"}},
+     "optimize.variables[1].key", "key = \"beta\"", 0, "absorber \"beam1\" has",
+     "\"beta\""},
+    {"pendulum.damping of an absorber that gives beta", OPT,
+     E1("key = \"pendulum.stiffness\"", "key = \"pendulum.damping\""),
+     "optimize.variables[2].key", NULL, 0, "beta or damping as the absorber",
+     "\"pendulum.damping\""},
+    {"unknown variable key", OPT, E1("key = \"mass_position\"", "key = \"mass\""),
+     "optimize.variables[0].key", NULL, 0, "numeric key", "\"mass\""},
+    {"variable min == max", OPT, E1("min = 0.1; max = 0.5;", "min = 0.5; max = 0.5;"),
+     "optimize.variables[2].max", NULL, 0, "max > min (0.5)", "0.5"},
+    {"variable min > max", OPT, E1("min = 0.1; max = 0.5;", "min = 0.75; max = 0.5;"),
+     "optimize.variables[2].max", NULL, 0, "max > min (0.75)", "0.5"},
+    {"variable min 0", OPT, E1("min = 0.1; max = 0.5;", "min = 0.0; max = 0.5;"),
+     "optimize.variables[2].min", NULL, 0, "> 0", "0"},
+    {"duplicate variable", OPT, E1("key = \"beta\"", "key = \"mass_position\""),
+     "optimize.variables[1]", NULL, 0, "each variable once",
+     "mass_position of \"beam1\" twice"},
+    {"optimize without variables", OPT, E1(OPT_VARS, ""),
+     "optimize.variables", "optimize = {", 0, "list", "nothing"},
+    {"empty variables list", OPT, E1(OPT_VARS, "  variables = ();\n"),
+     "optimize.variables", NULL, 0, "1 to 32", "0"},
+
+    /* -- optimize: objective and band -- */
+    {"measure not peak, rms or band", OPT,
+     E1("measure = \"peak\"", "measure = \"max\""),
+     "optimize.objective.measure", NULL, 0, "\"peak\", \"rms\" or \"band\"",
+     "\"max\""},
+    {"objective on an unknown joint", OPT,
+     E1("joint = \"wrist\"; measure", "joint = \"knee\"; measure"),
+     "optimize.objective.joint", NULL, 0, "joint", "\"knee\""},
+    {"band.points 1", OPT, E1("points = 13", "points = 1"),
+     "optimize.band.points", NULL, 0, "[2, 64]", "1"},
+    {"band.points 65", OPT, E1("points = 13", "points = 65"),
+     "optimize.band.points", NULL, 0, "[2, 64]", "65"},
+    {"band.points not an integer", OPT, E1("points = 13", "points = 13.0"),
+     "optimize.band.points", NULL, 0, "integer", "13"},
+    {"band.half_width_hz 0", OPT, E1("half_width_hz = 0.3", "half_width_hz = 0.0"),
+     "optimize.band.half_width_hz", NULL, 0, "> 0", "0"},
+
+    /* -- optimize: constraints and search -- */
+    {"max_angle_deg 0", OPT, E1("max_angle_deg = 30.0", "max_angle_deg = 0.0"),
+     "optimize.constraints.max_angle_deg", NULL, 0, "(0, 180]", "0"},
+    {"max_angle_deg over 180", OPT, E1("max_angle_deg = 30.0", "max_angle_deg = 180.5"),
+     "optimize.constraints.max_angle_deg", NULL, 0, "(0, 180]", "180.5"},
+    {"max_angle_deg < 0", OPT, E1("max_angle_deg = 30.0", "max_angle_deg = -10.0"),
+     "optimize.constraints.max_angle_deg", NULL, 0, "(0, 180]", "-10"},
+    {"fatigue_sf_min 0", OPT, E1("fatigue_sf_min = 1.5", "fatigue_sf_min = 0.0"),
+     "optimize.constraints.fatigue_sf_min", NULL, 0, "> 0", "0"},
+    {"algorithm not in the supported list", OPT,
+     E1("algorithm = \"LN_COBYLA\"", "algorithm = \"LD_AUGLAG\""),
+     "optimize.algorithm", NULL, 0, "\"LD_SLSQP\"", "\"LD_AUGLAG\""},
+    {"starts 0", OPT, E1("starts = 8", "starts = 0"),
+     "optimize.starts", NULL, 0, "[1, 100000]", "0"},
+    {"seed 0", OPT, E1("seed = 3", "seed = 0"),
+     "optimize.seed", NULL, 0, "[1, 2147483647]", "0"},
+    {"max_evaluations 0", OPT, E1("max_evaluations = 1000", "max_evaluations = 0"),
+     "optimize.max_evaluations", NULL, 0, "[1, 2000000000]", "0"},
+    {"xtol_rel 0", OPT, E1("xtol_rel = 1e-6", "xtol_rel = 0.0"),
+     "optimize.xtol_rel", NULL, 0, "> 0", "0"},
+
+    /* -- pareto -- */
+    {"pareto.constraint unknown", OPT,
+     E1("constraint = \"fatigue_sf_min\"", "constraint = \"stress\""),
+     "pareto.constraint", NULL, 0, "fatigue_sf_min", "\"stress\""},
+    {"pareto.points 1", OPT, E1("points = 5", "points = 1"),
+     "pareto.points", NULL, 0, "[2, 10000]", "1"},
+    {"pareto.from 0", OPT, E1("from = 1.0", "from = 0.0"),
+     "pareto.from", NULL, 0, "> 0", "0"},
+    {"pareto without optimize", OPT, E1(OPTIMIZE, ""),
+     "pareto", "pareto = {", 0, "optimize = { ... } block", NULL},
 };
 
 #define N_BAD (sizeof bad_cases / sizeof bad_cases[0])
@@ -924,7 +1063,93 @@ static void check_material_options(const dva_problem *p)
     assert_string_equal(p->mat[0].surface, "as-forged");
 }
 
+/* Every optimize and pareto value of OPT as written there. */
+static void check_opt_base(const dva_problem *p)
+{
+    const dva_optimize_spec *o = &p->opt;
+    assert_int_equal(p->n_abs, 2);
+    assert_true(o->present);
+    assert_int_equal(o->joint, 2);
+    assert_int_equal(o->measure, DVA_MEASURE_PEAK);
+    assert_close(o->band_half_width_hz, 0.3, 0);
+    assert_int_equal(o->band_points, 13);
+    assert_int_equal(o->n_var, 3);
+    static const char *keys[] = {"mass_position", "beta", "pendulum.stiffness"};
+    static const int absn[] = {0, 0, 1};
+    static const double lo[] = {0.0112, 0.0002, 0.1}, hi[] = {0.0788, 0.05, 0.5};
+    for (int i = 0; i < 3; i++) {
+        assert_int_equal(o->var[i].absorber, absn[i]);
+        assert_string_equal(o->var[i].key, keys[i]);
+        assert_close(o->var[i].min, lo[i], 0);
+        assert_close(o->var[i].max, hi[i], 0);
+    }
+    const dva_limits *L = &o->limits;
+    assert_true(L->has_fatigue_sf_min && L->has_yield_sf_min && L->has_max_angle
+                && L->has_max_added_mass && L->has_beam_mode_ratio_min);
+    assert_close(L->fatigue_sf_min, 1.5, 0);
+    assert_close(L->yield_sf_min, 1.25, 0);
+    assert_close(L->max_angle, 30.0 * PI / 180.0, 1e-15);
+    assert_close(L->max_added_mass, 0.5, 0);
+    assert_close(L->beam_mode_ratio_min, 5.0, 0);
+    assert_string_equal(o->algorithm, "LN_COBYLA");
+    assert_int_equal(o->starts, 8);
+    assert_int_equal(o->seed, 3);
+    assert_int_equal(o->max_evaluations, 1000);
+    assert_close(o->xtol_rel, 1e-6, 0);
+    const dva_pareto_spec *ps = &p->pareto;
+    assert_true(ps->present);
+    assert_string_equal(ps->constraint, "fatigue_sf_min");
+    assert_int_equal(ps->limit, DVA_LIMIT_FATIGUE_SF);
+    assert_close(ps->from, 1.0, 0);
+    assert_close(ps->to, 3.0, 0);
+    assert_int_equal(ps->points, 5);
+}
+
+static void check_opt_edges(const dva_problem *p)
+{
+    const dva_optimize_spec *o = &p->opt;
+    assert_close(o->limits.max_angle, PI, 1e-15);
+    assert_int_equal(o->band_points, 64);
+    assert_int_equal(o->measure, DVA_MEASURE_BAND);
+    assert_int_equal(o->starts, 1);
+    assert_int_equal(o->seed, 1);
+    assert_int_equal(p->pareto.points, 2);
+}
+
+static void check_opt_damping_angle(const dva_problem *p)
+{
+    assert_string_equal(p->opt.var[1].key, "damping");
+    assert_false(p->abs[0].use_beta);
+    assert_close(p->abs[0].damping, 0.25, 0);
+    assert_int_equal(p->pareto.limit, DVA_LIMIT_MAX_ANGLE);
+    assert_string_equal(p->pareto.constraint, "max_angle_deg");
+}
+
+static void check_opt_no_pareto(const dva_problem *p)
+{
+    assert_true(p->opt.present);
+    assert_false(p->pareto.present);
+    assert_int_equal(p->opt.measure, DVA_MEASURE_RMS);
+}
+
 static const ok_case ok_cases[] = {
+    {"valid optimize and pareto base", OPT, {{0}}, check_opt_base},
+    {"optimize edges: max_angle_deg 180, band.points 64, starts 1, seed 1, "
+     "pareto.points 2", OPT,
+     {{"max_angle_deg = 30.0", "max_angle_deg = 180.0"},
+      {"points = 13", "points = 64"}, {"measure = \"peak\"", "measure = \"band\""},
+      {"starts = 8", "starts = 1"}, {"seed = 3", "seed = 1"},
+      {"points = 5; };", "points = 2; };"}}, check_opt_edges},
+    {"damping variable of a beam absorber that gives damping; angle sweep",
+     OPT,
+     {{"mass_position = 0.0776;\n    beta = 0.0002; },",
+       "mass_position = 0.0776;\n    damping = 0.25; },"},
+      {"key = \"beta\"", "key = \"damping\""},
+      {"constraint = \"fatigue_sf_min\"", "constraint = \"max_angle_deg\""}},
+     check_opt_damping_angle},
+    {"optimize without pareto", OPT,
+     {{PARETO, ""}, {"measure = \"peak\"", "measure = \"rms\""}},
+     check_opt_no_pareto},
     {"valid pendulum base", PEND, {{0}}, check_pend_base},
     {"valid physical-absorber base", BEAM, {{0}}, check_beam_base},
     {"integer literals where reals are expected", PEND,
@@ -1045,19 +1270,41 @@ static void test_load_bundled(void **state)
     dva_ctx_init(&ctx);
     assert_int_equal(dva_problem_load("problems/gebai2016-dual.cfg", &prob,
                                       &ctx), DVA_OK);
-    const char *others[] = {"/problems/gebai2016-absorber1.cfg",
-                            "/problems/gebai2016-absorber2.cfg"};
-    for (int i = 0; i < 2; i++) {
-        char p[1024];
-        snprintf(p, sizeof p, "%s%s", DVA_SOURCE_ROOT, others[i]);
-        if (access(p, R_OK) != 0)
+
+    /* every .cfg file in problems/ loads, and the ones README.md lists
+     * are there */
+    static const char *const listed[] = {
+        "gebai2016-dual.cfg", "gebai2016-absorber1.cfg",
+        "gebai2016-absorber2.cfg", "gebai2016-physical-dual.cfg",
+        "gebai2016-physical-absorber1.cfg", "gebai2016-physical-absorber2.cfg",
+        "gebai2016-design.cfg"};
+    enum { N_LISTED = sizeof listed / sizeof *listed };
+    int seen[N_LISTED] = {0}, n_cfg = 0;
+    const char *dir = DVA_SOURCE_ROOT "/problems";
+    DIR *d = opendir(dir);
+    if (!d)
+        fail_msg("cannot open %s", dir);
+    for (struct dirent *e; (e = readdir(d));) {
+        size_t len = strlen(e->d_name);
+        if (len < 4 || strcmp(e->d_name + len - 4, ".cfg") != 0)
             continue;
+        char p[1024];
+        snprintf(p, sizeof p, "%s/%s", dir, e->d_name);
         dva_ctx_init(&ctx);
         st = dva_problem_load(p, &prob, &ctx);
-        if (st)
-            print_message("%s\n", dva_ctx_message(&ctx));
-        assert_int_equal(st, DVA_OK);
+        if (st != DVA_OK) {
+            closedir(d);
+            fail_msg("%s does not load: %s", p, dva_ctx_message(&ctx));
+        }
+        n_cfg++;
+        for (int i = 0; i < N_LISTED; i++)
+            seen[i] |= strcmp(e->d_name, listed[i]) == 0;
     }
+    closedir(d);
+    for (int i = 0; i < N_LISTED; i++)
+        if (!seen[i])
+            fail_msg("problems/%s is missing", listed[i]);
+    assert_true(n_cfg >= N_LISTED);
 }
 
 static void test_syntax_error_text(void **state)

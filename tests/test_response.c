@@ -658,7 +658,9 @@ static void test_eval_run_does_not_allocate(void **state)
 
 /* dva's own elimination against gsl_linalg_complex_LU_decomp/solve on the
  * dual system, built here from dva_model_assemble, at frequencies around
- * every resonance and with a complex right-hand side. */
+ * every resonance (the controlled system's five natural frequencies,
+ * computed here from the assembled M and K, and the paper's eq. (20) arm
+ * modes, each also 1 % either side) and with a complex right-hand side. */
 static void test_solver_matches_gsl_lu(void **state)
 {
     (void)state;
@@ -671,11 +673,24 @@ static void test_solver_matches_gsl_lu(void **state)
     gsl_vector_complex *b = gsl_vector_complex_alloc(5), *x = gsl_vector_complex_alloc(5);
     gsl_permutation *perm = gsl_permutation_alloc(5);
     double complex F[3] = {1.0 - 0.5 * I, 0.25 + 2.0 * I, -0.75};
-    const double hz[] = {0.5, 3.1894, 3.564, 3.7889, 5.0124, 5.296, 5.4995,
-                         12.4744, 30.0};
     dva_ctx ctx;
     dva_ctx_init(&ctx);
-    for (size_t k = 0; k < sizeof hz / sizeof *hz; k++) {
+    double ctl[5], hz[2 + 3 * 7];
+    size_t n_hz = 0;
+    assert_int_equal(dva_model_natural_frequencies(M, K, 5, ctl, NULL, &ctx),
+                     DVA_OK);
+    const double arm_hz[2] = {3.564, 5.296}; /* eq. (20) */
+    hz[n_hz++] = 0.5;
+    hz[n_hz++] = 30.0;
+    for (int m = 0; m < 7; m++) {
+        double f0 = m < 5 ? ctl[m] : arm_hz[m - 5];
+        hz[n_hz++] = f0;
+        hz[n_hz++] = 0.99 * f0;
+        hz[n_hz++] = 1.01 * f0;
+    }
+    /* the resonances lie inside the probed range */
+    assert_true(ctl[0] > 0.5 && ctl[4] < 30.0);
+    for (size_t k = 0; k < n_hz; k++) {
         double w = 2 * PI * hz[k];
         double complex xd[5];
         int sig;

@@ -302,6 +302,35 @@ static void test_goodman(void **state)
                                                      1000 * MPA, &n), 0);
 }
 
+/* Compressive mean (Shigley sec. 6-12, strength.h): for sm < 0 the mean
+ * gives no credit and no debit, n = Se / sa, whatever sm is; the tensile
+ * line 1/(sa/Se + sm/Sut) would give more (here 1/(0.25 - 0.05) = 5). */
+static void test_goodman_compressive_mean(void **state)
+{
+    (void)state;
+    const double sa = 100 * MPA, se = 400 * MPA, sut = 1000 * MPA;
+    const double sms[] = {-1 * MPA, -50 * MPA, -999 * MPA, -5000 * MPA};
+    for (size_t i = 0; i < sizeof sms / sizeof *sms; i++) {
+        double n = NAN;
+        assert_int_equal(dva_strength_goodman_factor(sa, sms[i], se, sut, &n), 0);
+        assert_rel(n, se / sa, 1e-15);
+        /* the branch really differs from the tensile formula */
+        assert_true(fabs(n - 1.0 / (sa / se + sms[i] / sut)) > 0.01);
+    }
+    /* the tensile branch at +50 MPa for contrast: 1 / (0.25 + 0.05) */
+    double n = NAN;
+    assert_int_equal(dva_strength_goodman_factor(sa, 50 * MPA, se, sut, &n), 0);
+    assert_rel(n, 1.0 / (100.0 / 400.0 + 50.0 / 1000.0), 1e-15);
+    /* no alternating stress with a compressive mean: never fails */
+    assert_int_equal(dva_strength_goodman_factor(0.0, -50 * MPA, se, sut, &n), 0);
+    assert_true(isinf(n) && n > 0);
+    /* Se above Sut and NaN are bad input */
+    assert_int_not_equal(dva_strength_goodman_factor(sa, -1.0, 1001 * MPA, sut,
+                                                     &n), 0);
+    assert_int_not_equal(dva_strength_goodman_factor(sa, NAN, se, sut, &n), 0);
+    assert_int_not_equal(dva_strength_goodman_factor(NAN, -1.0, se, sut, &n), 0);
+}
+
 static void test_yield_factor(void **state)
 {
     (void)state;
@@ -311,6 +340,18 @@ static void test_yield_factor(void **state)
     assert_int_equal(dva_strength_yield_factor(1000 * MPA, 0.0, &n), 0);
     assert_true(isinf(n) && n > 0);
     assert_int_not_equal(dva_strength_yield_factor(0.0, 1.0, &n), 0);
+    /* a negative maximum stress (compressive side): Sy / |smax| */
+    assert_int_equal(dva_strength_yield_factor(1000 * MPA, -250 * MPA, &n), 0);
+    assert_rel(n, 1000.0 / 250.0, 1e-15);
+    assert_int_equal(dva_strength_yield_factor(1138 * MPA, -1e3 * MPA, &n), 0);
+    assert_rel(n, 1138.0 / 1000.0, 1e-15);
+    /* the same magnitude either side gives the same factor */
+    double np = NAN, nm = NAN;
+    assert_int_equal(dva_strength_yield_factor(700 * MPA, 333 * MPA, &np), 0);
+    assert_int_equal(dva_strength_yield_factor(700 * MPA, -333 * MPA, &nm), 0);
+    assert_true(np == nm && np > 0);
+    assert_int_not_equal(dva_strength_yield_factor(1000 * MPA, NAN, &n), 0);
+    assert_int_not_equal(dva_strength_yield_factor(-5.0, -1.0, &n), 0);
 }
 
 static dva_strength_stress_state run_method(const char *name, double peak,
@@ -620,6 +661,7 @@ int main(void)
         cmocka_unit_test(test_endurance_limit_override_and_bad),
         cmocka_unit_test(test_root_stress),
         cmocka_unit_test(test_goodman),
+        cmocka_unit_test(test_goodman_compressive_mean),
         cmocka_unit_test(test_yield_factor),
         cmocka_unit_test(test_fatigue_methods_by_hand),
         cmocka_unit_test(test_fatigue_methods_table_and_bad),

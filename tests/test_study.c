@@ -497,6 +497,82 @@ static void test_threads_identical(void **state)
     free(p);
 }
 
+/* The warm-start polish (study.h: "the better of the two is the row"):
+ * every optimal row of a small fatigue sweep is at least as good as an
+ * independent multistart of its level problem with the same starts, and
+ * its objective is that of its own (feasible) design. The swept factor is
+ * active, fatigue_sf == level, unless the row is optimal without the swept
+ * limit at all: then a local search of the level problem with the fatigue
+ * limit dropped, started from the row's design, finds nothing better (on
+ * gebai2016-design.cfg that is the case at level 1, where the row's
+ * fatigue factor is 1.018). */
+static void test_polish_no_worse_than_multistart(void **state)
+{
+    (void)state;
+    dva_problem *p = small_design(5), *q = malloc(sizeof *q);
+    assert_non_null(q);
+    assert_int_equal(p->pareto.limit, DVA_LIMIT_FATIGUE_SF);
+    int n = p->pareto.points, n_active = 0;
+    dva_pareto_row *rows = sweep(p, 1, 0);
+    for (int k = 0; k < n; k++) {
+        const dva_pareto_row *row = &rows[k];
+        if (row->status != DVA_ROW_OPTIMAL)
+            fail_msg("level %g: status %d (%s)", row->level, row->status,
+                     row->message);
+        dva_pareto_level_problem(p, row->level, q);
+        assert_true(q->opt.limits.has_fatigue_sf_min
+                    && q->opt.limits.fatigue_sf_min == row->level);
+        assert_int_equal(q->opt.starts, 4);
+        dva_opt_result r = {0};
+        dva_opt_options o = {.threads = 1};
+        dva_ctx ctx;
+        dva_ctx_init(&ctx);
+        if (dva_optimise_run(q, &o, &r, &ctx) != DVA_OK)
+            fail_msg("dva_optimise_run: %s", dva_ctx_message(&ctx));
+        assert_true(r.feasible);
+        double own = r.starts[r.best].objective;
+        if (!(row->objective >= own - 1e-9 * fabs(own)))
+            fail_msg("level %g: row %.17g < its own multistart's %.17g",
+                     row->level, row->objective, own);
+        dva_opt_result_clear(&r);
+        /* the row's objective is its design's, which is feasible */
+        double f, c[DVA_MAX_CONSTRAINTS], cmax = -INFINITY;
+        int nc = 0;
+        if (dva_optimise_evaluate(q, row->x, &f, c, &nc, &ctx) != DVA_OK)
+            fail_msg("dva_optimise_evaluate: %s", dva_ctx_message(&ctx));
+        tu_assert_rel(f, row->objective, 1e-12, "row objective at row x");
+        for (int m = 0; m < nc; m++)
+            cmax = fmax(cmax, c[m]);
+        assert_true(cmax <= 0);
+        assert_true(row->fatigue_sf >= row->level * (1 - 1e-9));
+        /* the swept limit binds, or is not needed at all */
+        if (fabs(row->fatigue_sf - row->level) <= 1e-6 * row->level) {
+            n_active++;
+            continue;
+        }
+        q->opt.limits.has_fatigue_sf_min = 0;
+        q->opt.starts = 0;
+        dva_opt_options warm = {.threads = 1, .n_warm = 1, .warm = row->x};
+        if (dva_optimise_run(q, &warm, &r, &ctx) != DVA_OK)
+            fail_msg("dva_optimise_run (no fatigue limit): %s",
+                     dva_ctx_message(&ctx));
+        double freed = r.starts[r.best].objective;
+        print_message("level %g: fatigue_sf %.10g off the level; without the "
+                      "limit from the row's design: %.10g (row %.10g)\n",
+                      row->level, row->fatigue_sf, freed, row->objective);
+        if (!(freed <= row->objective + 1e-9 * fabs(row->objective)))
+            fail_msg("level %g: fatigue_sf %.17g is not on the level, yet "
+                     "dropping the limit improves the row from %.17g to %.17g",
+                     row->level, row->fatigue_sf, row->objective, freed);
+        dva_opt_result_clear(&r);
+    }
+    /* the sweep is about the fatigue limit: it binds on most rows */
+    assert_true(n_active >= n - 1);
+    free(rows);
+    free(q);
+    free(p);
+}
+
 /* max_new_rows is "stop after this many new rows" (dva pareto --max-rows:
  * "compute at most N new rows"), whatever the thread count. */
 static void test_max_new_rows_parallel(void **state)
@@ -743,6 +819,7 @@ int main(void)
         cmocka_unit_test(test_sweep_axis),
         cmocka_unit_test(test_front_known),
         cmocka_unit_test(test_threads_identical),
+        cmocka_unit_test(test_polish_no_worse_than_multistart),
         cmocka_unit_test(test_max_new_rows_parallel),
         cmocka_unit_test(test_resume),
     };

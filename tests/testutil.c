@@ -86,6 +86,113 @@ dva_analysis *tu_analyse(const dva_problem *p)
     return a;
 }
 
+/* ---- problems field by field -------------------------------------------- */
+
+static void same_d(double a, double b, const char *what, int i)
+{
+    if (!(a == b || (isnan(a) && isnan(b))))
+        fail_msg("%s [i = %d]: written %.17g, read back %.17g", what, i, a, b);
+}
+
+static void same_i(long a, long b, const char *what, int i)
+{
+    if (a != b)
+        fail_msg("%s [i = %d]: written %ld, read back %ld", what, i, a, b);
+}
+
+static void same_s(const char *a, const char *b, const char *what, int i)
+{
+    if (strcmp(a, b) != 0)
+        fail_msg("%s [i = %d]: written \"%s\", read back \"%s\"", what, i,
+                 a, b);
+}
+
+static void same_p(const void *a, const void *b, const char *what, int i)
+{
+    if (a != b)
+        fail_msg("%s [i = %d]: written %p, read back %p", what, i, a, b);
+}
+
+#define SD(f) same_d(a->f, b->f, #f, i)
+#define SI(f) same_i((long)(a->f), (long)(b->f), #f, i)
+#define SS(f) same_s(a->f, b->f, #f, i)
+#define SP(f) same_p((const void *)a->f, (const void *)b->f, #f, i)
+
+void tu_assert_same_problem(const dva_problem *a, const dva_problem *b)
+{
+    int i = 0;
+    SS(name); SS(description); SS(formulation); SS(fatigue_method);
+    /* arm */
+    SP(arm.form); SI(arm.n_segments); SI(arm.n_muscles);
+    for (i = 0; i < a->arm.n_segments; i++) {
+        SS(arm.seg[i].name); SS(arm.seg[i].joint); SD(arm.seg[i].mass);
+        SD(arm.seg[i].inertia); SD(arm.seg[i].length); SD(arm.seg[i].com);
+        SD(arm.posture[i]);
+    }
+    for (i = 0; i < a->arm.n_muscles; i++) {
+        SS(arm.mus[i].name); SI(arm.mus[i].first); SI(arm.mus[i].count);
+        SD(arm.mus[i].stiffness); SD(arm.mus[i].damping);
+        SI(arm.mus[i].use_beta); SD(arm.mus[i].beta);
+    }
+    /* excitation, device */
+    i = 0;
+    SI(n_exc);
+    for (i = 0; i < a->n_exc; i++) {
+        SI(exc[i].joint); SD(exc[i].amplitude); SD(exc[i].freq_hz);
+        SI(exc[i].mode); SD(exc[i].phase);
+    }
+    i = 0;
+    SI(device.present); SI(device.segment); SD(device.position);
+    SD(device.mass);
+    /* materials */
+    SI(n_mat);
+    for (i = 0; i < a->n_mat; i++) {
+        SS(mat[i].name); SI(mat[i].has_E); SI(mat[i].has_density);
+        SI(mat[i].has_strength); SD(mat[i].E); SD(mat[i].density);
+        SD(mat[i].Sut); SD(mat[i].Sy); SS(mat[i].surface);
+        SD(mat[i].reliability); SD(mat[i].temperature_c);
+        SD(mat[i].endurance_limit);
+    }
+    /* absorbers */
+    i = 0;
+    SI(n_abs);
+    for (i = 0; i < a->n_abs; i++) {
+        SS(abs[i].name); SI(abs[i].segment); SD(abs[i].position);
+        SI(abs[i].form); SI(abs[i].use_beta); SD(abs[i].beta);
+        SD(abs[i].damping); SD(abs[i].mass); SD(abs[i].arm);
+        SD(abs[i].stiffness); SD(abs[i].inertia); SI(abs[i].beam_material);
+        SD(abs[i].beam_length); SD(abs[i].beam_width);
+        SD(abs[i].beam_thickness); SI(abs[i].tip_material);
+        SD(abs[i].tip_mass); SD(abs[i].tip_length); SD(abs[i].tip_width);
+        SD(abs[i].tip_height); SD(abs[i].mass_position);
+        SP(abs[i].stiffness_model);
+    }
+    /* optimize */
+    i = 0;
+    SI(opt.present); SI(opt.joint); SI(opt.measure);
+    SD(opt.band_half_width_hz); SI(opt.band_points); SI(opt.n_var);
+    for (i = 0; i < a->opt.n_var; i++) {
+        SI(opt.var[i].absorber); SS(opt.var[i].key); SD(opt.var[i].min);
+        SD(opt.var[i].max);
+    }
+    i = 0;
+    SI(opt.limits.has_fatigue_sf_min); SD(opt.limits.fatigue_sf_min);
+    SI(opt.limits.has_yield_sf_min); SD(opt.limits.yield_sf_min);
+    SI(opt.limits.has_max_angle); SD(opt.limits.max_angle);
+    SI(opt.limits.has_max_added_mass); SD(opt.limits.max_added_mass);
+    SI(opt.limits.has_beam_mode_ratio_min); SD(opt.limits.beam_mode_ratio_min);
+    SS(opt.algorithm); SI(opt.starts); SI(opt.seed); SI(opt.max_evaluations);
+    SD(opt.xtol_rel);
+    /* pareto */
+    SI(pareto.present); SI(pareto.limit); SS(pareto.constraint);
+    SD(pareto.from); SD(pareto.to); SI(pareto.points);
+}
+
+#undef SD
+#undef SI
+#undef SS
+#undef SP
+
 /* ---- files ------------------------------------------------------------- */
 
 char *tu_read_file(const char *path, long *size)

@@ -51,6 +51,12 @@ dva_eval *tu_make_eval(const dva_system *s);
 /* The analysis of p (dva_analysis_run). */
 dva_analysis *tu_analyse(const dva_problem *p);
 
+/* Every field of problem b equals a's (== on doubles, NaN equal to NaN;
+ * strings, counts, flags, table pointers), path excepted: b is a read
+ * back from a file dva_problem_write made of a. Fails naming the first
+ * field that differs. */
+void tu_assert_same_problem(const dva_problem *a, const dva_problem *b);
+
 /* ---- files ------------------------------------------------------------- */
 
 /* The whole file, NUL-terminated (caller frees); its length in *size when
