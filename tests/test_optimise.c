@@ -21,6 +21,7 @@
 
 #include "dva/analysis.h"
 #include "dva/optimise.h"
+#include "dva/report.h"
 #include "dva/problem.h"
 #include "dva/response.h"
 
@@ -912,6 +913,17 @@ static void test_band_measure(void **state)
     check_band(DESIGN);
 }
 
+/* report.h: a constraint is active within 1e-5 of its limit. A fatigue
+ * limit of 1.5 met with 1.5 + 1e-6 is active; with 1.51 it is not. */
+static void test_active_threshold(void **state)
+{
+    (void)state;
+    assert_true(dva_report_active(1.5 / (1.5 + 1e-6) - 1.0));
+    assert_true(dva_report_active(0.0));
+    assert_false(dva_report_active(1.5 / 1.51 - 1.0));
+    assert_false(dva_report_active(-2e-5));
+}
+
 int main(void)
 {
     gsl_set_error_handler_off();
@@ -930,6 +942,7 @@ int main(void)
         cmocka_unit_test(test_max_angle_binds),
         cmocka_unit_test(test_rms_measure),
         cmocka_unit_test(test_band_measure),
+        cmocka_unit_test(test_active_threshold),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

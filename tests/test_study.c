@@ -187,9 +187,22 @@ static const hand_row FATIGUE[] = {
 };
 static const int FATIGUE_ND[] = {1, 1, 1, 0, 1, 0, 0, 0, 1};
 
+/* Both axes must be scaled: ends (0, 100) and (1, 0), u = s, v = (100 -
+ * f) / 100. Level 0.1 is at (0.1, 0.6), |u - v| = 0.5 (the knee); level 0.8
+ * at (0.8, 0.85), |u - v| = 0.05. A mark that scaled only one axis, or
+ * halved v, would pick level 0.8 (|0.8 - 0.425| = 0.375 > |0.1 - 0.3|). */
+static const hand_row SCALED[] = {
+    {0.0, DVA_ROW_OPTIMAL, 0.0, 100.0},
+    {0.1, DVA_ROW_OPTIMAL, 0.1, 40.0},    /* knee */
+    {0.8, DVA_ROW_OPTIMAL, 0.8, 15.0},
+    {1.0, DVA_ROW_OPTIMAL, 1.0, 0.0},
+};
+static const int SCALED_ND[] = {1, 1, 1, 1};
+
 static void test_mark_fatigue(void **state)
 {
     (void)state;
+    check_mark("fatigue_sf_min", SCALED, 4, SCALED_ND, 1);
     check_mark("fatigue_sf_min", FATIGUE, 9, FATIGUE_ND, 4);
     /* the same numbers as a yield sweep: the yield factor counts */
     check_mark("yield_sf_min", FATIGUE, 9, FATIGUE_ND, 4);

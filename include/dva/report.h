@@ -31,7 +31,8 @@ json_t *dva_report_optimum_json(const dva_problem *p,
                                 const dva_problem *bp, const dva_analysis *a,
                                 const double *c);
 
-/* Is constraint value c active (on its limit)? */
+/* Is constraint value c (limit/achieved - 1 <= 0 when met) active, that
+ * is within 1e-5 of its limit? Reported as "active_constraints". */
 int dva_report_active(double c);
 
 /* Dump a JSON value to out with round-trip precision; DVA_EIO on failure. */
