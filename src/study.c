@@ -335,6 +335,41 @@ static void csv_real(FILE *f, double v)
         fprintf(f, ",%s", isnan(v) ? "" : v > 0 ? "inf" : "-inf");
 }
 
+typedef struct {
+    double *v;
+    int *digits;
+    int n, ok;
+} row_cells;
+
+/* One number of a row: NaN where the row has no design. */
+static void cell(row_cells *c, double x, int digits)
+{
+    c->v[c->n] = c->ok ? x : NAN;
+    c->digits[c->n++] = digits;
+}
+
+/* A row's numbers in table order (objective, every joint's reduction, the
+ * factors, angle, mass, the variables); digits[] says how many decimals the
+ * Markdown table shows. Returns the count. */
+static int row_values(const dva_problem *p, const dva_pareto_row *r,
+                      double *v, int *digits)
+{
+    row_cells c = {v, digits, 0,
+                   r->status == DVA_ROW_OPTIMAL || r->status == DVA_ROW_INFEASIBLE};
+    cell(&c, r->objective, 3);
+    for (int j = 0; j < p->arm.n_segments; j++)
+        cell(&c, r->reduction[j], 3);
+    cell(&c, r->fatigue_sf, 4);
+    cell(&c, r->yield_sf, 4);
+    cell(&c, r->max_angle_deg, 3);
+    cell(&c, r->added_mass, 4);
+    for (int i = 0; i < p->opt.n_var; i++)
+        cell(&c, r->x[i], 6);
+    return c.n;
+}
+
+#define MAX_ROW_VALUES (6 + DVA_MAX_SEGMENTS + DVA_MAX_VARIABLES)
+
 dva_status dva_pareto_write_csv(FILE *f, const dva_problem *p,
                                 const dva_pareto_row *rows, int n,
                                 dva_ctx *ctx)
@@ -348,19 +383,13 @@ dva_status dva_pareto_write_csv(FILE *f, const dva_problem *p,
     fprintf(f, ",non_dominated,knee\n");
     for (int k = 0; k < n; k++) {
         const dva_pareto_row *r = &rows[k];
-        int ok = r->status == DVA_ROW_OPTIMAL || r->status == DVA_ROW_INFEASIBLE;
+        double v[MAX_ROW_VALUES];
+        int digits[MAX_ROW_VALUES];
         if (r->status == DVA_ROW_PENDING)
             continue;
         fprintf(f, "%.17g,%s", r->level, status_name(r->status));
-        csv_real(f, ok ? r->objective : NAN);
-        for (int j = 0; j < p->arm.n_segments; j++)
-            csv_real(f, ok ? r->reduction[j] : NAN);
-        csv_real(f, ok ? r->fatigue_sf : NAN);
-        csv_real(f, ok ? r->yield_sf : NAN);
-        csv_real(f, ok ? r->max_angle_deg : NAN);
-        csv_real(f, ok ? r->added_mass : NAN);
-        for (int i = 0; i < p->opt.n_var; i++)
-            csv_real(f, ok ? r->x[i] : NAN);
+        for (int c = 0, m = row_values(p, r, v, digits); c < m; c++)
+            csv_real(f, v[c]);
         fprintf(f, ",%d,%d\n", r->non_dominated, r->knee);
     }
     return ferror(f) ? dva_fail(ctx, DVA_EIO, "cannot write the Pareto CSV") : DVA_OK;
@@ -396,19 +425,13 @@ dva_status dva_pareto_write_md(FILE *f, const dva_problem *p,
     fprintf(f, "\n");
     for (int k = 0; k < n; k++) {
         const dva_pareto_row *r = &rows[k];
-        int ok = r->status == DVA_ROW_OPTIMAL || r->status == DVA_ROW_INFEASIBLE;
+        double v[MAX_ROW_VALUES];
+        int digits[MAX_ROW_VALUES];
         if (r->status == DVA_ROW_PENDING)
             continue;
         fprintf(f, "| %.6g | %s |", r->level, status_name(r->status));
-        md_real(f, ok ? r->objective : NAN, 3);
-        for (int j = 0; j < p->arm.n_segments; j++)
-            md_real(f, ok ? r->reduction[j] : NAN, 3);
-        md_real(f, ok ? r->fatigue_sf : NAN, 4);
-        md_real(f, ok ? r->yield_sf : NAN, 4);
-        md_real(f, ok ? r->max_angle_deg : NAN, 3);
-        md_real(f, ok ? r->added_mass : NAN, 4);
-        for (int i = 0; i < p->opt.n_var; i++)
-            md_real(f, ok ? r->x[i] : NAN, 6);
+        for (int c = 0, m = row_values(p, r, v, digits); c < m; c++)
+            md_real(f, v[c], digits[c]);
         fprintf(f, " %s%s |\n", r->non_dominated ? "*" : "", r->knee ? " knee" : "");
     }
     for (int k = 0; k < n; k++)
