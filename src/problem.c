@@ -12,6 +12,7 @@
 #include <libconfig.h>
 
 #include "dva/io.h"
+#include "dva/problem_keys.h"
 #include "dva/random.h"
 #include "dva/specfatigue.h"
 
@@ -220,27 +221,20 @@ static dva_status get_node(parser *P, const node *g, const char *base,
     return DVA_OK;
 }
 
-/* Every member of group g must be named in allowed (NULL-terminated). */
+/* Every member of group g (at path base) must be a key of the key table
+ * (problem_keys.c) for that group in form variant (NULL: any form). */
 static dva_status check_keys(parser *P, const node *g, const char *base,
-                             const char *const *allowed)
+                             const char *variant)
 {
     for (int i = 0; i < config_setting_length(g); i++) {
         const node *s = config_setting_get_elem(g, i);
         const char *name = config_setting_name(s);
-        int ok = 0;
-        for (const char *const *a = allowed; *a && !ok; a++)
-            ok = strcmp(*a, name) == 0;
-        if (!ok) {
-            char path[256], list[512] = "";
-            join(path, sizeof path, base, name);
-            for (const char *const *a = allowed; *a; a++) {
-                strncat(list, *a, sizeof list - strlen(list) - 3);
-                if (a[1])
-                    strcat(list, ", ");
-            }
-            return fail_at(P, s, path, "unknown key (expected one of: %s)",
-                           list);
-        }
+        if (dva_problem_key_find(base, name, variant))
+            continue;
+        char path[256], list[512];
+        join(path, sizeof path, base, name);
+        dva_problem_key_names(base, variant, list, sizeof list);
+        return fail_at(P, s, path, "unknown key (expected one of: %s)", list);
     }
     return DVA_OK;
 }
@@ -359,9 +353,7 @@ static dva_status get_ref(parser *P, const node *g, const char *base,
 static dva_status parse_segment(parser *P, const node *g, const char *path,
                                 dva_segment *sg)
 {
-    static const char *const keys[] = {"name", "joint", "mass", "inertia",
-                                       "length", "com", NULL};
-    dva_status st = check_keys(P, g, path, keys);
+    dva_status st = check_keys(P, g, path, NULL);
     if (!st) st = get_str(P, g, path, "name", sg->name, sizeof sg->name, NULL);
     if (!st) st = get_str(P, g, path, "joint", sg->joint, sizeof sg->joint, NULL);
     if (!st) st = get_num(P, g, path, "mass", R_POSITIVE, &sg->mass, NULL);
@@ -426,10 +418,8 @@ static dva_status parse_spans(parser *P, const node *g, const char *base,
 static dva_status parse_muscle(parser *P, const node *g, const char *path,
                                dva_muscle *mu)
 {
-    static const char *const keys[] = {"name", "spans", "stiffness", "damping",
-                                       "beta", NULL};
     double damping = 0;
-    dva_status st = check_keys(P, g, path, keys);
+    dva_status st = check_keys(P, g, path, NULL);
     if (!st) st = get_str(P, g, path, "name", mu->name, sizeof mu->name, NULL);
     if (!st) st = parse_spans(P, g, path, mu);
     if (!st) st = get_num(P, g, path, "stiffness", R_POSITIVE, &mu->stiffness, NULL);
@@ -483,12 +473,10 @@ static dva_status parse_posture(parser *P, const node *g, const char *base)
 
 static dva_status parse_arm(parser *P, const node *g)
 {
-    static const char *const keys[] = {"formulation", "posture_deg",
-                                       "segments", "muscles", NULL};
     dva_problem *p = P->p;
     node *segs, *mus;
     int has_form;
-    dva_status st = check_keys(P, g, "arm", keys);
+    dva_status st = check_keys(P, g, "arm", NULL);
     if (!st)
         st = get_str(P, g, "arm", "formulation", p->formulation,
                      sizeof p->formulation, &has_form);
@@ -579,12 +567,11 @@ static dva_status check_psd_rows(parser *P, const node *at, const char *path,
 static dva_status parse_psd_inline(parser *P, const node *g, const char *path,
                                    dva_psd_table *t)
 {
-    static const char *const keys[] = {"frequency_hz", "psd", NULL};
     node *f, *v;
     char fp[256], vp[256];
     join(fp, sizeof fp, path, "frequency_hz");
     join(vp, sizeof vp, path, "psd");
-    dva_status st = check_keys(P, g, path, keys);
+    dva_status st = check_keys(P, g, path, NULL);
     if (!st) st = get_node(P, g, path, "frequency_hz", CONFIG_TYPE_ARRAY,
                            "an array [ ... ] of frequencies in Hz", &f, 1);
     if (!st) st = get_node(P, g, path, "psd", CONFIG_TYPE_ARRAY,
@@ -707,12 +694,9 @@ static dva_status parse_band_shape(parser *P, const node *g, const char *path,
 static dva_status parse_harmonic(parser *P, const node *g, const char *path,
                                  dva_harmonic *h)
 {
-    static const char *const keys[] = {"joint", "amplitude", "frequency",
-                                       "phase_deg", "bandwidth_hz", "spectrum",
-                                       "psd", NULL};
     int has_phase;
     double phase_deg = 0;
-    dva_status st = check_keys(P, g, path, keys);
+    dva_status st = check_keys(P, g, path, NULL);
     if (!st) st = get_ref(P, g, path, "joint", "joint", dva_problem_joint, &h->joint);
     if (!st) st = get_num(P, g, path, "amplitude", R_NONNEG, &h->amplitude, NULL);
     if (!st && config_setting_get_member(g, "psd"))
@@ -745,9 +729,8 @@ static dva_status get_position(parser *P, const node *g, const char *base,
 
 static dva_status parse_device(parser *P, const node *g)
 {
-    static const char *const keys[] = {"segment", "position", "mass", NULL};
     dva_device *d = &P->p->device;
-    dva_status st = check_keys(P, g, "device", keys);
+    dva_status st = check_keys(P, g, "device", NULL);
     if (!st) st = get_ref(P, g, "device", "segment", "segment",
                           dva_problem_segment, &d->segment);
     if (!st) st = get_position(P, g, "device", d->segment, &d->position);
@@ -783,12 +766,10 @@ static dva_status parse_surface(parser *P, const node *g, const char *path,
 static dva_status parse_material(parser *P, const node *g, const char *path,
                                  dva_material *m)
 {
-    static const char *const keys[] = {"name", "E", "density", "Sut", "Sy",
-        "surface", "reliability", "temperature_c", "endurance_limit", NULL};
     static const range R_RELIABILITY = {0.5, 1.0, 0, 1};
     static const range R_TEMPERATURE = {-50, 537, 0, 0};
     int has_sut, has_sy, has, has_rel, has_t;
-    dva_status st = check_keys(P, g, path, keys);
+    dva_status st = check_keys(P, g, path, NULL);
     if (!st) st = get_str(P, g, path, "name", m->name, sizeof m->name, NULL);
     if (!st) st = get_num(P, g, path, "E", R_POSITIVE, &m->E, &m->has_E);
     if (!st) st = get_num(P, g, path, "density", R_POSITIVE, &m->density,
@@ -869,11 +850,9 @@ static int spectral_method(const char *name)
  * reversed; rainflow (a synthesised history counted) takes either. */
 static dva_status parse_fatigue(parser *P, const node *g)
 {
-    static const char *const keys[] = {"method", "design_life_hours",
-                                       "duration_s", NULL};
     dva_problem *p = P->p;
     int has = 0, has_life = 0, has_dur = 0, random = dva_problem_is_random(p);
-    dva_status st = g ? check_keys(P, g, "fatigue", keys) : DVA_OK;
+    dva_status st = g ? check_keys(P, g, "fatigue", NULL) : DVA_OK;
     if (!st && g) st = get_str(P, g, "fatigue", "method", p->fatigue_method,
                                sizeof p->fatigue_method, &has);
     if (!st && g) st = get_num(P, g, "fatigue", "design_life_hours", R_POSITIVE,
@@ -914,9 +893,8 @@ static dva_status parse_fatigue(parser *P, const node *g)
 /* random = { duration_s; }: the time over which expected maxima are. */
 static dva_status parse_random(parser *P, const node *g)
 {
-    static const char *const keys[] = {"duration_s", NULL};
     int has = 0;
-    dva_status st = g ? check_keys(P, g, "random", keys) : DVA_OK;
+    dva_status st = g ? check_keys(P, g, "random", NULL) : DVA_OK;
     if (!st && g)
         st = get_num(P, g, "random", "duration_s", R_POSITIVE,
                      &P->p->random_duration, &has);
@@ -930,10 +908,8 @@ static dva_status parse_random(parser *P, const node *g)
 static dva_status parse_pendulum(parser *P, const node *g, const char *path,
                                  dva_absorber *a)
 {
-    static const char *const keys[] = {"mass", "arm", "stiffness", "inertia",
-                                       "damping", "beta", NULL};
     int has_inertia;
-    dva_status st = check_keys(P, g, path, keys);
+    dva_status st = check_keys(P, g, path, NULL);
     if (!st) st = get_num(P, g, path, "mass", R_POSITIVE, &a->mass, NULL);
     if (!st) st = get_num(P, g, path, "arm", R_POSITIVE, &a->arm, NULL);
     if (!st) st = get_num(P, g, path, "stiffness", R_POSITIVE, &a->stiffness, NULL);
@@ -978,9 +954,7 @@ static dva_status get_material(parser *P, const node *g, const char *base,
 static dva_status parse_beam(parser *P, const node *g, const char *path,
                              dva_absorber *a)
 {
-    static const char *const keys[] = {"material", "length", "width",
-                                       "thickness", NULL};
-    dva_status st = check_keys(P, g, path, keys);
+    dva_status st = check_keys(P, g, path, NULL);
     if (!st) st = get_material(P, g, path, 1, &a->beam_material);
     if (!st) st = get_num(P, g, path, "length", R_POSITIVE, &a->beam_length, NULL);
     if (!st) st = get_num(P, g, path, "width", R_POSITIVE, &a->beam_width, NULL);
@@ -1016,10 +990,7 @@ static dva_status parse_tip(parser *P, const node *g, const char *path,
                        "expected either mass + length or material + length + "
                        "width + height, found both mass and material");
     }
-    static const char *const keys_mat[] = {"material", "length", "width",
-                                           "height", "mount", NULL};
-    static const char *const keys_mass[] = {"mass", "length", NULL};
-    dva_status st = check_keys(P, g, path, by_mass ? keys_mass : keys_mat);
+    dva_status st = check_keys(P, g, path, by_mass ? "mass" : "material");
     if (!st) st = get_num(P, g, path, "length", R_POSITIVE, &a->tip_length, NULL);
     if (st)
         return st;
@@ -1098,11 +1069,6 @@ static dva_status parse_beam_form(parser *P, const node *g, const char *path,
 static dva_status parse_absorber(parser *P, const node *g, const char *path,
                                  dva_absorber *a)
 {
-    static const char *const keys_pend[] = {"name", "segment", "position",
-                                            "pendulum", NULL};
-    static const char *const keys_beam[] = {"name", "segment", "position",
-        "beam", "tip", "mass_position", "beta", "damping", "stiffness_model",
-        "clearance_m", NULL};
     node *pend = config_setting_get_member(g, "pendulum");
     int physical = config_setting_get_member(g, "beam") != NULL;
     if (pend && physical) {
@@ -1112,8 +1078,8 @@ static dva_status parse_absorber(parser *P, const node *g, const char *path,
                        "expected either pendulum = { ... } or beam + tip + "
                        "mass_position, found both");
     }
-    dva_status st = check_keys(P, g, path, pend || !physical ? keys_pend
-                                                             : keys_beam);
+    dva_status st = check_keys(P, g, path, pend || !physical ? "pendulum"
+                                                             : "beam");
     if (!st) st = get_str(P, g, path, "name", a->name, sizeof a->name, NULL);
     if (!st) st = get_ref(P, g, path, "segment", "segment", dva_problem_segment,
                           &a->segment);
@@ -1175,6 +1141,12 @@ int dva_limit_find(const char *name)
  * refuses them). */
 static const char *const algorithms[] = {"auto", "LD_SLSQP", "LD_MMA",
     "LD_CCSAQ", "LN_COBYLA", "GN_ISRES", "GN_ORIG_DIRECT", "GN_ORIG_DIRECT_L"};
+#define N_ALGORITHMS (int)(sizeof algorithms / sizeof *algorithms)
+
+const char *dva_algorithm_name(int i)
+{
+    return i >= 0 && i < N_ALGORITHMS ? algorithms[i] : NULL;
+}
 
 /* An integer member in [lo, hi]; optional when present is non-NULL. */
 static dva_status get_int(parser *P, const node *g, const char *base,
@@ -1201,10 +1173,9 @@ static dva_status get_int(parser *P, const node *g, const char *base,
 
 static dva_status parse_objective(parser *P, const node *g, dva_optimize_spec *o)
 {
-    static const char *const keys[] = {"joint", "measure", NULL};
     char m[DVA_NAME_MAX] = "peak";
     int has;
-    dva_status st = check_keys(P, g, "optimize.objective", keys);
+    dva_status st = check_keys(P, g, "optimize.objective", NULL);
     if (!st) st = get_ref(P, g, "optimize.objective", "joint", "joint",
                           dva_problem_joint, &o->joint);
     if (!st) st = get_str(P, g, "optimize.objective", "measure", m, sizeof m, &has);
@@ -1220,10 +1191,9 @@ static dva_status parse_objective(parser *P, const node *g, dva_optimize_spec *o
 
 static dva_status parse_band(parser *P, const node *g, dva_optimize_spec *o)
 {
-    static const char *const keys[] = {"half_width_hz", "points", NULL};
     long pts = o->band_points;
     int has;
-    dva_status st = check_keys(P, g, "optimize.band", keys);
+    dva_status st = check_keys(P, g, "optimize.band", NULL);
     if (!st) st = get_num(P, g, "optimize.band", "half_width_hz", R_POSITIVE,
                           &o->band_half_width_hz, &has);
     if (!st) st = get_int(P, g, "optimize.band", "points", 2, 64, &pts, &has);
@@ -1234,8 +1204,7 @@ static dva_status parse_band(parser *P, const node *g, dva_optimize_spec *o)
 static dva_status parse_variable(parser *P, const node *g, const char *path,
                                  dva_variable *v)
 {
-    static const char *const keys[] = {"absorber", "key", "min", "max", NULL};
-    dva_status st = check_keys(P, g, path, keys);
+    dva_status st = check_keys(P, g, path, NULL);
     if (!st) st = get_ref(P, g, path, "absorber", "absorber",
                           dva_problem_absorber, &v->absorber);
     if (!st) st = get_str(P, g, path, "key", v->key, sizeof v->key, NULL);
@@ -1278,13 +1247,10 @@ static dva_status variable_elem(parser *P, const node *g, const char *path,
 
 static dva_status parse_constraints(parser *P, const node *g, dva_limits *c)
 {
-    static const char *const keys[] = {"fatigue_sf_min", "yield_sf_min",
-        "max_angle_deg", "max_added_mass", "beam_mode_ratio_min",
-        "transient_yield_sf_min", "linearity_error_max_pct", NULL};
     static const range R_ANGLE = {0, 180, 1, 0};
     const char *b = "optimize.constraints";
     double deg = 0;
-    dva_status st = check_keys(P, g, b, keys);
+    dva_status st = check_keys(P, g, b, NULL);
     if (!st) st = get_num(P, g, b, "fatigue_sf_min", R_POSITIVE,
                           &c->fatigue_sf_min, &c->has_fatigue_sf_min);
     if (!st) st = get_num(P, g, b, "yield_sf_min", R_POSITIVE, &c->yield_sf_min,
@@ -1321,26 +1287,24 @@ static dva_status parse_search(parser *P, const node *g, dva_optimize_spec *o)
     if (!st) st = get_num(P, g, b, "xtol_rel", R_POSITIVE, &o->xtol_rel, &has);
     o->starts = (int)starts;
     o->seed = (unsigned long)seed;
-    if (!st && name_index(algorithms, sizeof algorithms / sizeof *algorithms,
-                          o->algorithm) < 0)
+    if (!st && name_index(algorithms, N_ALGORITHMS, o->algorithm) < 0) {
+        char what[400];
+        dva_problem_key_range(dva_problem_key_find(b, "algorithm", NULL), what,
+                              sizeof what);
         return expected(P, g, config_setting_get_member(g, "algorithm"),
-                        "optimize.algorithm", "\"auto\", \"LD_SLSQP\", \"LD_MMA\", "
-                        "\"LD_CCSAQ\", \"LN_COBYLA\", \"GN_ISRES\", "
-                        "\"GN_ORIG_DIRECT\" or \"GN_ORIG_DIRECT_L\"");
+                        "optimize.algorithm", what);
+    }
     return st;
 }
 
 static dva_status parse_optimize(parser *P, const node *g)
 {
-    static const char *const keys[] = {"objective", "band", "variables",
-        "constraints", "algorithm", "starts", "seed", "max_evaluations",
-        "xtol_rel", NULL};
     dva_optimize_spec *o = &P->p->opt;
     node *obj, *band, *vars, *cons;
     *o = (dva_optimize_spec){.present = 1, .joint = P->p->arm.n_segments - 1,
         .band_half_width_hz = 0.3, .band_points = 13, .algorithm = "auto",
         .starts = 32, .seed = 1, .max_evaluations = 200000, .xtol_rel = 1e-8};
-    dva_status st = check_keys(P, g, "optimize", keys);
+    dva_status st = check_keys(P, g, "optimize", NULL);
     if (!st) st = get_node(P, g, "optimize", "objective", CONFIG_TYPE_GROUP,
                            "a group { ... }", &obj, 0);
     if (!st && obj) st = parse_objective(P, obj, o);
@@ -1360,10 +1324,9 @@ static dva_status parse_optimize(parser *P, const node *g)
 
 static dva_status parse_pareto(parser *P, const node *g)
 {
-    static const char *const keys[] = {"constraint", "from", "to", "points", NULL};
     dva_pareto_spec *s = &P->p->pareto;
     long pts = 21;
-    dva_status st = check_keys(P, g, "pareto", keys);
+    dva_status st = check_keys(P, g, "pareto", NULL);
     if (!st) st = get_str(P, g, "pareto", "constraint", s->constraint,
                           sizeof s->constraint, NULL);
     if (!st) st = get_num(P, g, "pareto", "from", R_POSITIVE, &s->from, NULL);
@@ -1421,13 +1384,10 @@ static dva_status check_topology(parser *P, const node *root)
 
 static dva_status parse_root(parser *P, const node *root)
 {
-    static const char *const keys[] = {"name", "description", "arm",
-        "excitation", "random", "device", "absorbers", "materials", "fatigue",
-        "optimize", "pareto", NULL};
     dva_problem *p = P->p;
     node *arm, *exc, *rnd, *dev, *abs, *mats, *fat, *opt, *par;
     int has;
-    dva_status st = check_keys(P, root, "", keys);
+    dva_status st = check_keys(P, root, "", NULL);
     if (!st) st = get_str(P, root, "", "name", p->name, sizeof p->name, NULL);
     /* the name is the default output directory results/<name>/ */
     if (!st && (strchr(p->name, '/') || p->name[0] == '.'))

@@ -757,7 +757,7 @@ static const bad_case bad_cases[] = {
      "optimize.constraints.transient_yield_sf_min", NULL, 0, "> 0", "-1"},
     {"algorithm not in the supported list", OPT,
      E1("algorithm = \"LN_COBYLA\"", "algorithm = \"LD_AUGLAG\""),
-     "optimize.algorithm", NULL, 0, "\"LD_SLSQP\"", "\"LD_AUGLAG\""},
+     "optimize.algorithm", NULL, 0, "LD_SLSQP, LD_MMA", "\"LD_AUGLAG\""},
     {"starts 0", OPT, E1("starts = 8", "starts = 0"),
      "optimize.starts", NULL, 0, "[1, 100000]", "0"},
     {"seed 0", OPT, E1("seed = 3", "seed = 0"),

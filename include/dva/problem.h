@@ -54,6 +54,10 @@ typedef enum { DVA_MEASURE_PEAK, DVA_MEASURE_RMS, DVA_MEASURE_BAND } dva_measure
 const char *dva_measure_name(dva_measure m);
 int dva_measure_find(const char *name);
 
+/* The i-th NLopt algorithm optimize.algorithm accepts ("auto" first), NULL
+ * past the last. */
+const char *dva_algorithm_name(int i);
+
 /* The limits a Pareto sweep can move, by their problem-file keys. */
 typedef enum {
     DVA_LIMIT_FATIGUE_SF, /* fatigue_sf_min: larger is safer */
