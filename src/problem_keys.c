@@ -294,7 +294,8 @@ static const dva_key keys[] = {
     {"", "optimize", DVA_KEY_GROUP, "", NULL, 0, 0, 0, "", NULL, NULL,
      "what dva optimize maximises, over what, under what"},
     {"optimize", "objective", DVA_KEY_GROUP, "", NULL, 0, 0, 0, "", NULL, NULL,
-     "the tremor measure to reduce"},
+     "the tremor measure to reduce (without it: the peak at the last "
+     "joint)"},
     {"optimize", "band", DVA_KEY_GROUP, "", NULL, 0, 0, 0, "", NULL, NULL,
      "the band of the band measure"},
     {"optimize", "variables", DVA_KEY_LIST, "", NULL, REQ, 0, 0,
@@ -313,8 +314,8 @@ static const dva_key keys[] = {
      NULL, "relative tolerance on the design variables"},
 
     /* optimize.objective */
-    {"optimize.objective", "joint", DVA_KEY_REF, "", "the last joint",
-     DVA_KEY_WORDS, 0, 0, "a joint of arm.segments", NULL, NULL,
+    {"optimize.objective", "joint", DVA_KEY_REF, "", NULL, REQ, 0, 0,
+     "a joint of arm.segments", NULL, NULL,
      "the joint whose tremor is reduced"},
     {"optimize.objective", "measure", DVA_KEY_CHOICE, "", "peak", 0, 0, 0, "",
      measures, NULL,

@@ -7,7 +7,7 @@ cmocka_dep = dependency('cmocka')
 # own rule below.
 # testutil.c (the helpers the files share, testutil.h) goes into each
 # executable.
-test_modules = ['model', 'response', 'problem', 'strength', 'absorber', 'beam',
+test_modules = ['model', 'response', 'problem', 'problem_keys', 'strength', 'absorber', 'beam',
                 'recording', 'spectrum', 'calibrate',
                 'analysis', 'optimise', 'study', 'cli', 'plot', 'random',
                 'rainflow', 'specfatigue', 'timedomain', 'io', 'synth']
