@@ -647,3 +647,74 @@ void dva_problem_keys_print(FILE *out, dva_keys_format f)
     if (f == DVA_KEYS_MAN)
         fputs(".SH SEE ALSO\n.BR dva (1)\n", out);
 }
+
+/* ---- --set paths -------------------------------------------------------- */
+
+/* Entry i of the list at pattern list ("absorbers"): its --set label (the
+ * name, or the index) into buf; 0 when there is no entry i. */
+static int list_entry(const dva_problem *p, const char *list, int i,
+                      char *buf, size_t n)
+{
+    static const struct {
+        const char *list;
+        size_t count, name, stride; /* offsets into dva_problem */
+    } lists[] = {
+        {"arm.segments", offsetof(dva_problem, arm.n_segments),
+         offsetof(dva_problem, arm.seg[0].name), sizeof(dva_segment)},
+        {"arm.muscles", offsetof(dva_problem, arm.n_muscles),
+         offsetof(dva_problem, arm.mus[0].name), sizeof(dva_muscle)},
+        {"materials", offsetof(dva_problem, n_mat),
+         offsetof(dva_problem, mat[0].name), sizeof(dva_material)},
+        {"absorbers", offsetof(dva_problem, n_abs),
+         offsetof(dva_problem, abs[0].name), sizeof(dva_absorber)},
+        {"excitation", offsetof(dva_problem, n_exc), 0, 0},
+        {"optimize.variables", offsetof(dva_problem, opt.n_var), 0, 0},
+    };
+    for (size_t l = 0; l < sizeof lists / sizeof *lists; l++) {
+        if (strcmp(lists[l].list, list) != 0)
+            continue;
+        int count = p ? *(const int *)((const char *)p + lists[l].count) : 1;
+        if (i >= count)
+            return 0;
+        if (p && lists[l].stride)
+            snprintf(buf, n, "%s", (const char *)p + lists[l].name
+                     + (size_t)i * lists[l].stride);
+        else
+            snprintf(buf, n, "%d", i);
+        return 1;
+    }
+    return 0;
+}
+
+/* Does row k apply to absorber a (its form and its tip's)? */
+static int absorber_takes(const dva_key *k, const dva_absorber *a)
+{
+    const char *form = a->form == DVA_ABSORBER_PENDULUM ? "pendulum" : "beam";
+    const char *tip = a->tip_material < 0 ? "mass" : "material";
+    const dva_key *g = group_row(k->group);
+    return (!k->variant || strcmp(k->variant, form) == 0
+            || strcmp(k->variant, tip) == 0)
+        && (!g || !g->variant || strcmp(g->variant, form) == 0);
+}
+
+void dva_problem_keys_print_paths(FILE *out, const dva_problem *p)
+{
+    for (size_t i = 0; i < N_KEYS; i++) {
+        const dva_key *k = &keys[i];
+        if (k->type == DVA_KEY_GROUP || k->type == DVA_KEY_LIST
+            || k->type == DVA_KEY_ARRAY)
+            continue;
+        const char *br = strstr(k->group, "[]");
+        if (!br) {
+            fprintf(out, "%s%s%s\n", k->group, k->group[0] ? "." : "",
+                    k->name);
+            continue;
+        }
+        char list[128], label[64];
+        snprintf(list, sizeof list, "%.*s", (int)(br - k->group), k->group);
+        for (int e = 0; list_entry(p, list, e, label, sizeof label); e++)
+            if (!p || strcmp(list, "absorbers") != 0
+                || absorber_takes(k, &p->abs[e]))
+                fprintf(out, "%s.%s%s.%s\n", list, label, br + 2, k->name);
+    }
+}

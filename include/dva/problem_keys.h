@@ -8,6 +8,8 @@
 #include <stddef.h>
 #include <stdio.h>
 
+#include "dva/problem.h"
+
 typedef enum {
     DVA_KEY_REAL,    /* a number; integers are accepted */
     DVA_KEY_INT,     /* an integer literal */
@@ -83,5 +85,11 @@ typedef enum {
 /* The reference of every key, in format f, onto out. Write errors are
  * out's (ferror). */
 void dva_problem_keys_print(FILE *out, dva_keys_format f);
+
+/* Every key --set can reach in p, one dotted path a line onto out, list
+ * entries by name where they have one (absorbers.absorber1.pendulum.beta),
+ * else by index; an absorber's keys are those of its form. p NULL: each
+ * list as one entry, 0, in every form. For shell completion. */
+void dva_problem_keys_print_paths(FILE *out, const dva_problem *p);
 
 #endif

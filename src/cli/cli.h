@@ -103,6 +103,13 @@ typedef struct {
 int cli_optimize_one(const dva_problem *p, const cli_opt_args *a,
                      const char *dir, int print, cli_opt_outcome *res);
 
+/* The commands (name, summary, run, help), *n of them; cannot fail. */
+const cli_command *cli_commands(size_t *n);
+/* dva --help. */
+void cli_help_main(FILE *out);
+
+int cmd_help(int argc, char **argv);
+void help_help(FILE *out);
 int cmd_analyze(int argc, char **argv);
 void help_analyze(FILE *out);
 int cmd_frf(int argc, char **argv);

@@ -187,18 +187,26 @@ static const cli_command commands[] = {
      cmd_spectrum, help_spectrum},
     {"simulate", "tremor switched on from rest: time histories, start-up peaks",
      cmd_simulate, help_simulate},
+    {"help", "reference: problem-file keys, man pages, completion data",
+     cmd_help, help_help},
 };
 #define N_COMMANDS (sizeof commands / sizeof *commands)
 
-static void help_main(FILE *out)
+const cli_command *cli_commands(size_t *n)
+{
+    *n = N_COMMANDS;
+    return commands;
+}
+
+void cli_help_main(FILE *out)
 {
     fprintf(out,
         "usage: dva COMMAND [OPTIONS] FILE\n"
         "       dva --help | --version | COMMAND --help\n\n"
         "Sizes dynamic vibration absorbers worn on the forearm against\n"
         "Parkinsonian tremor (model of Gebai et al. 2016, Bioengineering 3:18).\n"
-        "FILE is a problem file (libconfig syntax; see README.md); dva spectrum\n"
-        "takes a recording instead.\n\ncommands:\n");
+        "FILE is a problem file (libconfig syntax; every key: dva help\n"
+        "problem); dva spectrum takes a recording instead.\n\ncommands:\n");
     for (size_t i = 0; i < N_COMMANDS; i++)
         fprintf(out, "  %-10s %s\n", commands[i].name, commands[i].summary);
     fprintf(out, "\nexit status: 0 success, 1 failure while computing, "
@@ -250,11 +258,11 @@ static const char *nearest_command(const char *name)
 static int dispatch(int argc, char **argv)
 {
     if (argc < 2) {
-        help_main(stderr);
+        cli_help_main(stderr);
         return CLI_USAGE;
     }
     if (cli_is_help(argv[1])) {
-        help_main(stdout);
+        cli_help_main(stdout);
         return CLI_OK;
     }
     if (strcmp(argv[1], "--version") == 0) {
