@@ -11,9 +11,20 @@
 
 /* ---- choices owned by other modules' tables ---------------------------- */
 
+/* model.c's "\"gebai2016\" or \"rigid-body\"" as a plain list. */
 static void formulations(char *buf, size_t n)
 {
-    snprintf(buf, n, "%s", dva_formulation_names());
+    size_t len = 0;
+    for (const char *c = dva_formulation_names(); *c && len + 1 < n; c++) {
+        if (strncmp(c, " or ", 4) == 0) {
+            c += 3;
+            buf[len++] = ',';
+            if (len + 1 < n)
+                buf[len++] = ' ';
+        } else if (*c != '"')
+            buf[len++] = *c;
+    }
+    buf[len] = '\0';
 }
 
 static void surfaces(char *buf, size_t n) { dva_strength_surface_names(buf, n); }
@@ -94,11 +105,11 @@ static const dva_key keys[] = {
      "one finite angle per segment", NULL, NULL,
      "each segment's angle to the one before it (the first: to the "
      "vertical)"},
-    {"arm", "segments", DVA_KEY_LIST, "", NULL, REQ, 0, 0,
-     "1 to 8 entries, proximal to distal", NULL, NULL,
+    {"arm", "segments", DVA_KEY_LIST, "", NULL, REQ | NONNEG, 1,
+     DVA_MAX_SEGMENTS, "proximal to distal", NULL, NULL,
      "the rigid segments, each hanging from its joint"},
-    {"arm", "muscles", DVA_KEY_LIST, "", NULL, REQ, 0, 0, "1 to 16 entries",
-     NULL, NULL, "the muscles: a rotational spring and damper each"},
+    {"arm", "muscles", DVA_KEY_LIST, "", NULL, REQ | NONNEG, 1,
+     DVA_MAX_MUSCLES, "", NULL, NULL, "the muscles: a rotational spring and damper each"},
 
     /* arm.segments[] */
     {"arm.segments[]", "name", DVA_KEY_STRING, "", NULL, REQ, 0, 0, "unique",
@@ -130,8 +141,8 @@ static const dva_key keys[] = {
      "stiffness-proportional damping: c = beta k (Table 1)"},
 
     /* excitation[] */
-    {"", "excitation", DVA_KEY_LIST, "", NULL, REQ, 0, 0, "1 to 32 entries",
-     NULL, NULL, "the tremor: joint moments, tones or bands"},
+    {"", "excitation", DVA_KEY_LIST, "", NULL, REQ | NONNEG, 1,
+     DVA_MAX_HARMONICS, "", NULL, NULL, "the tremor: joint moments, tones or bands"},
     {"excitation[]", "joint", DVA_KEY_REF, "", NULL, REQ, 0, 0,
      "a joint of arm.segments", NULL, NULL, "the joint the moment acts at"},
     {"excitation[]", "amplitude", DVA_KEY_REAL, "N m", NULL,
@@ -155,8 +166,9 @@ static const dva_key keys[] = {
      "a measured spectrum's shape, scaled to the amplitude's variance"},
 
     /* excitation[].psd, inline */
-    {"excitation[].psd", "frequency_hz", DVA_KEY_ARRAY, "Hz", NULL, REQ, 0, 0,
-     "increasing, >= 0, at most 4096", NULL, NULL, "the frequencies"},
+    {"excitation[].psd", "frequency_hz", DVA_KEY_ARRAY, "Hz", NULL,
+     REQ | NONNEG, 2, DVA_PSD_MAX_POINTS, "increasing, >= 0", NULL, NULL,
+     "the frequencies"},
     {"excitation[].psd", "psd", DVA_KEY_ARRAY, "", NULL, REQ, 0, 0,
      "as many as frequency_hz, >= 0, some > 0", NULL, NULL,
      "the density at each frequency (any unit: only its shape is used)"},
@@ -178,8 +190,8 @@ static const dva_key keys[] = {
      NULL, "its mass"},
 
     /* absorbers[] */
-    {"", "absorbers", DVA_KEY_LIST, "", NULL, 0, 0, 0, "0 to 8 entries", NULL,
-     NULL, "the absorbers: a pendulum each, or a beam with a tip block"},
+    {"", "absorbers", DVA_KEY_LIST, "", NULL, NONNEG, 0, DVA_MAX_ABSORBERS,
+     "", NULL, NULL, "the absorbers: a pendulum each, or a beam with a tip block"},
     {"absorbers[]", "name", DVA_KEY_STRING, "", NULL, REQ, 0, 0, "unique",
      NULL, NULL, "the absorber's name (--set absorbers.NAME.KEY)"},
     {"absorbers[]", "segment", DVA_KEY_REF, "", NULL, REQ, 0, 0,
@@ -253,8 +265,8 @@ static const dva_key keys[] = {
      "centred on the beam's axis, or on one face ((h + t)/2 off the axis)"},
 
     /* materials[] */
-    {"", "materials", DVA_KEY_LIST, "", NULL, 0, 0, 0, "0 to 8 entries", NULL,
-     NULL, "materials the beams and blocks name"},
+    {"", "materials", DVA_KEY_LIST, "", NULL, NONNEG, 0, DVA_MAX_MATERIALS,
+     "", NULL, NULL, "materials the beams and blocks name"},
     {"materials[]", "name", DVA_KEY_STRING, "", NULL, REQ, 0, 0, "unique",
      NULL, NULL, "the material's name"},
     {"materials[]", "E", DVA_KEY_REAL, "Pa", NULL, POS, 0, INF,
@@ -298,8 +310,8 @@ static const dva_key keys[] = {
      "joint)"},
     {"optimize", "band", DVA_KEY_GROUP, "", NULL, 0, 0, 0, "", NULL, NULL,
      "the band of the band measure"},
-    {"optimize", "variables", DVA_KEY_LIST, "", NULL, REQ, 0, 0,
-     "1 to 32 entries", NULL, NULL, "the design variables"},
+    {"optimize", "variables", DVA_KEY_LIST, "", NULL, REQ | NONNEG, 1,
+     DVA_MAX_VARIABLES, "", NULL, NULL, "the design variables"},
     {"optimize", "constraints", DVA_KEY_GROUP, "", NULL, 0, 0, 0, "", NULL,
      NULL, "limits on every absorber"},
     {"optimize", "algorithm", DVA_KEY_CHOICE, "", "auto", 0, 0, 0, "",
@@ -428,7 +440,11 @@ int dva_problem_key_names(const char *group, const char *variant, char *buf,
 void dva_problem_key_range(const dva_key *k, char *buf, size_t n)
 {
     char num[96] = "", choices[512] = "";
-    if ((k->flags & DVA_KEY_RANGED) && isinf(k->hi))
+    int counted = k->type == DVA_KEY_LIST || k->type == DVA_KEY_ARRAY;
+    if ((k->flags & DVA_KEY_RANGED) && counted)
+        snprintf(num, sizeof num, "%.0f to %.0f %s", k->lo, k->hi,
+                 k->type == DVA_KEY_LIST ? "entries" : "values");
+    else if ((k->flags & DVA_KEY_RANGED) && isinf(k->hi))
         snprintf(num, sizeof num, "%s %.10g",
                  k->flags & DVA_KEY_OPEN_LO ? ">" : ">=", k->lo);
     else if (k->flags & DVA_KEY_RANGED)

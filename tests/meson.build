@@ -45,6 +45,19 @@ test('results', python3,
   depends : dva_exe, workdir : meson.project_source_root(), timeout : 900,
   is_parallel : false, suite : 'results')
 
+# docs/problem-format.md and the man pages equal what dva generates now
+# (scripts/gen-docs rewrites them), and groff renders the man pages without
+# warnings; the bash completion run by bash (scripts/check-completion).
+bash = find_program('bash')
+test('docs', bash,
+  args : [meson.project_source_root() / 'scripts' / 'gen-docs', '--check'],
+  env : ['DVA=' + dva_exe.full_path()],
+  depends : dva_exe, workdir : meson.project_source_root())
+test('completion', bash,
+  args : [meson.project_source_root() / 'scripts' / 'check-completion'],
+  env : ['DVA=' + dva_exe.full_path()],
+  depends : dva_exe, workdir : meson.project_source_root())
+
 # python/dva (pytest from Debian's python3-pytest, Debian's /usr/bin/python3)
 # over the shared libdva just built; the tests compare with the dva command.
 # No bytecode or cache is written into the source tree.
@@ -62,7 +75,7 @@ test('python', system_python3,
 # meson install into a staging directory, then examples/evaluate.c built
 # with pkg-config against it, the staged dva and python/dva (check-install
 # prints "N passed, N failed").
-test('install', find_program('bash'),
+test('install', bash,
   args : [meson.project_source_root() / 'scripts' / 'check-install',
           meson.project_build_root(), get_option('prefix'),
           get_option('libdir')],

@@ -281,7 +281,8 @@ static void test_ranges(void **state)
     const dva_key *k = dva_problem_keys(&n);
     int tried = 0;
     for (size_t i = 0; i < n; i++) {
-        if (!(k[i].flags & DVA_KEY_RANGED))
+        if (!(k[i].flags & DVA_KEY_RANGED) || (k[i].type != DVA_KEY_REAL
+                                                && k[i].type != DVA_KEY_INT))
             continue;
         char path[256], key[320], msg[DVA_MSG_MAX], v[4][64];
         int nv = 0;

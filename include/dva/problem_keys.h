@@ -28,7 +28,8 @@ enum {
     DVA_KEY_WORDS = 2,     /* def is prose ("the last joint"), not a value */
     DVA_KEY_OPEN_LO = 4,   /* lo itself is outside the range */
     DVA_KEY_OPEN_HI = 8,
-    DVA_KEY_RANGED = 16    /* lo and hi bound a number (REAL, INT) */
+    DVA_KEY_RANGED = 16    /* lo and hi bound a number (REAL, INT) or the
+                              count of entries (LIST, ARRAY) */
 };
 
 /* One key of one group. group is the path of the group holding the key,

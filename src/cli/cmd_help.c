@@ -167,8 +167,8 @@ static int help_problem(int argc, char **argv)
         return CLI_OK;
     }
     if (strcmp(argv[2], "--markdown") == 0 || strcmp(argv[2], "--man") == 0) {
-        dva_problem_keys_print(stdout, argv[2][3] == 'a' ? DVA_KEYS_MAN
-                                                         : DVA_KEYS_MARKDOWN);
+        dva_problem_keys_print(stdout, strcmp(argv[2], "--man") == 0
+                               ? DVA_KEYS_MAN : DVA_KEYS_MARKDOWN);
         return CLI_OK;
     }
     cli_error("help problem: expected --markdown or --man, found \"%s\"",
