@@ -715,6 +715,42 @@ static void test_bad_input(void **state)
     assert_status(run("noeq", "analyze", DUAL, "--set", "novalue", NULL), 2, "noeq");
 }
 
+/* dva help: the key reference, the completion's questions, and exit 2
+ * for a topic it does not know. */
+static void test_help(void **state)
+{
+    (void)state;
+    assert_status(run("hp", "help", "problem", NULL), 0, "hp");
+    char *o = output("hp", "out");
+    /* a group of each form and its keys, as README's example has them */
+    tu_assert_contains(o, "absorbers[].tip: the block on the beam");
+    tu_assert_contains(o, "mass_position");
+    tu_assert_contains(o, "default: 20000");
+    free(o);
+    assert_status(run("hman", "help", "problem", "--man", NULL), 0, "hman");
+    o = output("hman", "out");
+    tu_assert_contains(o, ".TH DVA\\-PROBLEM 5");
+    free(o);
+    assert_status(run("hopt", "help", "options", "analyze", NULL), 0, "hopt");
+    o = output("hopt", "out");
+    assert_string_equal(o, "--json\n--set\n--angles\n--help\n");
+    free(o);
+    /* keys of a file that does not load: the generic paths, no message */
+    assert_status(run("hkeys", "help", "keys", "no-such.cfg", NULL), 0, "hkeys");
+    o = output("hkeys", "out");
+    tu_assert_contains(o, "\nabsorbers.0.pendulum.beta\n");
+    free(o);
+    o = output("hkeys", "err");
+    assert_string_equal(o, "");
+    free(o);
+    assert_status(run("hbad", "help", "problme", NULL), 2, "hbad");
+    o = output("hbad", "err");
+    tu_assert_contains(o, "expected problem, man, commands");
+    free(o);
+    assert_status(run("hbad2", "help", "options", "analyse", NULL), 2, "hbad2");
+    assert_status(run("hbad3", "help", "problem", "--html", NULL), 2, "hbad3");
+}
+
 /* Integer keys take --set values like the file's integer literals. */
 static void test_set_integer_key(void **state)
 {
@@ -2287,6 +2323,7 @@ int main(void)
         cmocka_unit_test(test_analyze_text),
         cmocka_unit_test(test_analyze_set),
         cmocka_unit_test(test_bad_input),
+        cmocka_unit_test(test_help),
         cmocka_unit_test(test_set_integer_key),
         cmocka_unit_test(test_stdout_full),
         cmocka_unit_test(test_frf),

@@ -1,5 +1,6 @@
 /* Problem files (libconfig): parsing, validation and the system they
- * describe. The format is documented in README.md. Every key is validated;
+ * describe. The keys are problem_keys.h's table (the reference
+ * docs/problem-format.md is generated from it). Every key is validated;
  * an error names the file, line and key path, what was expected and what
  * was found. */
 #ifndef DVA_PROBLEM_H
