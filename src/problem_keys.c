@@ -27,7 +27,10 @@ static void formulations(char *buf, size_t n)
     buf[len] = '\0';
 }
 
-static void surfaces(char *buf, size_t n) { dva_strength_surface_names(buf, n); }
+static void surfaces(char *buf, size_t n)
+{
+    dva_strength_surface_names(buf, n);
+}
 
 static void stiffness_models(char *buf, size_t n)
 {
@@ -109,7 +112,8 @@ static const dva_key keys[] = {
      DVA_MAX_SEGMENTS, "proximal to distal", NULL, NULL,
      "the rigid segments, each hanging from its joint"},
     {"arm", "muscles", DVA_KEY_LIST, "", NULL, REQ | NONNEG, 1,
-     DVA_MAX_MUSCLES, "", NULL, NULL, "the muscles: a rotational spring and damper each"},
+     DVA_MAX_MUSCLES, "", NULL, NULL,
+     "the muscles: a rotational spring and damper each"},
 
     /* arm.segments[] */
     {"arm.segments[]", "name", DVA_KEY_STRING, "", NULL, REQ, 0, 0, "unique",
@@ -142,7 +146,8 @@ static const dva_key keys[] = {
 
     /* excitation[] */
     {"", "excitation", DVA_KEY_LIST, "", NULL, REQ | NONNEG, 1,
-     DVA_MAX_HARMONICS, "", NULL, NULL, "the tremor: joint moments, tones or bands"},
+     DVA_MAX_HARMONICS, "", NULL, NULL,
+     "the tremor: joint moments, tones or bands"},
     {"excitation[]", "joint", DVA_KEY_REF, "", NULL, REQ, 0, 0,
      "a joint of arm.segments", NULL, NULL, "the joint the moment acts at"},
     {"excitation[]", "amplitude", DVA_KEY_REAL, "N m", NULL,
@@ -191,7 +196,8 @@ static const dva_key keys[] = {
 
     /* absorbers[] */
     {"", "absorbers", DVA_KEY_LIST, "", NULL, NONNEG, 0, DVA_MAX_ABSORBERS,
-     "", NULL, NULL, "the absorbers: a pendulum each, or a beam with a tip block"},
+     "", NULL, NULL,
+     "the absorbers: a pendulum each, or a beam with a tip block"},
     {"absorbers[]", "name", DVA_KEY_STRING, "", NULL, REQ, 0, 0, "unique",
      NULL, NULL, "the absorber's name (--set absorbers.NAME.KEY)"},
     {"absorbers[]", "segment", DVA_KEY_REF, "", NULL, REQ, 0, 0,
@@ -225,16 +231,17 @@ static const dva_key keys[] = {
 
     /* absorbers[].pendulum */
     {"absorbers[].pendulum", "mass", DVA_KEY_REAL, "kg", NULL, REQ | POS, 0,
-     INF, "", NULL, NULL, "m_a"},
+     INF, "", NULL, NULL, "the swinging mass m_a"},
     {"absorbers[].pendulum", "arm", DVA_KEY_REAL, "m", NULL, REQ | POS, 0, INF,
-     "", NULL, NULL, "pivot to the mass, a"},
+     "", NULL, NULL, "pivot to the mass's centre, a"},
     {"absorbers[].pendulum", "stiffness", DVA_KEY_REAL, "N m/rad", NULL,
-     REQ | POS, 0, INF, "", NULL, NULL, "k_a"},
+     REQ | POS, 0, INF, "", NULL, NULL, "the rotational stiffness k_a"},
     {"absorbers[].pendulum", "inertia", DVA_KEY_REAL, "kg m^2", "0", NONNEG, 0,
      INF, "0 with formulation gebai2016", NULL, NULL,
      "the mass's own moment of inertia"},
     {"absorbers[].pendulum", "damping", DVA_KEY_REAL, "N m s/rad", NULL,
-     NONNEG, 0, INF, "exactly one of damping and beta", NULL, NULL, "c_a"},
+     NONNEG, 0, INF, "exactly one of damping and beta", NULL, NULL,
+     "the rotational damping c_a"},
     {"absorbers[].pendulum", "beta", DVA_KEY_REAL, "s", NULL, NONNEG, 0, INF,
      "exactly one of damping and beta", NULL, NULL, "c_a = beta k_a"},
 
@@ -514,7 +521,8 @@ static const dva_key *group_row(const char *g)
         char path[256];
         dva_problem_key_path(&keys[i], path, sizeof path);
         size_t len = strlen(path);
-        if (strncmp(path, g, len) == 0 && (!g[len] || strcmp(g + len, "[]") == 0))
+        if (strncmp(path, g, len) == 0
+            && (!g[len] || strcmp(g + len, "[]") == 0))
             return &keys[i];
     }
     return NULL;
@@ -628,11 +636,13 @@ static void print_key(FILE *out, const dva_key *k, dva_keys_format f)
         return;
     }
     char line[2048];
+    const char *def_head = k->flags & DVA_KEY_REQUIRED ? ", required"
+                         : k->def ? ", default: " : "";
+    const char *def_value = k->def && !(k->flags & DVA_KEY_REQUIRED)
+                          ? k->def : "";
     snprintf(line, sizeof line, "%s%s%s%s%s%s%s%s", type,
-             k->unit[0] ? ", " : "", k->unit,
-             k->flags & DVA_KEY_REQUIRED ? ", required"
-             : k->def ? ", default: " : "", k->def && !(k->flags & DVA_KEY_REQUIRED)
-             ? k->def : "", range[0] ? "; " : "", range, form);
+             k->unit[0] ? ", " : "", k->unit, def_head, def_value,
+             range[0] ? "; " : "", range, form);
     if (f == DVA_KEYS_MAN) {
         fputs(".TP\n.B ", out);
         put_escaped(out, k->name, f);

@@ -193,7 +193,8 @@ static void test_misspelt_keys(void **state)
         snprintf(typos[1], sizeof typos[1], "%.*s",
                  (int)strlen(k[i].name) - 1, k[i].name);
         for (int t = 0; t < 2; t++) {
-            if (!typos[t][0] || dva_problem_key_find(k[i].group, typos[t], NULL))
+            if (!typos[t][0]
+                || dva_problem_key_find(k[i].group, typos[t], NULL))
                 continue; /* "" or another key */
             snprintf(key, sizeof key, "%s%s%s", s->set_group,
                      *s->set_group ? "." : "", typos[t]);
@@ -300,7 +301,7 @@ static void test_ranges(void **state)
         snprintf(key, sizeof key, "%s%s%s", s->set_group,
                  *s->set_group ? "." : "", k[i].name);
         for (int j = 0; j < nv; j++) {
-            if (load_set(full[s->file], key, v[j], p, msg, sizeof msg) == DVA_OK)
+            if (!load_set(full[s->file], key, v[j], p, msg, sizeof msg))
                 fail_msg("--set %s=%s accepted (documented: %s)", key, v[j],
                          path);
             tu_assert_contains(msg, s->where);
@@ -326,7 +327,8 @@ int main(void)
 {
     gsl_set_error_handler_off();
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test_setup_teardown(test_table_equals_fixtures, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_table_equals_fixtures, setup,
+                                        teardown),
         cmocka_unit_test_setup_teardown(test_misspelt_keys, setup, teardown),
         cmocka_unit_test(test_defaults),
         cmocka_unit_test_setup_teardown(test_ranges, setup, teardown),

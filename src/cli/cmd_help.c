@@ -20,7 +20,7 @@ void help_help(FILE *out)
         "       dva help man | commands | options COMMAND | keys [FILE]\n\n"
         "The reference of dva, generated from the program itself.\n\n"
         "  problem            every problem-file key: type, unit, default,\n"
-        "                     allowed values, meaning (the parser's key table)\n"
+        "                     allowed values, meaning (the parser's table)\n"
         "    --markdown       the same as Markdown (docs/problem-format.md)\n"
         "    --man            the same as the man page dva-problem(5)\n"
         "  man                the man page dva(1): every command's --help\n"
