@@ -22,6 +22,7 @@ void dva_pareto_levels(const dva_problem *p, dva_pareto_row *rows)
         if (rows[k].status == DVA_ROW_PENDING || rows[k].level != level) {
             memset(&rows[k], 0, sizeof rows[k]);
             rows[k].level = level;
+            rows[k].same_as = -1;
         }
     }
 }
@@ -268,27 +269,83 @@ static double safety(const dva_problem *p, const dva_pareto_row *r)
     return 0.0;
 }
 
+/* Equal to DVA_PARETO_SAME_REL of the larger magnitude (1e-9 near 0). */
+static int close_to(double a, double b)
+{
+    return fabs(a - b) <= fmax(1e-9, DVA_PARETO_SAME_REL * fmax(fabs(a), fabs(b)));
+}
+
+static int same_point(const dva_problem *p, const dva_pareto_row *a,
+                      const dva_pareto_row *b)
+{
+    return close_to(a->objective, b->objective)
+        && close_to(safety(p, a), safety(p, b));
+}
+
+/* a at least as good in both, better beyond the tolerance in one. */
 static int dominates(const dva_problem *p, const dva_pareto_row *a,
                      const dva_pareto_row *b)
 {
-    double sa = safety(p, a), sb = safety(p, b), tol = 1e-9;
-    return a->objective >= b->objective - tol && sa >= sb - tol
-        && (a->objective > b->objective + tol || sa > sb + tol);
+    double sa = safety(p, a), sb = safety(p, b);
+    int obj_ok = a->objective >= b->objective || close_to(a->objective, b->objective);
+    int saf_ok = sa >= sb || close_to(sa, sb);
+    return obj_ok && saf_ok && !same_point(p, a, b);
+}
+
+/* Larger is a stricter level: the highest factor, the least angle or mass. */
+static double strictness(const dva_problem *p, const dva_pareto_row *r)
+{
+    int less = p->pareto.limit == DVA_LIMIT_MAX_ANGLE
+            || p->pareto.limit == DVA_LIMIT_MAX_MASS;
+    return less ? -r->level : r->level;
+}
+
+/* same_as of every optimal row: from the strictest level down, a row joins
+ * the first representative at its point or becomes one. order is scratch
+ * (n entries); returns the number of representatives, their indices first
+ * in order. */
+static int merge_same(const dva_problem *p, dva_pareto_row *rows, int n,
+                      int *order)
+{
+    int m = 0;
+    for (int k = 0; k < n; k++)
+        if (rows[k].status == DVA_ROW_OPTIMAL)
+            order[m++] = k;
+    for (int a = 1; a < m; a++) /* strictest first, stable */
+        for (int b = a; b > 0 && strictness(p, &rows[order[b]])
+                                     > strictness(p, &rows[order[b - 1]]); b--) {
+            int t = order[b];
+            order[b] = order[b - 1];
+            order[b - 1] = t;
+        }
+    int reps = 0;
+    for (int i = 0; i < m; i++) {
+        int k = order[i];
+        for (int r = 0; r < reps && rows[k].same_as < 0; r++)
+            if (same_point(p, &rows[order[r]], &rows[k]))
+                rows[k].same_as = order[r];
+        if (rows[k].same_as < 0)
+            order[reps++] = k; /* reps <= i: nothing unread is overwritten */
+    }
+    return reps;
 }
 
 void dva_pareto_mark(const dva_problem *p, dva_pareto_row *rows, int n)
 {
-    int front[10000], m = 0;
+    int front[10000], reps[10000], m = 0;
+    if (n > 10000)
+        n = 10000;
     for (int k = 0; k < n; k++) {
         rows[k].non_dominated = rows[k].knee = 0;
-        if (rows[k].status != DVA_ROW_OPTIMAL)
-            continue;
-        int dom = 0;
-        for (int j = 0; j < n && !dom; j++)
-            dom = j != k && rows[j].status == DVA_ROW_OPTIMAL
-               && dominates(p, &rows[j], &rows[k]);
+        rows[k].same_as = -1;
+    }
+    int n_reps = merge_same(p, rows, n, reps);
+    for (int i = 0; i < n_reps; i++) {
+        int k = reps[i], dom = 0;
+        for (int j = 0; j < n_reps && !dom; j++)
+            dom = j != i && dominates(p, &rows[reps[j]], &rows[k]);
         rows[k].non_dominated = !dom;
-        if (!dom && m < 10000)
+        if (!dom)
             front[m++] = k;
     }
     if (m < 3)
@@ -383,7 +440,7 @@ dva_status dva_pareto_write_csv(FILE *f, const dva_problem *p,
     fprintf(f, ",fatigue_sf,yield_sf,max_angle_deg,added_mass_kg");
     for (int i = 0; i < p->opt.n_var; i++)
         fprintf(f, ",%s.%s", p->abs[p->opt.var[i].absorber].name, p->opt.var[i].key);
-    fprintf(f, ",non_dominated,knee\n");
+    fprintf(f, ",non_dominated,knee,same_as_level\n");
     for (int k = 0; k < n; k++) {
         const dva_pareto_row *r = &rows[k];
         double v[MAX_ROW_VALUES];
@@ -395,7 +452,10 @@ dva_status dva_pareto_write_csv(FILE *f, const dva_problem *p,
                 status_name(r->status));
         for (int c = 0, m = row_values(p, r, v, digits); c < m; c++)
             csv_real(f, v[c]);
-        fprintf(f, ",%d,%d\n", r->non_dominated, r->knee);
+        fprintf(f, ",%d,%d,", r->non_dominated, r->knee);
+        if (r->same_as >= 0)
+            fputs(dva_format_double(level, rows[r->same_as].level, 0), f);
+        fputc('\n', f);
     }
     return ferror(f) ? dva_fail(ctx, DVA_EIO, "cannot write the Pareto CSV") : DVA_OK;
 }
@@ -418,7 +478,9 @@ dva_status dva_pareto_write_md(FILE *f, const dva_problem *p,
     fprintf(f, "Epsilon-constraint sweep by `dva pareto`: at each level of %s "
             "the objective is maximised under it and every other constraint "
             "of the problem. `*` marks the non-dominated rows, `knee` the "
-            "front's knee.\n\n", p->pareto.constraint);
+            "front's knee, `= L` a row at the same point as level L "
+            "(objective and achieved limit within %g relative), which "
+            "stands for it.\n\n", p->pareto.constraint, DVA_PARETO_SAME_REL);
     fprintf(f, "| level | status | objective %% |");
     for (int j = 0; j < p->arm.n_segments; j++)
         fprintf(f, " %s %% |", p->arm.seg[j].joint);
@@ -438,7 +500,10 @@ dva_status dva_pareto_write_md(FILE *f, const dva_problem *p,
         fprintf(f, "| %.6g | %s |", r->level, status_name(r->status));
         for (int c = 0, m = row_values(p, r, v, digits); c < m; c++)
             md_real(f, v[c], digits[c]);
-        fprintf(f, " %s%s |\n", r->non_dominated ? "*" : "", r->knee ? " knee" : "");
+        fprintf(f, " %s%s", r->non_dominated ? "*" : "", r->knee ? " knee" : "");
+        if (r->same_as >= 0)
+            fprintf(f, "= %.6g", rows[r->same_as].level);
+        fprintf(f, " |\n");
     }
     for (int k = 0; k < n; k++)
         if (rows[k].status == DVA_ROW_INFEASIBLE || rows[k].status == DVA_ROW_FAILED)
@@ -448,8 +513,9 @@ dva_status dva_pareto_write_md(FILE *f, const dva_problem *p,
     return ferror(f) ? dva_fail(ctx, DVA_EIO, "cannot write the Pareto table") : DVA_OK;
 }
 
+/* same_as: the level of the row r repeats, NAN when none. */
 static json_t *row_json(const dva_problem *p, const dva_pareto_row *r,
-                        int *bad)
+                        double same_as, int *bad)
 {
     json_t *o = json_object(), *red = json_object(), *vars = json_array();
     int wrist = dva_problem_joint(p, "wrist");
@@ -476,6 +542,7 @@ static json_t *row_json(const dva_problem *p, const dva_pareto_row *r,
     dva_json_set(bad, o, "variables", vars);
     dva_json_set(bad, o, "non_dominated", json_boolean(r->non_dominated));
     dva_json_set(bad, o, "knee", json_boolean(r->knee));
+    dva_json_set(bad, o, "same_as_level", isnan(same_as) ? json_null() : json_real(same_as));
     return o;
 }
 
@@ -526,7 +593,8 @@ dva_status dva_pareto_write_json(FILE *f, const dva_problem *p,
     dva_json_set(bad, doc, "sweep", sweep_json(p, bad));
     for (int k = 0; k < n; k++)
         if (rows[k].status != DVA_ROW_PENDING)
-            dva_json_append(bad, arr, row_json(p, &rows[k], bad));
+            dva_json_append(bad, arr, row_json(p, &rows[k], rows[k].same_as >= 0
+                                               ? rows[rows[k].same_as].level : NAN, bad));
     dva_json_set(bad, doc, "rows", arr);
     doc = dva_json_finish(doc, ok);
     if (!doc)

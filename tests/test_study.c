@@ -142,13 +142,37 @@ static void expected_front(const hand_row *h, int n, int less_is_safer,
     }
 }
 
+/* Mark hand rows and compare non_dominated, same_as (row index or -1) and
+ * the knee with the indices worked out by hand. */
+static void check_merged(const char *constraint, const hand_row *h, int n,
+                         const int *want_nd, const int *want_same,
+                         int want_knee)
+{
+    dva_problem *p = sweep_of(constraint);
+    dva_pareto_row rows[64];
+    make_rows(constraint, h, n, rows);
+    for (int k = 0; k < n; k++)
+        rows[k].same_as = 99; /* must be overwritten */
+    dva_pareto_mark(p, rows, n);
+    for (int k = 0; k < n; k++) {
+        if (rows[k].non_dominated != want_nd[k])
+            fail_msg("%s: row %d (level %g): non_dominated %d, want %d",
+                     constraint, k, h[k].level, rows[k].non_dominated, want_nd[k]);
+        if (rows[k].same_as != want_same[k])
+            fail_msg("%s: row %d (level %g): same_as %d, want %d", constraint,
+                     k, h[k].level, rows[k].same_as, want_same[k]);
+        if (rows[k].knee != (k == want_knee))
+            fail_msg("%s: row %d (level %g): knee %d, want %d", constraint, k,
+                     h[k].level, rows[k].knee, k == want_knee);
+    }
+    free(p);
+}
+
 /* Mark hand rows and compare with the test's front and with the indices
  * worked out by hand (want_nd, want_knee; -1 for no knee). */
 static void check_mark(const char *constraint, const hand_row *h, int n,
                        const int *want_nd, int want_knee)
 {
-    dva_problem *p = sweep_of(constraint);
-    dva_pareto_row rows[64];
     int nd[64], knee;
     int less = strncmp(constraint, "max_", 4) == 0;
     expected_front(h, n, less, nd, &knee);
@@ -156,17 +180,10 @@ static void check_mark(const char *constraint, const hand_row *h, int n,
     for (int k = 0; k < n; k++)
         assert_int_equal(nd[k], want_nd[k]);
     assert_int_equal(knee, want_knee);
-    make_rows(constraint, h, n, rows);
-    dva_pareto_mark(p, rows, n);
-    for (int k = 0; k < n; k++) {
-        if (rows[k].non_dominated != want_nd[k])
-            fail_msg("%s: row %d (level %g): non_dominated %d, want %d",
-                     constraint, k, h[k].level, rows[k].non_dominated, want_nd[k]);
-        if (rows[k].knee != (k == want_knee))
-            fail_msg("%s: row %d (level %g): knee %d, want %d", constraint, k,
-                     h[k].level, rows[k].knee, k == want_knee);
-    }
-    free(p);
+    int none[64];
+    for (int k = 0; k < n; k++)
+        none[k] = -1; /* no two rows at one point */
+    check_merged(constraint, h, n, want_nd, none, want_knee);
 }
 
 /* A fatigue sweep: a row dominated at equal safety, one at equal
@@ -285,6 +302,59 @@ static void test_mark_front_out_of_level_order(void **state)
     };
     static const int nd[] = {1, 1, 1, 1};
     check_mark("fatigue_sf_min", h, 4, nd, 2);
+}
+
+/* The committed yield front's shape: levels 1.0-2.0 do not bind and return
+ * one design, its figures differing in the 7th digit (1e-7 relative, inside
+ * DVA_PARETO_SAME_REL): one point, which the strictest level (2.0) stands
+ * for, not a flat run of non-dominated levels with its ends dominated by
+ * 1e-13. Level 3.25's factor is 1e-4 above level 3's at the same objective,
+ * beyond the tolerance, so it dominates level 3. Level 2.75 is dominated by
+ * level 2.5 on achieved values. Front (2.0446, 90.79), (2.25, 89),
+ * (2.5, 83), (3.0003, 80); u = (s - 2.0446) / 0.95569, v = (90.79 - f) /
+ * 10.79: 2.25 |0.2149 - 0.1663| = 0.049, 2.5 |0.4765 - 0.7221| = 0.246,
+ * the knee. The infeasible row at the design's point is not merged. */
+static const hand_row YIELD_SAME[] = {
+    {1.0, DVA_ROW_OPTIMAL, 2.0446109932036007, 90.79461877257994},
+    {1.25, DVA_ROW_OPTIMAL, 2.04461113323008, 90.79461877258045},
+    {1.5, DVA_ROW_OPTIMAL, 2.04461113323008, 90.79461877258045},
+    {2.0, DVA_ROW_OPTIMAL, 2.044611124023249, 90.7946187725825},
+    {2.25, DVA_ROW_OPTIMAL, 2.25, 89.0},
+    {2.5, DVA_ROW_OPTIMAL, 2.5, 83.0},        /* knee */
+    {2.75, DVA_ROW_OPTIMAL, 2.4, 82.0},       /* dominated by 2.5 */
+    {3.0, DVA_ROW_OPTIMAL, 3.0, 80.0},        /* dominated by 3.25 */
+    {3.25, DVA_ROW_OPTIMAL, 3.0003, 80.0},
+    {3.5, DVA_ROW_INFEASIBLE, 2.04461113323008, 90.79461877258045},
+};
+static const int YIELD_SAME_ND[] = {0, 0, 0, 1, 1, 1, 0, 0, 1, 0};
+static const int YIELD_SAME_AS[] = {3, 3, 3, -1, -1, -1, -1, -1, -1, -1};
+
+/* An angle sweep whose limits 10-30 deg do not bind: one design at 8 deg,
+ * stood for by the strictest level, the least angle (10 deg, not 30). The
+ * 40 deg level at (35 deg, 75) is the front's other point; two points, no
+ * knee. */
+static const hand_row ANGLE_SAME[] = {
+    {10.0, DVA_ROW_OPTIMAL, 8.0, 60.0},
+    {20.0, DVA_ROW_OPTIMAL, 8.0000001, 60.0000001},
+    {30.0, DVA_ROW_OPTIMAL, 8.0, 60.0},
+    {40.0, DVA_ROW_OPTIMAL, 35.0, 75.0},
+};
+static const int ANGLE_SAME_ND[] = {1, 0, 0, 1};
+static const int ANGLE_SAME_AS[] = {-1, 0, 0, -1};
+
+static void test_mark_same_design(void **state)
+{
+    (void)state;
+    check_merged("yield_sf_min", YIELD_SAME, 10, YIELD_SAME_ND, YIELD_SAME_AS, 5);
+    check_merged("max_angle_deg", ANGLE_SAME, 4, ANGLE_SAME_ND, ANGLE_SAME_AS, -1);
+    /* the tolerance is relative: the same rows at a thousandth of the
+     * objective's scale merge alike (1e-7 relative apart) */
+    hand_row small[4];
+    for (int k = 0; k < 4; k++) {
+        small[k] = ANGLE_SAME[k];
+        small[k].objective *= 1e-3;
+    }
+    check_merged("max_angle_deg", small, 4, ANGLE_SAME_ND, ANGLE_SAME_AS, -1);
 }
 
 /* ---- 2. a synthetic problem with a known front ------------------------- */
@@ -829,6 +899,7 @@ int main(void)
         cmocka_unit_test(test_mark_less_is_safer),
         cmocka_unit_test(test_mark_small_front),
         cmocka_unit_test(test_mark_front_out_of_level_order),
+        cmocka_unit_test(test_mark_same_design),
         cmocka_unit_test(test_sweep_axis),
         cmocka_unit_test(test_front_known),
         cmocka_unit_test(test_threads_identical),

@@ -22,8 +22,17 @@ typedef struct {
     double added_mass;                  /* kg */
     double x[DVA_MAX_VARIABLES];
     int non_dominated, knee;
+    int same_as;                        /* the row whose point this optimal
+                                           row repeats (DVA_PARETO_SAME_REL),
+                                           or -1 */
     char message[256];                  /* why infeasible or failed */
 } dva_pareto_row;
+
+/* Two optimal rows whose objective and achieved safety measure both agree
+ * to this relative tolerance (1e-9 absolute near zero) are one point of
+ * the front: levels whose limit does not bind return the same design, up
+ * to the optimiser's convergence (about 1e-7 relative in practice). */
+#define DVA_PARETO_SAME_REL 1e-6
 
 /* Called (serially) each time a row completes; a non-zero return stops
  * the sweep after the rows under way. */
@@ -58,9 +67,14 @@ dva_status dva_pareto_run(const dva_problem *p, dva_pareto_row *rows,
                           const dva_pareto_options *o, dva_ctx *ctx);
 
 /* Non-dominated rows (objective up, safety up: the achieved factor for
- * *_sf_min sweeps, less angle or mass for max_* sweeps) and the knee: the
- * non-dominated point farthest from the chord between the front's ends in
- * coordinates scaled to [0, 1]. Cannot fail. */
+ * *_sf_min sweeps, less angle or mass for max_* sweeps, judged on the
+ * achieved values, not the levels) and the knee: the non-dominated point
+ * farthest from the chord between the front's ends in coordinates scaled
+ * to [0, 1]. Optimal rows at one point (DVA_PARETO_SAME_REL) count once:
+ * the strictest level among them (the highest for *_sf_min, the lowest for
+ * max_*) stands for them, the others get same_as = its index and
+ * non_dominated = 0. A difference within the tolerance neither dominates
+ * nor is dominated. Cannot fail. */
 void dva_pareto_mark(const dva_problem *p, dva_pareto_row *rows, int n);
 
 /* The tables: CSV, Markdown and JSON (rows, with the sweep's definition),
