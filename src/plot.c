@@ -4,6 +4,7 @@
 #include "dva/plot.h"
 
 #include <errno.h>
+#include <math.h>
 #include <fcntl.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -632,19 +633,17 @@ dva_status dva_plot_frf(const char *csv_path, int n_joints,
 
 typedef struct {
     const plot_names *nm;
-    const char *level_label, *objective_label;
+    dva_plot_pareto_spec spec; /* defaults filled in */
     int n_optimal;
 } pareto_plot;
 
-static void put_pareto_settings(FILE *f, const pareto_plot *pp)
+/* Where the optimal rows are drawn and the front's table. */
+static void put_pareto_data(FILE *f, const pareto_plot *pp)
 {
-    fputs("set style line 1 lc rgb '#1f77b4' lw 2                "
-          "# the front\n"
-          "set style line 2 lc rgb '#1f77b4' pt 6 ps 1.3 lw 1.5  "
-          "# optimal levels\n"
-          "set style line 3 lc rgb '#d62728' pt 7 ps 2.6         "
-          "# the knee\n\n"
-          "# ---- what is drawn: optimal rows only\n"
+    fputs("\n# ---- what is drawn: optimal rows only, at the achieved value\n"
+          "achieved = ", f);
+    put_str(f, pp->spec.achieved);
+    fputs("  # the column of the swept quantity as achieved\n"
           "optimal(y) = strcol('status') eq 'optimal' ? y : NaN\n"
           "knee(y) = strcol('status') eq 'optimal' && column('knee') == 1 "
           "? y : NaN\n"
@@ -653,20 +652,34 @@ static void put_pareto_settings(FILE *f, const pareto_plot *pp)
           "no rows)\n"
           "$front << EOD\nEOD\n"
           "set table $front append separator comma\n"
-          "plot data using 'level':'objective' with table if "
+          "plot data using (column(achieved)):'objective' with table if "
           "(strcol('status') eq 'optimal' && column('non_dominated') == 1)\n"
-          "unset table\n\n"
-          "# ---- axes\n"
-          "set xlabel ", f);
-    put_str(f, pp->level_label ? pp->level_label : "level");
+          "unset table\n", f);
+}
+
+static void put_pareto_settings(FILE *f, const pareto_plot *pp)
+{
+    fputs("set style line 1 lc rgb '#1f77b4' lw 2                "
+          "# the front\n"
+          "set style line 2 lc rgb '#1f77b4' pt 6 ps 1.3 lw 1.5  "
+          "# optimal designs\n"
+          "set style line 3 lc rgb '#d62728' pt 7 ps 2.6         "
+          "# the knee\n"
+          "set style line 4 lc rgb '#999999' lw 1 dt 2 pt 2 ps 0.9  "
+          "# required levels\n", f);
+    put_pareto_data(f, pp);
+    fputs("\n# ---- axes\nset xlabel ", f);
+    put_str(f, pp->spec.x_label);
     fputs("\nset ylabel ", f);
-    put_str(f, pp->objective_label ? pp->objective_label : "objective");
-    fputs("\nset title 'Pareto front'\n"
-          "set offsets graph 0.03, graph 0.03, graph 0.12, graph 0.05\n"
-          "set key outside right top Left reverse\n", f);
+    put_str(f, pp->spec.y_label);
+    fputs("\nset title ", f);
+    put_str(f, pp->spec.title);
+    fputs("\nset offsets graph 0.03, graph 0.03, graph 0.12, graph 0.05\n"
+          "set key outside right top Left reverse\n"
+          "set rmargin 34\n", f);
     if (pp->n_optimal == 0)
         fputs("# no optimal level in the data: fixed axes, so gnuplot can "
-              "draw them empty\nset yrange [0:100]\n"
+              "draw them empty\nset xrange [0:1]\nset yrange [0:100]\n"
               "set label 1 'no optimal level' at graph 0.5, graph 0.5 "
               "center\n", f);
 }
@@ -677,21 +690,29 @@ static dva_status write_pareto_script(FILE *f, void *arg, dva_ctx *ctx)
     const pareto_plot *pp = arg;
     static const char *const what[] = {
         "Pareto front of a sweep: the objective optimised at each level of",
-        "the swept limit. Circles: every optimal level; line: the",
-        "non-dominated levels; the large dot labelled \"knee\": the level",
-        "farthest from the chord between the front's ends. Levels that are",
-        "infeasible or failed are not drawn.",
+        "the swept limit, drawn at the value the optimum achieves (x column",
+        "`achieved`). Circles: every optimal design; crosses joined to them:",
+        "the level required (a level that does not bind returns the design of",
+        "a stricter one: one point); line: the non-dominated points; the large",
+        "dot: the knee, the point farthest from the chord between the front's",
+        "ends. Levels that are infeasible or failed are not drawn.",
         NULL};
     put_head(f, pp->nm, what);
     put_pareto_settings(f, pp);
     put_loop_begin(f, PLOT_W, 600);
-    fputs("    plot $front using 1:2 with lines ls 1 title 'non-dominated', "
-          "\\\n"
+    fputs("    plot $front using 1:2 smooth unique with lines ls 1 "
+          "title 'non-dominated front', \\\n"
+          "         data using 'level':(optimal(column('objective'))):"
+          "(column(achieved) - column('level')):(0) with vectors nohead "
+          "ls 4 notitle, \\\n"
           "         data using 'level':(optimal(column('objective'))) "
-          "with points ls 2 title 'optimal levels', \\\n"
-          "         data using 'level':(knee(column('objective'))) "
+          "with points ls 4 title 'required level', \\\n"
+          "         data using (column(achieved)):(optimal(column('objective'))) "
+          "with points ls 2 title 'optimal design', \\\n"
+          "         data using (column(achieved)):(knee(column('objective'))) "
           "with points ls 3 title 'knee', \\\n"
-          "         data using 'level':(knee(column('objective'))):('knee') "
+          "         data using (column(achieved)):(knee(column('objective'))):"
+          "(sprintf('knee (level %g)', column('level'))) "
           "with labels offset 0,1.6 notitle\n", f);
     put_loop_end(f);
     return DVA_OK;
@@ -726,13 +747,15 @@ static dva_status check_pareto(const char *csv, pareto_plot *pp,
     for (int i = 0; !st && i < (int)(sizeof cols / sizeof *cols); i++)
         st = need_column(csv, header, cols[i], "", ctx);
     if (!st)
+        st = need_column(csv, header, pp->spec.achieved, "", ctx);
+    if (!st)
         pp->n_optimal = count_optimal(csv, field_index(header, "status"));
     free(header);
     return st;
 }
 
-dva_status dva_plot_pareto(const char *csv_path, const char *level_label,
-                           const char *objective_label,
+dva_status dva_plot_pareto(const char *csv_path,
+                           const dva_plot_pareto_spec *spec,
                            dva_plot_files *files, dva_ctx *ctx)
 {
     dva_plot_files local;
@@ -740,100 +763,482 @@ dva_status dva_plot_pareto(const char *csv_path, const char *level_label,
     if (!files)
         files = &local;
     dva_status st = plan_files(csv_path, files, &nm, ctx);
-    pareto_plot pp = {&nm, level_label, objective_label, 0};
+    pareto_plot pp = {&nm, {"level", "level", "objective", "Pareto front"}, 0};
+    if (spec && spec->achieved)
+        pp.spec.achieved = spec->achieved;
+    if (spec && spec->x_label)
+        pp.spec.x_label = spec->x_label;
+    if (spec && spec->y_label)
+        pp.spec.y_label = spec->y_label;
+    if (spec && spec->title)
+        pp.spec.title = spec->title;
     if (!st)
         st = check_pareto(csv_path, &pp, ctx);
     return st ? st : write_and_render(files, write_pareto_script, &pp, ctx);
 }
 
-/* ---- sweep curves ------------------------------------------------------ */
+/* ---- sweeps: curves of one key, heat maps of two ------------------------ */
+
+/* The figures a sweep table holds, by column suffix (cmd_sweep's names):
+ * which panel each goes in and how its legend names it. */
+typedef struct {
+    const char *suffix, *legend; /* legend: printf of the column's prefix */
+    int panel;
+} sweep_kind;
+
+static const sweep_kind sweep_kinds[] = {
+    {"_reduction_pct", "%s", 0},
+    {"_angle_peak_deg", "%s", 1},
+    {"_fatigue_sf", "%s fatigue", 2},
+    {"_yield_sf", "%s yield", 2},
+    {"_stress_max_mpa", "%s", 3},
+    {"_life_hours", "%s", 4},
+};
+#define N_SWEEP_KINDS ((int)(sizeof sweep_kinds / sizeof *sweep_kinds))
+#define N_SWEEP_PANELS 5
+#define SWEEP_MAX_CURVES 16
+
+static const char *const sweep_panel_label[N_SWEEP_PANELS] = {
+    NULL, /* the caller's reduction label */
+    "absorber angle, peak (deg)",
+    "safety factor",
+    "largest beam stress (MPa)",
+    "fatigue life (h)",
+};
+
+typedef struct {
+    char column[NAME_BUF], legend[NAME_BUF];
+} sweep_curve;
+
+typedef struct {
+    int n;
+    sweep_curve c[SWEEP_MAX_CURVES];
+} sweep_panel;
 
 typedef struct {
     const plot_names *nm;
-    const char *x;
-    int n_y;
-    const char *const *y;
-    const char *title;
+    dva_plot_sweep_spec spec;
+    double lo[2], hi[2];        /* the axes' ranges */
+    sweep_panel panel[N_SWEEP_PANELS];
+    int n_panels;
 } sweep_plot;
 
-static void put_sweep_settings(FILE *f, const sweep_plot *sp)
+/* Per column of csv: rows with a finite value (a positive one when
+ * positive is set: a log axis) and the range of the finite ones. */
+typedef struct {
+    int col, positive, n;
+    double lo, hi;
+} column_scan;
+
+static double field_value(const char *line, int k)
 {
-    for (int i = 0; i < sp->n_y; i++)
-        fprintf(f, "set style line %d lc rgb '%s' lw 2 pt 7 ps 0.7\n", 1 + i,
-                i == 0 ? "#1f77b4" : palette[(i - 1) % N_PALETTE]);
-    fputs("\n# ---- axes: log x when x is positive over more than two "
-          "decades\nstats data using ", f);
-    put_str(f, sp->x);
-    fputs(" nooutput\n"
-          "if (STATS_min > 0 && STATS_max > 100 * STATS_min) "
-          "{ set logscale x }\n"
-          "set xlabel ", f);
-    put_str(f, sp->x);
-    if (sp->n_y == 1) {
-        fputs("\nset ylabel ", f);
-        put_str(f, sp->y[0]);
+    for (int i = 0; i < k && line; i++)
+        if ((line = strchr(line, ',')))
+            line++;
+    if (!line)
+        return NAN;
+    char *end;
+    double v = strtod(line, &end);
+    return end == line ? NAN : v;
+}
+
+static void scan_columns(const char *csv, column_scan *sc, int n)
+{
+    for (int i = 0; i < n; i++) {
+        sc[i].n = 0;
+        sc[i].lo = INFINITY;
+        sc[i].hi = -INFINITY;
     }
-    fputs("\nset title ", f);
-    put_str(f, sp->title ? sp->title : "Sweep");
-    fputs("\nset offsets graph 0.02, graph 0.02, graph 0.05, graph 0.05\n"
-          "set key outside right top Left reverse\n", f);
+    FILE *f = fopen(csv, "r");
+    if (!f)
+        return; /* read_header already said why */
+    char *line = NULL;
+    size_t cap = 0;
+    for (int first = 1; getline(&line, &cap, f) > 0; first = 0)
+        for (int i = 0; !first && i < n; i++) {
+            double v = field_value(line, sc[i].col);
+            if (!isfinite(v) || (sc[i].positive && !(v > 0)))
+                continue;
+            sc[i].n++;
+            sc[i].lo = fmin(sc[i].lo, v);
+            sc[i].hi = fmax(sc[i].hi, v);
+        }
+    free(line);
+    fclose(f);
+}
+
+/* Rows with a finite (positive) value in column col of csv. */
+static int column_count(const char *csv, const char *header, const char *col,
+                        int positive)
+{
+    column_scan sc = {field_index(header, col), positive, 0, 0, 0};
+    scan_columns(csv, &sc, 1);
+    return sc.n;
+}
+
+/* The header's columns into the panels, those without data left out. */
+static void find_curves(const char *csv, const char *header, sweep_plot *sp)
+{
+    for (const char *c = header; *c;) {
+        size_t len = strcspn(c, ",\r\n");
+        char name[NAME_BUF];
+        snprintf(name, sizeof name, "%.*s", (int)(len < NAME_BUF ? len : 0), c);
+        for (int k = 0; k < N_SWEEP_KINDS; k++) {
+            const sweep_kind *kd = &sweep_kinds[k];
+            size_t sl = strlen(kd->suffix), nl = strlen(name);
+            sweep_panel *pn = &sp->panel[kd->panel];
+            if (nl <= sl || strcmp(name + nl - sl, kd->suffix) != 0
+                || pn->n >= SWEEP_MAX_CURVES
+                || column_count(csv, header, name, kd->panel == 4) == 0)
+                continue;
+            char prefix[NAME_BUF];
+            snprintf(prefix, sizeof prefix, "%.*s", (int)(nl - sl), name);
+            snprintf(pn->c[pn->n].column, NAME_BUF, "%s", name);
+            snprintf(pn->c[pn->n].legend, NAME_BUF, kd->legend, prefix);
+            pn->n++;
+        }
+        c += len;
+        if (*c != ',')
+            break;
+        c++;
+    }
+    for (int k = 0; k < N_SWEEP_PANELS; k++)
+        sp->n_panels += sp->panel[k].n > 0;
+}
+
+static const char *panel_label(const sweep_plot *sp, int k)
+{
+    return k == 0 ? sp->spec.reduction_label : sweep_panel_label[k];
+}
+
+/* A log axis as decades on a linear one: the heat map's cells are
+ * uniform in log10 of a log-spaced key. Tics inside [lo, hi], labelled
+ * with the key's own value: at 1, 2 and 5 times each decade over at most
+ * one decade, 1 and 3 over at most three, else decades only. */
+static void put_log_tics(FILE *f, const char *axis, double lo, double hi)
+{
+    static const int m125[] = {1, 2, 5, 0}, m13[] = {1, 3, 0}, m1[] = {1, 0};
+    const int *m = hi <= 10.001 * lo ? m125 : hi < 999 * lo ? m13 : m1;
+    fprintf(f, "set %stics (", axis);
+    int first = 1;
+    for (int d = (int)floor(log10(lo)); d <= (int)ceil(log10(hi)); d++)
+        for (int i = 0; m[i]; i++) {
+            double v = m[i] * pow(10.0, d);
+            if (v < lo * (1 - 1e-9) || v > hi * (1 + 1e-9))
+                continue;
+            fprintf(f, "%s'%g' %.17g", first ? "" : ", ", v, log10(v));
+            first = 0;
+        }
+    fputs(")\n", f);
+}
+
+/* gnuplot's expression for axis i's coordinate. */
+static void put_axis_using(FILE *f, const sweep_plot *sp, int i)
+{
+    fputs(sp->spec.axis_log[i] ? "(log10(column(" : "(column(", f);
+    put_str(f, sp->spec.axis[i]);
+    fputs(sp->spec.axis_log[i] ? ")))" : "))", f);
+}
+
+static void put_sweep_styles(FILE *f)
+{
+    fputs("set style line 1 lc rgb '#1f77b4' lw 2 pt 7 ps 0.7\n", f);
+    for (int i = 0; i < N_PALETTE; i++)
+        fprintf(f, "set style line %d lc rgb '%s' lw 2 pt 7 ps 0.7\n", 2 + i,
+                palette[i]);
+    fputs("set style line 20 lc rgb '#444444' lw 1 dt 2  # factor 1\n", f);
+}
+
+static void put_curves_panel(FILE *f, const sweep_plot *sp, int k)
+{
+    const sweep_panel *pn = &sp->panel[k];
+    fputs("\n    set ylabel ", f);
+    put_str(f, panel_label(sp, k));
+    fprintf(f, "\n    %s\n    plot ", k == 4 ? "set logscale y" : "unset logscale y");
+    for (int i = 0; i < pn->n; i++) {
+        fputs(i ? ", \\\n         data using " : "data using ", f);
+        put_str(f, sp->spec.axis[0]);
+        fputc(':', f);
+        put_str(f, pn->c[i].column);
+        fprintf(f, " with linespoints ls %d title ", 1 + i % (N_PALETTE + 1));
+        put_str(f, pn->c[i].legend);
+    }
+    if (k == 2)
+        fputs(", \\\n         1 with lines ls 20 title 'factor 1'", f);
+    fputc('\n', f);
+}
+
+static void put_heat_panel(FILE *f, const sweep_plot *sp, int k, int i)
+{
+    const sweep_curve *c = &sp->panel[k].c[i];
+    fputs("\n    set title ", f);
+    char t[2 * NAME_BUF + 8];
+    snprintf(t, sizeof t, "%s: %s", c->legend, panel_label(sp, k));
+    put_str(f, t);
+    fputs("\n    plot data using ", f);
+    put_axis_using(f, sp, 0);
+    fputc(':', f);
+    put_axis_using(f, sp, 1);
+    fputs(":(column(", f);
+    put_str(f, c->column);
+    fputs(")) with image notitle\n", f);
+}
+
+static void put_sweep_axes(FILE *f, const sweep_plot *sp)
+{
+    fputs("\n# ---- axes\nset xlabel ", f);
+    put_str(f, sp->spec.axis_label[0]);
+    fputc('\n', f);
+    if (sp->spec.n_axes == 1) {
+        if (sp->spec.axis_log[0])
+            fputs("set logscale x\nset format x '%g'\n", f);
+        fputs("set autoscale xfix\n"
+              "set offsets 0, 0, graph 0.05, graph 0.05\n"
+              "set lmargin 12\nset rmargin 26\n"
+              "set key outside right top Left reverse\n", f);
+        return;
+    }
+    fputs("set ylabel ", f);
+    put_str(f, sp->spec.axis_label[1]);
+    fputc('\n', f);
+    for (int i = 0; i < 2; i++) {
+        if (sp->spec.axis_log[i])
+            put_log_tics(f, i ? "y" : "x", sp->lo[i], sp->hi[i]);
+    }
+    fputs("set autoscale fix\nunset grid\n"
+          "# viridis: light is high, readable in grey\n"
+          "set palette defined (0 '#440154', 0.25 '#3b528b', 0.5 '#21918c', "
+          "0.75 '#5ec962', 1 '#fde725')\n", f);
 }
 
 static dva_status write_sweep_script(FILE *f, void *arg, dva_ctx *ctx)
 {
     (void)ctx;
     const sweep_plot *sp = arg;
-    static const char *const what[] = {
-        "Sweep: each result column against the swept value.", NULL};
-    put_head(f, sp->nm, what);
-    put_sweep_settings(f, sp);
-    put_loop_begin(f, PLOT_W, 600);
-    fputs("    plot ", f);
-    for (int i = 0; i < sp->n_y; i++) {
-        if (i)
-            fputs(", \\\n         ", f);
-        fputs("data using ", f);
-        put_str(f, sp->x);
-        fputc(':', f);
-        put_str(f, sp->y[i]);
-        fprintf(f, " with linespoints ls %d title ", 1 + i);
-        put_str(f, sp->y[i]);
-    }
+    static const char *const curves[] = {
+        "Sweep of one key: against the swept value, one panel each for the",
+        "tremor reduction of every joint, the absorbers' angles, the beams'",
+        "fatigue and yield safety factors (dashed: 1), their largest stress",
+        "and their fatigue life (infinite life is not drawn).", NULL};
+    static const char *const maps[] = {
+        "Sweep of two keys: heat maps of every joint's tremor reduction and",
+        "every beam's fatigue safety factor over the grid of both.", NULL};
+    int two = sp->spec.n_axes == 2, n = 0;
+    put_head(f, sp->nm, two ? maps : curves);
+    put_sweep_styles(f);
+    put_sweep_axes(f, sp);
+    for (int k = 0; k < N_SWEEP_PANELS; k++)
+        n += two ? (k == 0 || k == 2 ? sp->panel[k].n : 0) : sp->panel[k].n > 0;
+    int cols = two && n > 1 ? 2 : 1, rows = (n + cols - 1) / cols;
+    put_loop_begin(f, PLOT_W, (two ? 380 : PANEL_H) * rows + 40);
+    fprintf(f, "    set multiplot layout %d,%d title ", rows, cols);
+    put_str(f, sp->spec.title);
     fputc('\n', f);
+    for (int k = 0; k < N_SWEEP_PANELS; k++)
+        for (int i = 0; i < sp->panel[k].n; i++) {
+            if (!two && i == 0)
+                put_curves_panel(f, sp, k);
+            else if (two && (k == 0 || (k == 2 && strstr(sp->panel[k].c[i].legend,
+                                                          " fatigue"))))
+                put_heat_panel(f, sp, k, i);
+        }
+    fputs("    unset multiplot\n", f);
     put_loop_end(f);
     return DVA_OK;
 }
 
-static dva_status check_sweep(const char *csv, const sweep_plot *sp,
-                              dva_ctx *ctx)
+/* The heat maps of panel 2 are the fatigue factors only. */
+static void drop_yield_maps(sweep_plot *sp)
 {
-    if (sp->n_y < 1 || !sp->y)
-        return dva_fail(ctx, DVA_EINPUT, "plot: %s: expected at least one "
-                        "y column", csv);
+    sweep_panel *pn = &sp->panel[2];
+    int m = 0;
+    for (int i = 0; i < pn->n; i++)
+        if (strstr(pn->c[i].legend, " fatigue"))
+            pn->c[m++] = pn->c[i];
+    pn->n = m;
+}
+
+static dva_status check_sweep(const char *csv, sweep_plot *sp, dva_ctx *ctx)
+{
+    int na = sp->spec.n_axes;
+    if (na < 1 || na > 2)
+        return dva_fail(ctx, DVA_EINPUT, "plot: %s: expected one or two swept "
+                        "keys, found %d", csv, na);
     char *header = NULL;
     dva_status st = read_header(csv, &header, ctx);
-    if (!st)
-        st = need_column(csv, header, sp->x, "", ctx);
-    for (int i = 0; !st && i < sp->n_y; i++)
-        st = need_column(csv, header, sp->y[i], "", ctx);
+    column_scan sc[2];
+    for (int i = 0; !st && i < na; i++) {
+        st = need_column(csv, header, sp->spec.axis[i], "", ctx);
+        sc[i] = (column_scan){field_index(header, sp->spec.axis[i]),
+                              sp->spec.axis_log[i], 0, 0, 0};
+    }
+    if (!st) {
+        scan_columns(csv, sc, na);
+        find_curves(csv, header, sp);
+    }
+    for (int i = 0; !st && i < na; i++) {
+        sp->lo[i] = sc[i].lo;
+        sp->hi[i] = sc[i].hi;
+        if (sc[i].n == 0)
+            st = dva_fail(ctx, DVA_EINPUT, "plot: %s: column \"%s\" has no %s "
+                          "value", csv, sp->spec.axis[i],
+                          sp->spec.axis_log[i] ? "positive" : "finite");
+    }
+    if (!st && sp->n_panels == 0)
+        st = dva_fail(ctx, DVA_EINPUT, "plot: %s: no figure to draw (no "
+                      "column ending in _reduction_pct, _fatigue_sf, ... with "
+                      "a value)", csv);
+    if (!st && na == 2)
+        drop_yield_maps(sp);
     free(header);
     return st;
 }
 
-dva_status dva_plot_sweep(const char *csv_path, const char *x_column,
-                          int n_y, const char *const *y_columns,
-                          const char *title, dva_plot_files *files,
-                          dva_ctx *ctx)
+dva_status dva_plot_sweep(const char *csv_path, const dva_plot_sweep_spec *spec,
+                          dva_plot_files *files, dva_ctx *ctx)
 {
     dva_plot_files local;
     plot_names nm;
     if (!files)
         files = &local;
+    if (!spec)
+        return dva_fail(ctx, DVA_EINPUT, "plot: no sweep given");
     dva_status st = plan_files(csv_path, files, &nm, ctx);
-    sweep_plot sp = {&nm, x_column, n_y, y_columns, title};
+    sweep_plot *sp = calloc(1, sizeof *sp);
+    if (!st && !sp)
+        st = dva_fail(ctx, DVA_ENOMEM, "out of memory");
+    if (!st) {
+        sp->nm = &nm;
+        sp->spec = *spec;
+        for (int i = 0; i < 2; i++)
+            if (!sp->spec.axis_label[i])
+                sp->spec.axis_label[i] = sp->spec.axis[i];
+        if (!sp->spec.title)
+            sp->spec.title = "Sweep";
+        if (!sp->spec.reduction_label)
+            sp->spec.reduction_label = "tremor reduction (%)";
+        st = check_sweep(csv_path, sp, ctx);
+    }
     if (!st)
-        st = check_sweep(csv_path, &sp, ctx);
-    return st ? st : write_and_render(files, write_sweep_script, &sp, ctx);
+        st = write_and_render(files, write_sweep_script, sp, ctx);
+    free(sp);
+    return st;
+}
+
+/* ---- labels of problem-file keys ---------------------------------------- */
+
+/* The last part of a key, and what it is with its unit (problem-file
+ * units: SI, degrees and Hz where the key says so). */
+static const char *const key_labels[][2] = {
+    {"beta", "damping coefficient beta = c/k (s)"},
+    {"damping", "damping (N m s/rad)"},
+    {"stiffness", "stiffness (N m/rad)"},
+    {"mass", "mass (kg)"},
+    {"inertia", "inertia (kg m^2)"},
+    {"length", "length (m)"},
+    {"width", "width (m)"},
+    {"thickness", "thickness (m)"},
+    {"mass_position", "block position on the beam (m)"},
+    {"arm", "pendulum arm (m)"},
+    {"position", "position (m)"},
+    {"com", "centre of mass (m)"},
+    {"frequency", "frequency (Hz)"},
+    {"amplitude", "moment amplitude (N m)"},
+    {"bandwidth_hz", "bandwidth, FWHM (Hz)"},
+    {"fatigue_sf_min", "fatigue safety factor (smallest of the beams)"},
+    {"yield_sf_min", "yield safety factor (smallest of the beams)"},
+    {"max_angle_deg", "largest absorber angle (deg)"},
+    {"max_added_mass", "added mass (kg)"},
+};
+
+/* Parts of a key path that say where, not whose. */
+static int structural(const char *part, size_t len)
+{
+    static const char *const words[] = {"absorbers", "pendulum", "beam",
+        "block", "arm", "muscles", "segments", "optimize", "constraints",
+        "pareto", NULL};
+    for (const char *const *w = words; *w; w++)
+        if (strlen(*w) == len && strncmp(part, *w, len) == 0)
+            return 1;
+    return 0;
+}
+
+/* key (one, no '+', len chars): its owner ("absorber1", "elbow",
+ * "excitation 0", "" for none) and its last part. */
+static void key_parts(const char *key, size_t len, char *owner, size_t n,
+                      const char **last, size_t *last_len)
+{
+    const char *end = key + len, *p = end;
+    while (p > key && p[-1] != '.')
+        p--;
+    *last = p;
+    *last_len = (size_t)(end - p);
+    owner[0] = '\0';
+    while (p > key) {
+        const char *e = p - 1, *b = e; /* the part before the dot at e */
+        while (b > key && b[-1] != '.')
+            b--;
+        size_t pl = (size_t)(e - b);
+        if (pl && !structural(b, pl)) {
+            int index = strspn(b, "0123456789") == pl;
+            if (index && b > key) { /* "excitation.0" */
+                const char *bb = b - 1;
+                while (bb > key && bb[-1] != '.')
+                    bb--;
+                snprintf(owner, n, "%.*s %.*s", (int)(b - 1 - bb), bb, (int)pl, b);
+            } else
+                snprintf(owner, n, "%.*s", (int)pl, b);
+            return;
+        }
+        p = b;
+    }
+}
+
+static const char *known_label(const char *last, size_t len)
+{
+    for (size_t i = 0; i < sizeof key_labels / sizeof *key_labels; i++)
+        if (strlen(key_labels[i][0]) == len && strncmp(last, key_labels[i][0], len) == 0)
+            return key_labels[i][1];
+    return NULL;
+}
+
+void dva_plot_key_label(const char *keys, char *buf, size_t n)
+{
+    if (!buf || n == 0)
+        return;
+    buf[0] = '\0';
+    if (!keys)
+        return;
+    /* owners of keys that share their last part, then its label */
+    char owners[NAME_BUF] = "";
+    const char *first_last = NULL, *what = NULL;
+    size_t first_len = 0;
+    int same = 1;
+    for (const char *k = keys; *k;) {
+        size_t len = strcspn(k, "+"), ll;
+        char owner[NAME_BUF];
+        const char *last;
+        key_parts(k, len, owner, sizeof owner, &last, &ll);
+        if (!first_last) {
+            first_last = last;
+            first_len = ll;
+        } else if (ll != first_len || strncmp(last, first_last, ll) != 0)
+            same = 0;
+        if (owner[0])
+            snprintf(owners + strlen(owners), sizeof owners - strlen(owners),
+                     "%s%s", owners[0] ? ", " : "", owner);
+        k += len + (k[len] == '+');
+    }
+    if (!same || !first_last) { /* different quantities: the keys as given */
+        snprintf(buf, n, "%s", keys);
+        return;
+    }
+    what = known_label(first_last, first_len);
+    if (what)
+        snprintf(buf, n, "%s%s%s", owners, owners[0] ? " " : "", what);
+    else
+        snprintf(buf, n, "%s%s%.*s", owners, owners[0] ? " " : "",
+                 (int)first_len, first_last);
 }
 
 /* ---- tremor spectrum ---------------------------------------------------- */

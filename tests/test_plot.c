@@ -9,6 +9,7 @@
 #include <setjmp.h>
 #include <cmocka.h>
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -147,9 +148,13 @@ static void test_frf_missing_column(void **state)
                      DVA_EIO);
 }
 
+static int svg_has_text(const char *path, const char *want);
+
+/* Level 1.0 does not bind: it returns level 2's design (fatigue factor
+ * 2.0 achieved), so it is drawn at 2.0, its cross at 1.0. */
 static const char pareto_csv[] =
     "level,status,objective,fatigue_sf,non_dominated,knee\n"
-    "1.0,optimal,80,1.0,1,0\n"
+    "1.0,optimal,75,2.0,0,0\n"
     "1.5,optimal,70,1.5,0,0\n"
     "2.0,optimal,75,2.0,1,0\n"
     "2.5,infeasible,nan,nan,0,0\n"
@@ -165,20 +170,34 @@ static void test_pareto(void **state)
     dva_plot_files f;
     dva_ctx ctx;
     dva_ctx_init(&ctx);
-    if (dva_plot_pareto(csv, "fatigue safety factor, minimum",
-                        "tremor reduction (%)", &f, &ctx))
+    dva_plot_pareto_spec spec = {"fatigue_sf", "fatigue safety factor",
+                                 "wrist reduction (%)", "test's front"};
+    if (dva_plot_pareto(csv, &spec, &f, &ctx))
         fail_msg("%s", ctx.msg);
     char *gp = tu_read_file(f.script, NULL);
+    tu_assert_contains(gp, "achieved = 'fatigue_sf'");
     tu_assert_contains(gp, "strcol('status') eq 'optimal'");
     tu_assert_contains(gp, "column('non_dominated') == 1");
     tu_assert_contains(gp, "column('knee') == 1");
-    tu_assert_contains(gp, "'level':'objective'");
-    tu_assert_contains(gp, "with labels");
-    tu_assert_contains(gp, "set xlabel 'fatigue safety factor, minimum'");
+    /* points at the achieved value, crosses at the level joined to them */
+    tu_assert_contains(gp, "data using (column(achieved)):(optimal(");
+    tu_assert_contains(gp, "(column(achieved) - column('level')):(0) with vectors");
+    tu_assert_contains(gp, "set xlabel 'fatigue safety factor'");
+    tu_assert_contains(gp, "set title 'test''s front'");
     assert_null(strstr(gp, "no optimal level"));
     free(gp);
     assert_rendered(&f);
     tu_assert_no_temporaries(*state);
+    /* what a reader sees: labels and legend in words, the knee's level */
+    assert_true(svg_has_text(f.svg, "wrist reduction (%)"));
+    assert_true(svg_has_text(f.svg, "knee (level 3)"));
+    assert_true(svg_has_text(f.svg, "required level"));
+    assert_false(svg_has_text(f.svg, "non_dominated"));
+    assert_false(svg_has_text(f.svg, "objective"));
+    /* the achieved column must be there */
+    spec.achieved = "yield_sf";
+    assert_int_equal(dva_plot_pareto(csv, &spec, NULL, &ctx), DVA_EINPUT);
+    assert_non_null(strstr(ctx.msg, "yield_sf"));
 }
 
 /* No optimal row: still a plot (empty axes), not a gnuplot error. */
@@ -191,7 +210,7 @@ static void test_pareto_no_optimal(void **state)
     dva_plot_files f;
     dva_ctx ctx;
     dva_ctx_init(&ctx);
-    if (dva_plot_pareto(csv, NULL, NULL, &f, &ctx))
+    if (dva_plot_pareto(csv, NULL, &f, &ctx))
         fail_msg("%s", ctx.msg);
     char *gp = tu_read_file(f.script, NULL);
     tu_assert_contains(gp, "no optimal level");
@@ -207,8 +226,7 @@ static void test_pareto_missing_column(void **state)
     write_text(csv, "level,status,objective\n1,optimal,50\n");
     dva_ctx ctx;
     dva_ctx_init(&ctx);
-    assert_int_equal(dva_plot_pareto(csv, NULL, NULL, NULL, &ctx),
-                     DVA_EINPUT);
+    assert_int_equal(dva_plot_pareto(csv, NULL, NULL, &ctx), DVA_EINPUT);
     assert_non_null(strstr(ctx.msg, "non_dominated"));
 }
 
@@ -248,16 +266,27 @@ static int svg_has_text(const char *path, const char *want)
     return found;
 }
 
+/* A `dva sweep` table of one key over 7 values x0 * ratio^k: a joint's
+ * reduction, an absorber's angle, factors, stress and life (infinite,
+ * "inf", above k = 3; the second beam's always: left out), and a column
+ * the plot does not draw. */
 static void write_sweep_csv(const char *path, double x0, double ratio)
 {
     FILE *f = fopen(path, "w");
     assert_non_null(f);
-    fputs("mass_kg,reduction_pct,angle_deg\n", f);
+    fputs("absorbers.a1.beta,wrist_reduction_pct,wrist_controlled_rms_deg,"
+          "a1_angle_peak_deg,a1_stress_max_mpa,a1_fatigue_sf,a1_yield_sf,"
+          "a1_life_hours,a2_life_hours\n", f);
     for (int k = 0; k < 7; k++) {
         double x = x0;
         for (int i = 0; i < k; i++)
             x *= ratio;
-        fprintf(f, "%g,%g,%g\n", x, 10.0 * k, 5.0 + k);
+        fprintf(f, "%g,%g,%g,%g,%g,%g,%g,", x, 10.0 * k, 1.0, 5.0 + k,
+                300.0 - 20 * k, 0.5 + 0.2 * k, 1.5 + 0.5 * k);
+        if (k <= 3)
+            fprintf(f, "%g,inf\n", 10.0 * (k + 1));
+        else
+            fputs("inf,inf\n", f);
     }
     assert_int_equal(fclose(f), 0);
 }
@@ -267,39 +296,128 @@ static void test_sweep(void **state)
     char csv[4096];
     join(csv, *state, "sweep.csv");
     write_sweep_csv(csv, 0.001, 10.0); /* six decades */
-    static const char *const ys[] = {"reduction_pct", "angle_deg"};
     dva_plot_files f;
     dva_ctx ctx;
     dva_ctx_init(&ctx);
-    if (dva_plot_sweep(csv, "mass_kg", 2, ys, "mass sweep", &f, &ctx))
+    dva_plot_sweep_spec spec = {1, {"absorbers.a1.beta", NULL},
+                                {"a1 beta (s)", NULL}, {1, 0}, "beta sweep",
+                                NULL};
+    if (dva_plot_sweep(csv, &spec, &f, &ctx))
         fail_msg("%s", ctx.msg);
     char *gp = tu_read_file(f.script, NULL);
-    tu_assert_contains(gp, "data using 'mass_kg':'reduction_pct'");
-    tu_assert_contains(gp, "data using 'mass_kg':'angle_deg'");
-    tu_assert_contains(gp, "STATS_max > 100 * STATS_min");
+    tu_assert_contains(gp, "data using 'absorbers.a1.beta':'wrist_reduction_pct'");
+    tu_assert_contains(gp, "'absorbers.a1.beta':'a1_fatigue_sf'");
+    tu_assert_contains(gp, "'absorbers.a1.beta':'a1_yield_sf'");
+    tu_assert_contains(gp, "'absorbers.a1.beta':'a1_stress_max_mpa'");
+    tu_assert_contains(gp, "'absorbers.a1.beta':'a1_life_hours'");
+    tu_assert_contains(gp, "multiplot layout 5,1 title 'beta sweep'");
+    assert_null(strstr(gp, "a2_life_hours"));  /* no finite value */
+    assert_null(strstr(gp, "controlled_rms")); /* not a figure drawn */
     tu_assert_contains(gp, "set logscale x");
     free(gp);
     assert_rendered(&f);
     tu_assert_no_temporaries(*state);
-    /* the log x decision is gnuplot's: its svg has a 0.01 tick (a linear
-     * axis over 0.001..1000 would tick at 0, 200, ...) */
+    /* the axes and legends in words; ticks of a log x (0.01) */
+    assert_true(svg_has_text(f.svg, "a1 beta (s)"));
+    assert_true(svg_has_text(f.svg, "tremor reduction (%)"));
+    assert_true(svg_has_text(f.svg, "safety factor"));
+    assert_true(svg_has_text(f.svg, "a1 fatigue"));
+    assert_true(svg_has_text(f.svg, "a1 yield"));
+    assert_true(svg_has_text(f.svg, "fatigue life (h)"));
+    assert_true(svg_has_text(f.svg, "wrist"));
+    assert_false(svg_has_text(f.svg, "a1_fatigue_sf"));
     assert_true(svg_has_text(f.svg, "0.01"));
-    static const char *const missing[] = {"nope"};
-    assert_int_equal(dva_plot_sweep(csv, "mass_kg", 1, missing, NULL, NULL,
-                                    &ctx), DVA_EINPUT);
-    assert_int_equal(dva_plot_sweep(csv, "mass_kg", 0, ys, NULL, NULL, &ctx),
-                     DVA_EINPUT);
 
-    /* under two decades (0.01..0.64, max < 100 min) the x axis stays
-     * linear: ticks 0, 0.1, ..., and no 0.01, which a log axis over the
-     * same data would show */
+    /* a linear key over 0.01..0.64: ticks 0, 0.1, ... and no 0.01 */
     join(csv, *state, "sweep2.csv");
     write_sweep_csv(csv, 0.01, 2.0);
-    if (dva_plot_sweep(csv, "mass_kg", 2, ys, "mass sweep", &f, &ctx))
+    spec.axis_log[0] = 0;
+    if (dva_plot_sweep(csv, &spec, &f, &ctx))
         fail_msg("%s", ctx.msg);
     assert_rendered(&f);
     assert_false(svg_has_text(f.svg, "0.01"));
     assert_true(svg_has_text(f.svg, "0.1"));
+
+    spec.axis[0] = "nope";
+    assert_int_equal(dva_plot_sweep(csv, &spec, NULL, &ctx), DVA_EINPUT);
+    spec.axis[0] = "absorbers.a1.beta";
+    spec.n_axes = 3;
+    assert_int_equal(dva_plot_sweep(csv, &spec, NULL, &ctx), DVA_EINPUT);
+    join(csv, *state, "nothing.csv");
+    write_text(csv, "x,y\n1,2\n2,3\n");
+    spec = (dva_plot_sweep_spec){1, {"x", NULL}, {NULL, NULL}, {0, 0}, NULL, NULL};
+    assert_int_equal(dva_plot_sweep(csv, &spec, NULL, &ctx), DVA_EINPUT);
+    assert_non_null(strstr(ctx.msg, "no figure"));
+}
+
+/* Two keys: a heat map per joint's reduction and per fatigue factor (not
+ * the yield factors), a log-spaced key drawn in decades with ticks at its
+ * own values (1e-4, 0.001, 0.01: three decades, decades only). */
+static void test_sweep_heat_map(void **state)
+{
+    char csv[4096];
+    join(csv, *state, "grid.csv");
+    FILE *f = fopen(csv, "w");
+    assert_non_null(f);
+    fputs("a.beta,b.mass,wrist_reduction_pct,elbow_reduction_pct,"
+          "a_fatigue_sf,a_yield_sf\n", f);
+    for (int i = 0; i < 4; i++)     /* the first key slowest */
+        for (int j = 0; j < 3; j++)
+            fprintf(f, "%g,%g,%d,%d,%g,%g\n", 1e-4 * pow(10.0, i), 0.1 * (j + 1),
+                    10 * i + j, 5 * j, 0.5 * (i + 1), 1.5 * (i + 1));
+    assert_int_equal(fclose(f), 0);
+    dva_plot_files fl;
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    dva_plot_sweep_spec spec = {2, {"a.beta", "b.mass"},
+                                {"a beta (s)", "b mass (kg)"}, {1, 0},
+                                "grid", NULL};
+    if (dva_plot_sweep(csv, &spec, &fl, &ctx))
+        fail_msg("%s", ctx.msg);
+    char *gp = tu_read_file(fl.script, NULL);
+    tu_assert_contains(gp, "with image");
+    tu_assert_contains(gp, "(log10(column('a.beta'))):(column('b.mass'))"
+                           ":(column('wrist_reduction_pct'))");
+    tu_assert_contains(gp, "column('a_fatigue_sf')");
+    assert_null(strstr(gp, "column('a_yield_sf')"));
+    tu_assert_contains(gp, "multiplot layout 2,2");
+    /* log10 of 1e-4 .. 0.1 as the ticks' places */
+    tu_assert_contains(gp, "set xtics ('0.0001' -4, '0.001' -3, '0.01' -2, "
+                           "'0.1' -1)");
+    free(gp);
+    assert_rendered(&fl);
+    assert_true(svg_has_text(fl.svg, "wrist: tremor reduction (%)"));
+    assert_true(svg_has_text(fl.svg, "a fatigue: safety factor"));
+    assert_true(svg_has_text(fl.svg, "b mass (kg)"));
+    assert_true(svg_has_text(fl.svg, "0.001"));
+}
+
+/* Labels of problem-file keys, worked out from the key tables' units. */
+static void test_key_label(void **state)
+{
+    (void)state;
+    char b[512];
+    dva_plot_key_label("absorbers.absorber1.pendulum.beta+"
+                       "absorbers.absorber2.pendulum.beta", b, sizeof b);
+    assert_string_equal(b, "absorber1, absorber2 damping coefficient beta = c/k (s)");
+    dva_plot_key_label("arm.muscles.elbow.stiffness", b, sizeof b);
+    assert_string_equal(b, "elbow stiffness (N m/rad)");
+    dva_plot_key_label("excitation.0.frequency", b, sizeof b);
+    assert_string_equal(b, "excitation 0 frequency (Hz)");
+    dva_plot_key_label("device.mass", b, sizeof b);
+    assert_string_equal(b, "device mass (kg)");
+    dva_plot_key_label("fatigue_sf_min", b, sizeof b);
+    assert_string_equal(b, "fatigue safety factor (smallest of the beams)");
+    dva_plot_key_label("max_angle_deg", b, sizeof b);
+    assert_string_equal(b, "largest absorber angle (deg)");
+    /* different quantities: the keys as given; an unknown one as it is */
+    dva_plot_key_label("absorbers.a.beam.length+absorbers.a.beam.width", b,
+                       sizeof b);
+    assert_string_equal(b, "absorbers.a.beam.length+absorbers.a.beam.width");
+    dva_plot_key_label("absorbers.a.novel", b, sizeof b);
+    assert_string_equal(b, "a novel");
+    dva_plot_key_label("absorbers.a.beam.length", b, 6); /* truncated, ended */
+    assert_string_equal(b, "a len");
 }
 
 /* gnuplot exits non-zero on a missing data file: render reports it, and
@@ -386,12 +504,12 @@ static void test_paths(void **state)
 {
     char csv[4096];
     join(csv, *state, "sweep.data");
-    write_text(csv, "x,y\n1,2\n2,3\n");
-    static const char *const ys[] = {"y"};
+    write_text(csv, "x,y_reduction_pct\n1,2\n2,3\n");
     dva_plot_files f;
     dva_ctx ctx;
     dva_ctx_init(&ctx);
-    assert_int_equal(dva_plot_sweep(csv, "x", 1, ys, NULL, &f, &ctx), DVA_OK);
+    dva_plot_sweep_spec spec = {1, {"x", NULL}, {NULL, NULL}, {0, 0}, NULL, NULL};
+    assert_int_equal(dva_plot_sweep(csv, &spec, &f, &ctx), DVA_OK);
     char want[4096];
     join(want, *state, "sweep.data.gp");
     assert_string_equal(f.script, want);
@@ -418,6 +536,9 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_pareto_missing_column, make_dir,
                                         remove_dir),
         cmocka_unit_test_setup_teardown(test_sweep, make_dir, remove_dir),
+        cmocka_unit_test_setup_teardown(test_sweep_heat_map, make_dir,
+                                        remove_dir),
+        cmocka_unit_test(test_key_label),
         cmocka_unit_test_setup_teardown(test_render_missing_data, make_dir,
                                         remove_dir),
         cmocka_unit_test_setup_teardown(test_render_bad_script, make_dir,

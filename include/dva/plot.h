@@ -49,22 +49,53 @@ dva_status dva_plot_frf(const char *csv_path, int n_joints,
                         const char *const *absorbers, const char *title,
                         dva_plot_files *files, dva_ctx *ctx);
 
+/* What a Pareto plot draws on its axes; NULL fields take the defaults. */
+typedef struct {
+    const char *achieved; /* the column of the swept quantity as achieved
+                             (fatigue_sf, ...; default "level") */
+    const char *x_label;  /* its axis label, with units (default "level") */
+    const char *y_label;  /* the objective's (default "objective") */
+    const char *title;    /* default "Pareto front" */
+} dva_plot_pareto_spec;
+
 /* Pareto front from a sweep table with columns level, status, objective,
- * ..., non_dominated, knee (0/1): the objective of every optimal level as
- * points, the non-dominated ones joined by a line, the knee marked and
- * labelled. Rows whose status is not "optimal" are not drawn. Labels may
- * be NULL ("level", "objective"). */
-dva_status dva_plot_pareto(const char *csv_path, const char *level_label,
-                           const char *objective_label,
+ * the achieved column, ..., non_dominated, knee (0/1): every optimal row
+ * as a point at (achieved, objective), a cross at its required level
+ * joined to it, the non-dominated points joined by a line in achieved
+ * order, the knee marked and labelled with its level. Rows whose status is
+ * not "optimal" are not drawn. spec may be NULL. */
+dva_status dva_plot_pareto(const char *csv_path,
+                           const dva_plot_pareto_spec *spec,
                            dva_plot_files *files, dva_ctx *ctx);
 
-/* Sweep curves: each of the n_y columns against x_column, columns named by
- * their header; log x when x is positive and spans more than two decades.
- * title may be NULL. */
-dva_status dva_plot_sweep(const char *csv_path, const char *x_column,
-                          int n_y, const char *const *y_columns,
-                          const char *title, dva_plot_files *files,
-                          dva_ctx *ctx);
+/* A sweep table's plot: its swept columns and how to label them. */
+typedef struct {
+    int n_axes;                /* 1: curves; 2: heat maps */
+    const char *axis[2];       /* the swept columns */
+    const char *axis_label[2]; /* their labels with units (NULL: the column) */
+    int axis_log[2];           /* 1 when log-spaced (positive values) */
+    const char *title;         /* NULL: "Sweep" */
+    const char *reduction_label; /* NULL: "tremor reduction (%)" */
+} dva_plot_sweep_spec;
+
+/* Sweep of `dva sweep`, its figures found by column suffix: <joint>_
+ * reduction_pct, <absorber>_angle_peak_deg, _fatigue_sf and _yield_sf,
+ * _stress_max_mpa, _life_hours (columns without a finite value, or without
+ * a positive one for life, are left out). One key: stacked panels against
+ * it (reductions; angles; safety factors with a line at 1; stress; life on
+ * a log scale), log x when axis_log. Two keys: heat maps over the grid of
+ * every reduction and every fatigue factor (a log-spaced key drawn in
+ * decades, the rows in the table's grid order). DVA_EINPUT when an axis
+ * column is missing or nothing is left to draw. */
+dva_status dva_plot_sweep(const char *csv_path, const dva_plot_sweep_spec *spec,
+                          dva_plot_files *files, dva_ctx *ctx);
+
+/* A label with units for problem-file key(s) as a sweep names them (keys
+ * joined by '+': "absorbers.absorber1.pendulum.beta+absorbers.absorber2.
+ * pendulum.beta" -> "absorber1, absorber2 damping coefficient beta = c/k (s)")
+ * or a Pareto limit (fatigue_sf_min -> "fatigue safety factor (smallest of
+ * the beams)"). An unknown key's last part stands as it is. */
+void dva_plot_key_label(const char *keys, char *buf, size_t n);
 
 /* Tremor spectrum from the CSV of `dva spectrum` (frequency_hz, psd): the
  * PSD on a log scale against frequency up to twice the band's top, the

@@ -104,16 +104,33 @@ static int on_row(const dva_pareto_row *rows, int n, int done, void *arg)
     return o->st != DVA_OK;
 }
 
+/* The CSV column of the swept quantity as the optimum achieves it. */
+static const char *achieved_column(dva_limit l)
+{
+    switch (l) {
+    case DVA_LIMIT_FATIGUE_SF: return "fatigue_sf";
+    case DVA_LIMIT_YIELD_SF: return "yield_sf";
+    case DVA_LIMIT_MAX_ANGLE: return "max_angle_deg";
+    case DVA_LIMIT_MAX_MASS: return "added_mass_kg";
+    }
+    return "level";
+}
+
 static void plot_front(const dva_problem *p, const char *dir)
 {
-    char path[4096], label[160];
+    char path[4096], xlabel[256], ylabel[160], title[1024];
     dva_plot_files files;
     dva_ctx ctx;
     dva_ctx_init(&ctx);
     cli_path(path, sizeof path, dir, "pareto.csv");
-    snprintf(label, sizeof label, "%s %sreduction %%", p->arm.seg[p->opt.joint].joint,
-             dva_measure_label(p->opt.measure));
-    if (dva_plot_pareto(path, p->pareto.constraint, label, &files, &ctx)) {
+    dva_plot_key_label(p->pareto.constraint, xlabel, sizeof xlabel);
+    snprintf(ylabel, sizeof ylabel, "%s %sreduction (%%)",
+             p->arm.seg[p->opt.joint].joint, dva_measure_label(p->opt.measure));
+    snprintf(title, sizeof title, "%s: %s against the achieved %s", p->name,
+             ylabel, xlabel);
+    dva_plot_pareto_spec spec = {achieved_column(p->pareto.limit), xlabel,
+                                 ylabel, title};
+    if (dva_plot_pareto(path, &spec, &files, &ctx)) {
         cli_warn("pareto: %s", ctx.msg);
         return;
     }

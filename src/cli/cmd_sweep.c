@@ -29,7 +29,7 @@ void help_sweep(FILE *out)
         "`dva analyze` reports (per joint the reduction and peaks, per absorber\n"
         "its frequency, angle, stresses, safety factors and life). A plain\n"
         "--set KEY=VALUE fixes a key for the whole study. With gnuplot, a\n"
-        "one-axis study is also drawn (sweep.gp, sweep.svg, sweep.png).\n"
+        "one-axis study is also drawn (sweep.gp, sweep.svg, sweep.png: the\nreductions, absorber angles, safety factors, stresses and life against\nthe key), a two-axis one as heat maps of the reductions and fatigue\nfactors.\n"
         "At most 1000000 points. With --optimize a ranged key may not be one\n"
         "of the design variables (the optimiser would overwrite it), and the\n"
         "exit status is 1 when no point has a feasible design (the tables are\n"
@@ -267,18 +267,28 @@ static dva_status write_md(FILE *f, void *arg, dva_ctx *ctx)
     return DVA_OK;
 }
 
-static void plot_sweep(const sweep_table *t, const dva_problem *p, const char *dir)
+/* One or two swept keys: curves or heat maps (plot.h). */
+static void plot_sweep(const sweep_table *t, const sweep_args *s,
+                       const dva_problem *p, const char *dir)
 {
-    char path[4096];
-    const char *ys[DVA_MAX_SEGMENTS];
-    int n = 0;
+    char path[4096], labels[2][512], title[1536];
     dva_plot_files files;
     dva_ctx ctx;
     dva_ctx_init(&ctx);
-    for (int j = 0; j < p->arm.n_segments; j++)
-        ys[n++] = t->names[1 + 4 * j]; /* <joint>_reduction_pct */
+    dva_plot_sweep_spec spec = {s->n_axes, {t->names[0], t->names[1]},
+                                {labels[0], labels[1]},
+                                {s->axes[0].log, s->n_axes > 1 && s->axes[1].log},
+                                title, NULL};
+    for (int k = 0; k < s->n_axes; k++)
+        dva_plot_key_label(t->names[k], labels[k], sizeof labels[k]);
+    if (s->n_axes == 1)
+        snprintf(title, sizeof title, "%s: %s against %s", p->name,
+                 s->optimize ? "the optimum" : "analysis", labels[0]);
+    else /* the axes name the keys */
+        snprintf(title, sizeof title, "%s: %s over the grid of two keys",
+                 p->name, s->optimize ? "the optimum" : "analysis");
     cli_path(path, sizeof path, dir, "sweep.csv");
-    if (dva_plot_sweep(path, t->names[0], n, ys, p->name, &files, &ctx)) {
+    if (dva_plot_sweep(path, &spec, &files, &ctx)) {
         cli_warn("sweep: %s", ctx.msg);
         return;
     }
@@ -428,8 +438,8 @@ int cmd_sweep(int argc, char **argv)
     }
     write_md(stdout, t, &ctx);
     cli_note("sweep: written: %s/sweep.csv, %s/sweep.md", dir, dir);
-    if (s.n_axes == 1)
-        plot_sweep(t, p, dir);
+    if (s.n_axes <= 2)
+        plot_sweep(t, &s, p, dir);
     if (s.optimize && t->n_feasible == 0) {
         cli_error("sweep: %s: no point has a feasible design", p->name);
         rc = CLI_FAIL;
