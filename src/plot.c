@@ -18,10 +18,6 @@
 
 #include "dva/io.h"
 
-/* Parkinsonian tremor band, Hz (Gebai 2016). */
-#define BAND_LO_HZ 3
-#define BAND_HI_HZ 7
-
 #define PLOT_W 1000
 #define PANEL_H 280
 #define NAME_BUF 512
@@ -452,9 +448,12 @@ struct panel_plot {
     const char *x, *alone, *with;  /* x column; the joints' column suffixes */
     const char *ylabel;            /* every panel's y label */
     const char *abs_ylabel;        /* the absorber panel's own, or NULL */
-    double lo, hi;                 /* the shaded region */
+    double lo, hi;                 /* the shaded region (time histories) */
     void (*settings)(FILE *f, const panel_plot *pp);
-    void (*key)(FILE *f);          /* the shaded region's legend entry */
+    void (*key)(FILE *f, const panel_plot *pp); /* the marks' legend */
+    /* labels of the first panel (on), removed after it; NULL: none */
+    void (*labels)(FILE *f, const panel_plot *pp, int on);
+    const void *marks;             /* what settings, key and labels draw */
     plot_names nm;                 /* set by plot_panels */
 };
 
@@ -494,7 +493,7 @@ static void put_joint_panel(FILE *f, const panel_plot *pp, const char *joint)
     fputc(':', f);
     put_column(f, joint, pp->with);
     fputs(" with lines ls 2 title 'with absorbers', \\\n         ", f);
-    pp->key(f);
+    pp->key(f, pp);
 }
 
 static void put_absorber_panel(FILE *f, const panel_plot *pp)
@@ -515,7 +514,7 @@ static void put_absorber_panel(FILE *f, const panel_plot *pp)
         put_str(f, pp->abs[i]);
     }
     fputs(", \\\n         ", f);
-    pp->key(f);
+    pp->key(f, pp);
 }
 
 static dva_status write_panels_script(FILE *f, void *arg, dva_ctx *ctx)
@@ -531,8 +530,13 @@ static dva_status write_panels_script(FILE *f, void *arg, dva_ctx *ctx)
     fputs("\n    set ylabel ", f);
     put_str(f, pp->ylabel);
     fputc('\n', f);
-    for (int j = 0; j < pp->n_joints; j++)
+    for (int j = 0; j < pp->n_joints; j++) {
+        if (pp->labels && j < 2)
+            pp->labels(f, pp, j == 0);
         put_joint_panel(f, pp, pp->joints[j]);
+    }
+    if (pp->labels && pp->n_joints < 2)
+        pp->labels(f, pp, 0);
     if (pp->n_abs > 0)
         put_absorber_panel(f, pp);
     fputs("    unset multiplot\n", f);
@@ -586,46 +590,146 @@ static dva_status plot_panels(const char *csv_path, panel_plot *pp,
 
 /* ---- frequency response ------------------------------------------------ */
 
+/* Where a measured shape g(w) is at least half its peak: its half-power
+ * band, the crossings interpolated linearly between the table's points. */
+static void table_half_power(const dva_psd_shape *t, double *lo, double *hi)
+{
+    double top = 0;
+    for (int i = 0; i < t->n; i++)
+        top = fmax(top, t->g[i]);
+    int first = -1, last = -1;
+    for (int i = 0; i < t->n; i++)
+        if (t->g[i] >= top / 2) {
+            if (first < 0)
+                first = i;
+            last = i;
+        }
+    *lo = *hi = first >= 0 ? t->w[first] : 0.0;
+    if (first < 0)
+        return;
+    *hi = t->w[last];
+    double h = top / 2;
+    if (first > 0) /* g rises through h between first - 1 and first */
+        *lo = t->w[first - 1] + (h - t->g[first - 1]) / (t->g[first] - t->g[first - 1])
+                                * (t->w[first] - t->w[first - 1]);
+    if (last < t->n - 1)
+        *hi = t->w[last] + (t->g[last] - h) / (t->g[last] - t->g[last + 1])
+                           * (t->w[last + 1] - t->w[last]);
+}
+
+int dva_plot_excitation_tones(const dva_excitation *exc, dva_plot_tone *out,
+                              int max)
+{
+    int n = 0;
+    for (int g = 0; g < exc->n_freq && n < max; g++) {
+        double f = exc->omega[g] / (2 * M_PI), lo = f, hi = f;
+        if (exc->shape[g] == DVA_SHAPE_TABLE && exc->table[g] >= 0
+            && exc->table[g] < exc->n_tables) {
+            table_half_power(&exc->tables[exc->table[g]], &lo, &hi);
+            lo /= 2 * M_PI;
+            hi /= 2 * M_PI;
+        } else if (exc->shape[g] != DVA_SHAPE_TONE) {
+            double half = exc->bandwidth[g] / (4 * M_PI); /* FWHM / 2, Hz */
+            lo = f - half;
+            hi = f + half;
+        }
+        out[n++] = (dva_plot_tone){f, lo, hi};
+    }
+    return n;
+}
+
+/* The tones of an FRF plot (panel_plot.marks). */
+typedef struct {
+    int n;
+    const dva_plot_tone *t;
+} frf_marks;
+
+static int any_band(const frf_marks *m)
+{
+    for (int i = 0; i < m->n; i++)
+        if (m->t[i].hi_hz > m->t[i].lo_hz)
+            return 1;
+    return 0;
+}
+
 static void put_frf_settings(FILE *f, const panel_plot *pp)
 {
+    const frf_marks *m = pp->marks;
     put_panel_styles(f, pp, "lw 2 dt 2  # arm alone",
                      "lw 2       # with absorbers", "lw 2");
-    fprintf(f,
-        "\n# ---- axes and the tremor band\n"
-        "band_lo = %d  # Hz, Parkinsonian tremor (Gebai 2016)\n"
-        "band_hi = %d\n"
-        "band_color = '#f4d03f'\n"
-        "set object 1 rect from band_lo, graph 0 to band_hi, graph 1 behind "
-        "fc rgb band_color fs solid 0.35 noborder\n"
-        "set logscale y\n"
-        "set format y '%%g'\n"
-        "set xlabel 'frequency (Hz)'\n", BAND_LO_HZ, BAND_HI_HZ);
+    fputs("\n# ---- axes and the problem's excitation: a dashed line at each\n"
+          "# frequency, each band's half-power width (FWHM) shaded\n"
+          "tone_color = '#8b6508'\n"
+          "band_color = '#f4d03f'\n", f);
+    for (int i = 0; i < m->n; i++) {
+        const dva_plot_tone *t = &m->t[i];
+        fprintf(f, "set arrow %d from %.17g, graph 0 to %.17g, graph 1 nohead "
+                "back lc rgb tone_color lw 1.2 dt 3\n", 1 + i, t->freq_hz,
+                t->freq_hz);
+        if (t->hi_hz > t->lo_hz)
+            fprintf(f, "set object %d rect from %.17g, graph 0 to %.17g, "
+                    "graph 1 behind fc rgb band_color fs solid 0.35 noborder\n",
+                    1 + i, t->lo_hz, t->hi_hz);
+    }
+    fputs("set style textbox opaque noborder  # the labels over the curves\n"
+          "set logscale y\n"
+          "set format y '%g'\n"
+          "set xlabel 'frequency (Hz)'\n", f);
     put_panel_axes(f);
 }
 
-/* The shaded band's legend entry, ending the plot command. */
-static void put_band_key(FILE *f)
+/* The first panel names the frequencies at its top. */
+static void put_frf_labels(FILE *f, const panel_plot *pp, int on)
 {
-    fprintf(f, "keyentry with boxes fc rgb band_color fs solid 0.35 noborder "
-            "title 'tremor band %d-%d Hz'\n", BAND_LO_HZ, BAND_HI_HZ);
+    const frf_marks *m = pp->marks;
+    if (!on) {
+        fputs("    unset label\n", f);
+        return;
+    }
+    for (int i = 0; i < m->n; i++)
+        fprintf(f, "    set label %d '%.2f Hz' at %.17g, graph 0.92 left "
+                "offset 0.4, 0 front boxed tc rgb tone_color\n", 1 + i,
+                m->t[i].freq_hz, m->t[i].freq_hz);
+}
+
+/* The legend entries of the marks, ending the plot command. */
+static void put_band_key(FILE *f, const panel_plot *pp)
+{
+    const frf_marks *m = pp->marks;
+    if (m->n == 0) {
+        fputs("NaN notitle\n", f);
+        return;
+    }
+    fputs("keyentry with lines lc rgb tone_color lw 1.2 dt 3 "
+          "title 'excitation frequency'", f);
+    if (any_band(m))
+        fputs(", \\\n         keyentry with boxes fc rgb band_color fs solid "
+              "0.35 noborder title 'band FWHM'", f);
+    fputc('\n', f);
 }
 
 dva_status dva_plot_frf(const char *csv_path, int n_joints,
                         const char *const *joints, int n_abs,
-                        const char *const *absorbers, const char *title,
+                        const char *const *absorbers, int n_tones,
+                        const dva_plot_tone *tones, const char *title,
                         dva_plot_files *files, dva_ctx *ctx)
 {
     static const char *const what[] = {
         "Frequency response (Gebai 2016 Figures 6 and 7): the magnitude of",
         "each joint's angle per unit tremor moment, deg per N m, of the arm",
         "alone against the arm with absorbers; one panel per joint, the last",
-        "panel the absorbers' own angles. Shaded: the 3-7 Hz tremor band.",
+        "panel the absorbers' own angles. Dashed: the problem's excitation",
+        "frequencies; shaded: the half-power width of its bands.",
         NULL};
+    if (n_tones < 0 || (n_tones > 0 && !tones))
+        return dva_fail(ctx, DVA_EINPUT, "plot: %s: no excitation tones "
+                        "given", csv_path ? csv_path : "");
+    frf_marks m = {n_tones, tones};
     panel_plot pp = {n_joints, n_abs, joints, absorbers, title,
                      "Frequency response", what, "frequency_hz", "_arm_deg",
-                     "_controlled_deg", "magnitude (deg per N m)",
-                     "absorber angle (deg per N m)", BAND_LO_HZ, BAND_HI_HZ,
-                     put_frf_settings, put_band_key, {NULL, NULL, ""}};
+                     "_controlled_deg", "angle (deg per N m)", NULL, 0, 0,
+                     put_frf_settings, put_band_key, put_frf_labels, &m,
+                     {NULL, NULL, ""}};
     return plot_panels(csv_path, &pp, files, ctx);
 }
 
@@ -1373,8 +1477,9 @@ static void put_sim_settings(FILE *f, const panel_plot *pp)
     put_panel_axes(f);
 }
 
-static void put_window_key(FILE *f)
+static void put_window_key(FILE *f, const panel_plot *pp)
 {
+    (void)pp;
     fputs("keyentry with boxes fc rgb win_color fs solid 0.25 noborder "
           "title 'summary window'\n", f);
 }
@@ -1394,7 +1499,8 @@ dva_status dva_plot_simulate(const char *csv_path, int n_joints,
     panel_plot pp = {n_joints, n_abs, joints, absorbers, title,
                      "Time histories from rest", what, "time_s",
                      "_uncontrolled_deg", "_controlled_deg", "angle (deg)", NULL,
-                     t0, t1, put_sim_settings, put_window_key, {NULL, NULL, ""}};
+                     t0, t1, put_sim_settings, put_window_key, NULL, NULL,
+                     {NULL, NULL, ""}};
     return plot_panels(csv_path, &pp, files, ctx);
 }
 

@@ -833,6 +833,90 @@ static void test_frf(void **state)
     free(o);
 }
 
+/* The first "set object" band and "set arrow" frequency of the FRF script
+ * text whose arrow is at about want_hz (Hz): 1 when found. */
+static int frf_mark(const char *gp, double want_hz, double *lo, double *hi)
+{
+    for (const char *p = gp; (p = strstr(p, "set arrow ")); p++) {
+        int n;
+        double f, g;
+        if (sscanf(p, "set arrow %d from %lf, graph 0 to %lf", &n, &f, &g) != 3
+            || fabs(f - want_hz) > 1e-9)
+            continue;
+        char obj[64];
+        snprintf(obj, sizeof obj, "set object %d rect from ", n);
+        const char *q = strstr(gp, obj);
+        *lo = *hi = f;
+        return !q || sscanf(q + strlen(obj), "%lf, graph 0 to %lf", lo, hi) == 2;
+    }
+    return 0;
+}
+
+/* frf --plot marks the problem's own excitation: its modes (modeN
+ * resolved, from analyze) and, under 0.5 Hz Gaussian bands, a band of
+ * +-0.25 Hz around each; --set reaches the table and the marks. */
+static void test_frf_plot_marks(void **state)
+{
+    (void)state;
+    char dir[512], path[600], gp[600];
+    subdir(dir, sizeof dir, "frf-marks");
+    path_in(path, sizeof path, dir, "frf.csv");
+    path_in(gp, sizeof gp, dir, "frf.gp");
+    assert_status(run("frfm-an", "analyze", RANDOM_CFG, "--json", NULL), 0, "frfm-an");
+    json_t *doc = json_output("frfm-an");
+    double f1 = json_number_value(json_array_get(
+        get(get(doc, "natural_frequencies_hz"), "arm"), 0));
+    double f2 = json_number_value(json_array_get(
+        get(get(doc, "natural_frequencies_hz"), "arm"), 1));
+    json_decref(doc);
+    assert_status(run("frfm", "frf", RANDOM_CFG, "--points", "60", "-o", path,
+                      "--plot", NULL), 0, "frfm");
+    char *text = tu_read_file(gp, NULL), label[32];
+    double lo, hi;
+    for (int m = 0; m < 2; m++) {
+        double f = m ? f2 : f1;
+        if (!frf_mark(text, f, &lo, &hi))
+            fail_msg("no mark at %.17g Hz in\n%s", f, text);
+        tu_assert_rel(lo, f - 0.25, 1e-9, "band lo");
+        tu_assert_rel(hi, f + 0.25, 1e-9, "band hi");
+        snprintf(label, sizeof label, "'%.2f Hz'", f);
+        tu_assert_contains(text, label);
+    }
+    tu_assert_contains(text, "title 'band FWHM'");
+    assert_null(strstr(text, "3-7 Hz"));
+    free(text);
+
+    /* --set: a tone at 4.2 Hz (no band), and a damper that changes the
+     * controlled response, not the arm alone */
+    assert_status(run("frfm-set", "frf", DUAL, "--points", "60", "-o", path,
+                      "--plot", "--set", "excitation.0.frequency=4.2", "--set",
+                      "absorbers.absorber1.pendulum.beta=0.02", NULL), 0, "frfm-set");
+    text = tu_read_file(gp, NULL);
+    assert_true(frf_mark(text, 4.2, &lo, &hi));
+    assert_true(lo == 4.2 && hi == 4.2);
+    tu_assert_contains(text, "'4.20 Hz'");
+    assert_null(strstr(text, "band FWHM"));
+    free(text);
+    path_in(gp, sizeof gp, dir, "plain.csv");
+    assert_status(run("frfm-plain", "frf", DUAL, "--points", "60", "-o", gp, NULL),
+                  0, "frfm-plain");
+    csv *plain = csv_read(gp), *set = csv_read(path);
+    int arm = csv_col(set, "wrist_arm_deg"), ctl = csv_col(set, "wrist_controlled_deg");
+    double most = 0;
+    for (int k = 0; k < 60; k++) {
+        tu_assert_rel(csv_num(set, k, arm), csv_num(plain, k, arm), 1e-12, "arm alone");
+        most = fmax(most, fabs(csv_num(set, k, ctl) / csv_num(plain, k, ctl) - 1));
+    }
+    assert_true(most > 0.1); /* 100 times the damping, near its tuning */
+    csv_free(plain);
+    csv_free(set);
+    /* a bad --set is a usage error */
+    assert_status(run("frfm-bad", "frf", DUAL, "--set", "nope.key=1", NULL), 2,
+                  "frfm-bad");
+    assert_status(run("frfm-bad2", "frf", DUAL, "--set", "noequals", NULL), 2,
+                  "frfm-bad2");
+}
+
 /* ---- 4b. tune ------------------------------------------------------------ */
 
 /* dva simulate end to end: the files, the JSON keys, the Table 3 dual's
@@ -2290,6 +2374,7 @@ int main(void)
         cmocka_unit_test(test_set_integer_key),
         cmocka_unit_test(test_stdout_full),
         cmocka_unit_test(test_frf),
+        cmocka_unit_test(test_frf_plot_marks),
         cmocka_unit_test(test_simulate),
         cmocka_unit_test(test_simulate_random),
         cmocka_unit_test(test_tune),

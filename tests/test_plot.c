@@ -94,6 +94,23 @@ static void write_frf_csv(const char *path)
 static const char *const joints[] = {"shoulder", "elbow"};
 static const char *const absorbers[] = {"a1"};
 
+static int svg_has_text(const char *path, const char *want);
+
+/* Every string after svg (NULL-terminated) is the text of some <text>
+ * element of it (svg_has_text). */
+static void assert_svg_texts(const char *svg, ...)
+{
+    va_list ap;
+    va_start(ap, svg);
+    for (const char *want; (want = va_arg(ap, const char *));)
+        if (!svg_has_text(svg, want))
+            fail_msg("%s: no text \"%s\"", svg, want);
+    va_end(ap);
+}
+
+/* A tone at 3.5 Hz and a band over 4.75-5.25 Hz around 5 Hz. */
+static const dva_plot_tone tones[] = {{3.5, 3.5, 3.5}, {5.0, 4.75, 5.25}};
+
 static void test_frf(void **state)
 {
     char csv[4096];
@@ -102,8 +119,8 @@ static void test_frf(void **state)
     dva_plot_files f;
     dva_ctx ctx;
     dva_ctx_init(&ctx);
-    dva_status st = dva_plot_frf(csv, 2, joints, 1, absorbers, "test's frf",
-                                 &f, &ctx);
+    dva_status st = dva_plot_frf(csv, 2, joints, 1, absorbers, 2, tones,
+                                 "test's frf", &f, &ctx);
     if (st)
         fail_msg("%s", ctx.msg);
     char want[4096];
@@ -114,12 +131,15 @@ static void test_frf(void **state)
     tu_assert_contains(gp, "'frequency_hz':'shoulder_arm_deg'");
     tu_assert_contains(gp, "'frequency_hz':'elbow_controlled_deg'");
     tu_assert_contains(gp, "'frequency_hz':'a1_deg'");
-    tu_assert_contains(gp, "band_lo = 3");
-    tu_assert_contains(gp, "band_hi = 7");
-    tu_assert_contains(gp, "rect from band_lo, graph 0 to band_hi, graph 1");
-    tu_assert_contains(gp, "tremor band 3-7 Hz");
+    /* a line at each frequency, a band only where there is one */
+    tu_assert_contains(gp, "set arrow 1 from 3.5, graph 0 to 3.5, graph 1");
+    tu_assert_contains(gp, "set arrow 2 from 5, graph 0 to 5, graph 1");
+    tu_assert_contains(gp, "set object 2 rect from 4.75, graph 0 to 5.25, graph 1");
+    assert_null(strstr(gp, "set object 1 rect"));
+    assert_null(strstr(gp, "3-7"));
     tu_assert_contains(gp, "title 'arm alone'");
     tu_assert_contains(gp, "title 'with absorbers'");
+    tu_assert_contains(gp, "title 'band FWHM'");
     tu_assert_contains(gp, "set logscale y");
     tu_assert_contains(gp, "multiplot layout 3,1 title 'test''s frf'");
     /* final names unless dva passes a suffix (`gnuplot frf.gp` by hand) */
@@ -128,6 +148,56 @@ static void test_frf(void **state)
     free(gp);
     assert_rendered(&f);
     tu_assert_no_temporaries(*state);
+    assert_svg_texts(f.svg, "3.50 Hz", "5.00 Hz", "excitation frequency",
+                     "frequency (Hz)", "angle (deg per N m)", NULL);
+    assert_false(svg_has_text(f.svg, "shoulder_arm_deg"));
+    /* no tones: no marks, still a plot */
+    if (dva_plot_frf(csv, 2, joints, 1, absorbers, 0, NULL, NULL, &f, &ctx))
+        fail_msg("%s", ctx.msg);
+    gp = tu_read_file(f.script, NULL);
+    assert_null(strstr(gp, "set arrow"));
+    free(gp);
+    assert_rendered(&f);
+    assert_int_equal(dva_plot_frf(csv, 2, joints, 1, absorbers, 1, NULL, NULL,
+                                  NULL, &ctx), DVA_EINPUT);
+}
+
+/* The marks of an excitation: a tone its frequency; Gaussian and
+ * Lorentzian bands +- half their FWHM; a measured triangle over 6-8 Hz
+ * peaking at 7 is at least half its peak over 6.5-7.5 Hz. */
+static void test_excitation_tones(void **state)
+{
+    (void)state;
+    static dva_excitation exc; /* large: not on the stack */
+    memset(&exc, 0, sizeof exc);
+    double w = 2 * M_PI;
+    exc.n_freq = 4;
+    exc.omega[0] = 3.5 * w;
+    exc.omega[1] = 5.0 * w;
+    exc.shape[1] = DVA_SHAPE_GAUSSIAN;
+    exc.bandwidth[1] = 0.5 * w;
+    exc.omega[2] = 6.0 * w;
+    exc.shape[2] = DVA_SHAPE_LORENTZIAN;
+    exc.bandwidth[2] = 1.0 * w;
+    exc.omega[3] = 7.0 * w;
+    exc.shape[3] = DVA_SHAPE_TABLE;
+    exc.table[3] = 0;
+    exc.n_tables = 1;
+    exc.tables[0].n = 3;
+    exc.tables[0].w[0] = 6 * w;
+    exc.tables[0].w[1] = 7 * w;
+    exc.tables[0].w[2] = 8 * w;
+    exc.tables[0].g[1] = 1.0 / w; /* unit area */
+    dva_plot_tone t[8];
+    assert_int_equal(dva_plot_excitation_tones(&exc, t, 8), 4);
+    static const double want[4][3] = {{3.5, 3.5, 3.5}, {5.0, 4.75, 5.25},
+                                      {6.0, 5.5, 6.5}, {7.0, 6.5, 7.5}};
+    for (int i = 0; i < 4; i++) {
+        tu_assert_rel(t[i].freq_hz, want[i][0], 1e-14, "freq");
+        tu_assert_rel(t[i].lo_hz, want[i][1], 1e-14, "lo");
+        tu_assert_rel(t[i].hi_hz, want[i][2], 1e-14, "hi");
+    }
+    assert_int_equal(dva_plot_excitation_tones(&exc, t, 2), 2); /* max */
 }
 
 static void test_frf_missing_column(void **state)
@@ -138,17 +208,15 @@ static void test_frf_missing_column(void **state)
     static const char *const wrong[] = {"wrist"};
     dva_ctx ctx;
     dva_ctx_init(&ctx);
-    assert_int_equal(dva_plot_frf(csv, 1, wrong, 0, NULL, NULL, NULL, &ctx),
+    assert_int_equal(dva_plot_frf(csv, 1, wrong, 0, NULL, 0, NULL, NULL, NULL, &ctx),
                      DVA_EINPUT);
     assert_non_null(strstr(ctx.msg, "wrist_arm_deg"));
-    assert_int_equal(dva_plot_frf(csv, 0, joints, 0, NULL, NULL, NULL, &ctx),
+    assert_int_equal(dva_plot_frf(csv, 0, joints, 0, NULL, 0, NULL, NULL, NULL, &ctx),
                      DVA_EINPUT);
     join(csv, *state, "none.csv");
-    assert_int_equal(dva_plot_frf(csv, 2, joints, 0, NULL, NULL, NULL, &ctx),
+    assert_int_equal(dva_plot_frf(csv, 2, joints, 0, NULL, 0, NULL, NULL, NULL, &ctx),
                      DVA_EIO);
 }
-
-static int svg_has_text(const char *path, const char *want);
 
 /* Level 1.0 does not bind: it returns level 2's design (fatigue factor
  * 2.0 achieved), so it is drawn at 2.0, its cross at 1.0. */
@@ -189,9 +257,8 @@ static void test_pareto(void **state)
     assert_rendered(&f);
     tu_assert_no_temporaries(*state);
     /* what a reader sees: labels and legend in words, the knee's level */
-    assert_true(svg_has_text(f.svg, "wrist reduction (%)"));
-    assert_true(svg_has_text(f.svg, "knee (level 3)"));
-    assert_true(svg_has_text(f.svg, "required level"));
+    assert_svg_texts(f.svg, "wrist reduction (%)", "knee (level 3)",
+                     "required level", NULL);
     assert_false(svg_has_text(f.svg, "non_dominated"));
     assert_false(svg_has_text(f.svg, "objective"));
     /* the achieved column must be there */
@@ -318,13 +385,9 @@ static void test_sweep(void **state)
     assert_rendered(&f);
     tu_assert_no_temporaries(*state);
     /* the axes and legends in words; ticks of a log x (0.01) */
-    assert_true(svg_has_text(f.svg, "a1 beta (s)"));
-    assert_true(svg_has_text(f.svg, "tremor reduction (%)"));
-    assert_true(svg_has_text(f.svg, "safety factor"));
-    assert_true(svg_has_text(f.svg, "a1 fatigue"));
-    assert_true(svg_has_text(f.svg, "a1 yield"));
-    assert_true(svg_has_text(f.svg, "fatigue life (h)"));
-    assert_true(svg_has_text(f.svg, "wrist"));
+    assert_svg_texts(f.svg, "a1 beta (s)", "tremor reduction (%)",
+                     "safety factor", "a1 fatigue", "a1 yield",
+                     "fatigue life (h)", "wrist", NULL);
     assert_false(svg_has_text(f.svg, "a1_fatigue_sf"));
     assert_true(svg_has_text(f.svg, "0.01"));
 
@@ -386,10 +449,8 @@ static void test_sweep_heat_map(void **state)
                            "'0.1' -1)");
     free(gp);
     assert_rendered(&fl);
-    assert_true(svg_has_text(fl.svg, "wrist: tremor reduction (%)"));
-    assert_true(svg_has_text(fl.svg, "a fatigue: safety factor"));
-    assert_true(svg_has_text(fl.svg, "b mass (kg)"));
-    assert_true(svg_has_text(fl.svg, "0.001"));
+    assert_svg_texts(fl.svg, "wrist: tremor reduction (%)",
+                     "a fatigue: safety factor", "b mass (kg)", "0.001", NULL);
 }
 
 /* Labels of problem-file keys, worked out from the key tables' units. */
@@ -431,7 +492,7 @@ static void test_render_missing_data(void **state)
     dva_plot_files f;
     dva_ctx ctx;
     dva_ctx_init(&ctx);
-    assert_int_equal(dva_plot_frf(csv, 2, joints, 0, NULL, NULL, &f, &ctx),
+    assert_int_equal(dva_plot_frf(csv, 2, joints, 0, NULL, 0, NULL, NULL, &f, &ctx),
                      DVA_OK);
     long n_svg, n_png, n;
     char *svg = tu_read_file(f.svg, &n_svg), *png = tu_read_file(f.png, &n_png);
@@ -477,8 +538,8 @@ static void test_without_gnuplot(void **state)
     dva_plot_files f;
     dva_ctx ctx;
     dva_ctx_init(&ctx);
-    dva_status st = dva_plot_frf(csv, 2, joints, 1, absorbers, NULL, &f,
-                                 &ctx);
+    dva_status st = dva_plot_frf(csv, 2, joints, 1, absorbers, 2, tones, NULL,
+                                 &f, &ctx);
     int rendered = 1;
     dva_status st2 = dva_plot_render(f.script, &rendered, &ctx);
     if (saved)
@@ -528,6 +589,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_setup_teardown(test_frf, make_dir, remove_dir),
+        cmocka_unit_test(test_excitation_tones),
         cmocka_unit_test_setup_teardown(test_frf_missing_column, make_dir,
                                         remove_dir),
         cmocka_unit_test_setup_teardown(test_pareto, make_dir, remove_dir),

@@ -11,6 +11,7 @@
 #include <stddef.h>
 
 #include "dva/context.h"
+#include "dva/response.h"
 #include "dva/spectrum.h"
 
 #define DVA_PLOT_PATH_MAX 4096
@@ -37,16 +38,33 @@ int dva_plot_have_gnuplot(void);
 dva_status dva_plot_render(const char *script_path, int *rendered,
                            dva_ctx *ctx);
 
+/* One excitation group of a problem as the FRF marks it: its frequency
+ * and the band shaded around it, lo_hz == hi_hz for a pure tone. */
+typedef struct {
+    double freq_hz;
+    double lo_hz, hi_hz;
+} dva_plot_tone;
+
+/* The marks of exc (a problem's resolved excitation, dva_problem_system),
+ * at most max into out; returns the count. A tone is its frequency; a
+ * Gaussian or Lorentzian band is shaded over its full width at half
+ * maximum (bandwidth), a measured spectrum over where it is at least half
+ * its peak. Cannot fail. */
+int dva_plot_excitation_tones(const dva_excitation *exc, dva_plot_tone *out,
+                              int max);
+
 /* Frequency response (Gebai 2016 Figures 6 and 7) from the CSV of `dva
  * frf`: one stacked panel per joint, |angle| per unit moment (log scale,
  * deg per N m) of the arm alone and with the absorbers against frequency,
- * the 3-7 Hz tremor band shaded; a last panel of the absorber angles when
- * n_abs > 0. Columns: frequency_hz, <joint>_arm_deg, <joint>_controlled_deg,
- * <absorber>_deg; DVA_EINPUT when one is missing. title may be NULL;
- * files may be NULL. */
+ * each of the n_tones excitation frequencies a dashed line (labelled in
+ * the first panel) and its band shaded; a last panel of the absorber
+ * angles when n_abs > 0. Columns: frequency_hz, <joint>_arm_deg,
+ * <joint>_controlled_deg, <absorber>_deg; DVA_EINPUT when one is missing.
+ * tones may be NULL when n_tones is 0; title and files may be NULL. */
 dva_status dva_plot_frf(const char *csv_path, int n_joints,
                         const char *const *joints, int n_abs,
-                        const char *const *absorbers, const char *title,
+                        const char *const *absorbers, int n_tones,
+                        const dva_plot_tone *tones, const char *title,
                         dva_plot_files *files, dva_ctx *ctx);
 
 /* What a Pareto plot draws on its axes; NULL fields take the defaults. */

@@ -1,5 +1,5 @@
 /* dva frf FILE [--from HZ] [--to HZ] [--points N] [--input J,...] [-o FILE]
- *              [--plot] */
+ *              [--plot] [--set KEY=VALUE]... */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -14,7 +14,8 @@ void help_frf(FILE *out)
 {
     fprintf(out,
         "usage: dva frf FILE [--from HZ] [--to HZ] [--points N]\n"
-        "               [--input JOINT,...] [-o OUT.csv [--plot]]\n\n"
+        "               [--input JOINT,...] [-o OUT.csv [--plot]]\n"
+        "               [--set KEY=VALUE]...\n\n"
         "Frequency response (the data of Gebai 2016 Figure 6): the magnitude\n"
         "in degrees per N m of every joint of the arm alone and with the\n"
         "absorbers, and of every absorber's angle, to unit in-phase moments at\n"
@@ -29,8 +30,10 @@ void help_frf(FILE *out)
         "  --plot           also plot it (needs -o FILE.csv): FILE.gp, a gnuplot\n"
         "                   script to restyle, rendered to FILE.svg and FILE.png\n"
         "                   (one panel per joint, arm alone against with\n"
-        "                   absorbers, the 3-7 Hz tremor band shaded); without\n"
-        "                   gnuplot only the script is written\n");
+        "                   absorbers, the problem's excitation frequencies\n"
+        "                   marked and its bands' half-power widths shaded);\n"
+        "                   without gnuplot only the script is written\n"
+        "  --set K=V        override a key of FILE (see dva analyze --help)\n");
 }
 
 typedef struct {
@@ -71,21 +74,35 @@ static dva_status write_frf(FILE *out, void *arg, dva_ctx *ctx)
     return DVA_OK;
 }
 
-/* FILE.gp beside the CSV, rendered when gnuplot is there; one note line. */
+/* FILE.gp beside the CSV, rendered when gnuplot is there; one note line.
+ * The marks are the problem's own excitation (modeN resolved). */
 static int plot_frf(const dva_problem *p, const char *csv)
 {
     const char *joints[DVA_MAX_SEGMENTS], *abs[DVA_MAX_ABSORBERS];
     cli_plot_names(p, joints, abs);
     char title[256];
     snprintf(title, sizeof title, "Frequency response: %s", p->name);
+    dva_plot_tone tones[DVA_MAX_FREQ];
     dva_plot_files files;
     dva_ctx ctx;
     dva_ctx_init(&ctx);
-    if (dva_plot_frf(csv, p->arm.n_segments, joints, p->n_abs, abs,
-                     p->name[0] ? title : NULL, &files, &ctx))
-        return cli_fail(&ctx);
-    cli_plot_note("frf", &files);
-    return CLI_OK;
+    dva_system *sys = malloc(sizeof *sys);
+    int rc = CLI_OK;
+    if (!sys) {
+        cli_error("out of memory");
+        rc = CLI_FAIL;
+    } else if (dva_problem_system(p, sys, &ctx))
+        rc = cli_fail(&ctx);
+    else {
+        int n = dva_plot_excitation_tones(&sys->exc, tones, DVA_MAX_FREQ);
+        if (dva_plot_frf(csv, p->arm.n_segments, joints, p->n_abs, abs, n,
+                         tones, p->name[0] ? title : NULL, &files, &ctx))
+            rc = cli_fail(&ctx);
+        else
+            cli_plot_note("frf", &files);
+    }
+    free(sys);
+    return rc;
 }
 
 /* "shoulder,elbow" -> unit moments at those joints; at least one, as no
@@ -114,15 +131,23 @@ typedef struct {
     const char *file, *out, *inputs;
     double from, to;
     long points;
-    int plot;
+    int plot, n_set;
+    dva_override set[CLI_MAX_SET];
 } frf_args;
 
 static int parse_args(int argc, char **argv, frf_args *a)
 {
-    *a = (frf_args){NULL, NULL, NULL, 1.0, 15.0, 1401, 0};
+    memset(a, 0, sizeof *a);
+    a->from = 1.0;
+    a->to = 15.0;
+    a->points = 1401;
     for (int i = 1; i < argc; i++) {
         const char *v = NULL, *opt = argv[i];
-        int bad = 0;
+        int bad = 0, set = cli_take_set(argc, argv, &i, a->set, &a->n_set);
+        if (set < 0)
+            return CLI_USAGE;
+        if (set)
+            continue;
         if (strcmp(opt, "--from") == 0 || strcmp(opt, "--to") == 0) {
             if (!(v = cli_optarg(argc, argv, &i)))
                 return CLI_USAGE;
@@ -182,7 +207,7 @@ int cmd_frf(int argc, char **argv)
         rc = CLI_FAIL;
         goto done;
     }
-    if ((rc = cli_load(a.file, p)))
+    if ((rc = cli_load_with(a.file, a.set, a.n_set, p)))
         goto done;
     if (a.inputs) {
         if (parse_inputs(p, a.inputs, job.F)) {
