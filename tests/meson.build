@@ -45,10 +45,20 @@ test('results', python3,
   depends : dva_exe, workdir : meson.project_source_root(), timeout : 900,
   is_parallel : false, suite : 'results')
 
+# The figures README.md quotes against the committed results/ (fast; the
+# results test checks them against a fresh run too), and that the check
+# catches a figure one printed unit off.
+system_python3 = find_program('/usr/bin/python3')
+test('readme', system_python3,
+  args : [meson.project_source_root() / 'scripts' / 'check-readme'],
+  workdir : meson.project_source_root())
+test('readme-check', system_python3,
+  args : [meson.project_source_root() / 'scripts' / 'check-readme', '--self-test'],
+  workdir : meson.project_source_root())
+
 # python/dva (pytest from Debian's python3-pytest, Debian's /usr/bin/python3)
 # over the shared libdva just built; the tests compare with the dva command.
 # No bytecode or cache is written into the source tree.
-system_python3 = find_program('/usr/bin/python3')
 test('python', system_python3,
   args : ['-m', 'pytest', '-q', '-p', 'no:cacheprovider',
           meson.project_source_root() / 'python' / 'tests'],
