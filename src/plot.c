@@ -1373,7 +1373,7 @@ static void put_spectrum_settings(FILE *f, const spectrum_plot *sp)
         "if (STATS_max > 0) { set logscale y } else { set yrange [0:1] }\n"
         "set xrange [0:%.17g]\n"
         "set xlabel 'frequency (Hz)'\n"
-        "set ylabel 'PSD (unit^2/Hz, axes summed)'\n"
+        "set ylabel 'PSD ((recording unit)^2/Hz, axes summed)'\n"
         "set key outside right top Left reverse\n"
         "set rmargin 30\n\n"
         "# ---- the peaks: frequency, PSD, significant (1/0), label (the\n"

@@ -118,7 +118,7 @@ static const char *achieved_column(dva_limit l)
 
 static void plot_front(const dva_problem *p, const char *dir)
 {
-    char path[4096], xlabel[256], ylabel[160], title[1024];
+    char path[4096], xlabel[256], ylabel[160], title[256];
     dva_plot_files files;
     dva_ctx ctx;
     dva_ctx_init(&ctx);
@@ -126,8 +126,7 @@ static void plot_front(const dva_problem *p, const char *dir)
     dva_plot_key_label(p->pareto.constraint, xlabel, sizeof xlabel);
     snprintf(ylabel, sizeof ylabel, "%s %sreduction (%%)",
              p->arm.seg[p->opt.joint].joint, dva_measure_label(p->opt.measure));
-    snprintf(title, sizeof title, "%s: %s against the achieved %s", p->name,
-             ylabel, xlabel);
+    snprintf(title, sizeof title, "%s: Pareto front", p->name); /* the axes say of what */
     dva_plot_pareto_spec spec = {achieved_column(p->pareto.limit), xlabel,
                                  ylabel, title};
     if (dva_plot_pareto(path, &spec, &files, &ctx)) {

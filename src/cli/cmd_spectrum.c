@@ -334,17 +334,18 @@ static dva_status write_json(FILE *f, void *arg, dva_ctx *ctx)
 /* spectrum.csv, spectrum.json, the plot; the report on stdout. */
 static int report(const spec_args *a, spec_run *r)
 {
-    char csv[DVA_PATH_MAX + 16], js[DVA_PATH_MAX + 16];
+    char csv[DVA_PATH_MAX + 16], js[DVA_PATH_MAX + 16], title[DVA_PATH_MAX + 32];
     dva_ctx ctx;
     dva_ctx_init(&ctx);
     dva_plot_files plot;
+    snprintf(title, sizeof title, "Tremor spectrum: %s", r->rec->path);
     cli_path(csv, sizeof csv, r->dir, "spectrum.csv");
     cli_path(js, sizeof js, r->dir, "spectrum.json");
     json_t *doc = dva_report_spectrum_json(&r->sum);
     int rc = CLI_OK;
     if (dva_write_atomic(csv, dva_report_psd_csv, r->psd, &ctx)
         || dva_write_atomic(js, write_json, doc, &ctx)
-        || dva_plot_spectrum(csv, &r->peaks, r->sum.fit, r->rec->path, &plot,
+        || dva_plot_spectrum(csv, &r->peaks, r->sum.fit, title, &plot,
                              &ctx))
         rc = cli_fail(&ctx);
     for (int i = 0; i < r->sum.n_warn; i++)
