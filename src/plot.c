@@ -1138,14 +1138,12 @@ static dva_status write_sweep_script(FILE *f, void *arg, dva_ctx *ctx)
     fprintf(f, "    set multiplot layout %d,%d title ", rows, cols);
     put_str(f, sp->spec.title);
     fputc('\n', f);
-    for (int k = 0; k < N_SWEEP_PANELS; k++)
-        for (int i = 0; i < sp->panel[k].n; i++) {
-            if (!two && i == 0)
-                put_curves_panel(f, sp, k);
-            else if (two && (k == 0 || (k == 2 && strstr(sp->panel[k].c[i].legend,
-                                                          " fatigue"))))
-                put_heat_panel(f, sp, k, i);
-        }
+    for (int k = 0; k < N_SWEEP_PANELS; k++) {
+        if (!two && sp->panel[k].n > 0)
+            put_curves_panel(f, sp, k);
+        for (int i = 0; two && (k == 0 || k == 2) && i < sp->panel[k].n; i++)
+            put_heat_panel(f, sp, k, i); /* the yield factors were dropped */
+    }
     fputs("    unset multiplot\n", f);
     put_loop_end(f);
     return DVA_OK;
