@@ -21,6 +21,7 @@ inc = include_directories('include')
 libdva_sources = files(
   'src/context.c',
   'src/model.c',
+  'src/gravity.c',
   'src/response.c',
   'src/strength.c',
   'src/specfatigue.c',

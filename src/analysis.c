@@ -79,7 +79,8 @@ static void beam_strength(const dva_problem *p, const dva_absorber *a,
                                  a->beam_thickness, &sig_pk)
         || dva_strength_root_stress(k * r->angle_envmin, a->beam_width,
                                     a->beam_thickness, &sig_min)
-        || method->fn(sig_pk, sig_min, &s))
+        || method->fn(sig_pk, sig_min, &s)
+        || dva_strength_add_static_mean(r->static_stress, &s))
         s = (dva_strength_stress_state){NAN, NAN, NAN};
     double se = beam_endurance(bm, a);
     r->stress_max = s.smax_pa;
@@ -101,8 +102,8 @@ static void random_strength(const dva_problem *p, const dva_absorber *a,
 {
     const dva_material *bm = &p->mat[a->beam_material];
     dva_spectral_method method;
-    dva_fatigue_curve curve = {.endurance_cutoff = 1, .mean_pa = 0.0,
-                               .sut_pa = bm->Sut};
+    dva_fatigue_curve curve = {.endurance_cutoff = 1,
+                               .mean_pa = r->static_stress, .sut_pa = bm->Sut};
     double s1 = NAN, life_s = p->design_life_hours * 3600.0, rate = NAN;
     r->fatigue_sf = r->yield_sf = r->damage_per_hour = NAN;
     r->life_cycles = r->life_hours = NAN;
@@ -111,8 +112,9 @@ static void random_strength(const dva_problem *p, const dva_absorber *a,
                        s1 * s1 * mom[3]};
     r->endurance_limit = beam_endurance(bm, a);
     r->stress_rms = r->stress_alt = sqrt(sm_.m0);
-    r->stress_mean = 0.0;
-    r->stress_max = dva_random_expected_max(sm_.m0, sm_.m2, life_s);
+    r->stress_mean = r->static_stress;
+    r->stress_max = dva_random_expected_max(sm_.m0, sm_.m2, life_s)
+                  + r->static_stress;
     dva_strength_yield_factor(bm->Sy, r->stress_max, &r->yield_sf);
     if (dva_specfatigue_method_find(p->fatigue_method, &method)
         || dva_strength_sn_line_from_sut(bm->Sut, r->endurance_limit, &curve.sn))
@@ -151,7 +153,7 @@ static void beam_as_built(const dva_problem *p, int i, double top_hz,
 
 static void judge(const dva_problem *p, int i, const dva_pendulum *pend,
                   double angle_peak, double angle_envmin, double dominant_hz,
-                  double top_hz, const double *mom, int words,
+                  double top_hz, const double *mom, double rest, int words,
                   dva_absorber_result *out)
 {
     const dva_absorber *a = &p->abs[i];
@@ -166,8 +168,14 @@ static void judge(const dva_problem *p, int i, const dva_pendulum *pend,
     out->angle_envmin = angle_envmin;
     out->dominant_hz = dominant_hz;
     out->has_beam = a->form == DVA_ABSORBER_BEAM;
+    out->static_angle = rest;
     if (!out->has_beam)
         return;
+    /* eq. (43) at the static deflection: the beam bends by rest */
+    if (rest != 0
+        && dva_strength_root_stress(q.stiffness * fabs(rest), a->beam_width,
+                                    a->beam_thickness, &out->static_stress))
+        out->static_stress = NAN;
     dva_absorber_beam_modes(a, p->mat, out->frequency_hz,
                             &out->beam_frequency_hz, &out->dunkerley_frequency_hz);
     out->fixed_base_hz[0] = out->fixed_base_hz[1] = NAN;
@@ -211,7 +219,11 @@ dva_status dva_analysis_absorber_beam(const dva_problem *p, int i,
     dva_status st = dva_beam_solve(ws, &sp, &md, &quiet);
     if (st && st != DVA_EINPUT)
         return dva_fail(ctx, st, "%s: %s", a->name, quiet.msg);
-    dva_absorber_large_deflection(a, p->mat, ws, out->angle_peak, &d);
+    /* under gravity the beam swings about its sag: its largest bend is the
+     * static deflection plus the swing (+ 0 without gravity) */
+    dva_absorber_large_deflection(a, p->mat, ws,
+                                  out->angle_peak + fabs(out->static_angle),
+                                  &d);
     out->fixed_base_hz[0] = st ? NAN : md.freq_hz[0];
     out->fixed_base_hz[1] = st ? NAN : md.freq_hz[1];
     out->linearity_error_pct = d.linearity_error_pct;
@@ -240,8 +252,8 @@ void dva_analysis_judge(const dva_problem *p, int i, const dva_pendulum *pend,
                         double dominant_hz, double top_hz,
                         dva_absorber_result *out)
 {
-    judge(p, i, pend, angle_peak, angle_envmin, dominant_hz, top_hz, NULL, 1,
-          out);
+    judge(p, i, pend, angle_peak, angle_envmin, dominant_hz, top_hz, NULL, 0.0,
+          1, out);
 }
 
 /* The swing of absorber i in r, then its figures. */
@@ -257,7 +269,8 @@ static void from_response(const dva_problem *p, int i, const dva_pendulum *pend,
         top = fmax(top, e->omega[k]);
     }
     judge(p, i, pend, r->peak[dof], r->envmin[dof], e->omega[kmax] / (2 * M_PI),
-          top / (2 * M_PI), r->random ? r->mom[dof] : NULL, words, out);
+          top / (2 * M_PI), r->random ? r->mom[dof] : NULL,
+          r->static_angle[i], words, out);
 }
 
 void dva_analysis_absorber(const dva_problem *p, int i, const dva_pendulum *pend,
@@ -298,7 +311,9 @@ void dva_analysis_transient(const dva_problem *p, int i, double peak,
     if (a->form == DVA_ABSORBER_BEAM
         && dva_strength_root_stress(out->pend.stiffness * peak, a->beam_width,
                                     a->beam_thickness, &sigma) == 0)
-        dva_strength_yield_factor(p->mat[a->beam_material].Sy, sigma,
+        /* the start-up swings about the static deflection */
+        dva_strength_yield_factor(p->mat[a->beam_material].Sy,
+                                  sigma + out->static_stress,
                                   &out->transient_yield_sf);
 }
 
@@ -344,8 +359,8 @@ static dva_status rainflow_one(const dva_problem *p, int i,
                                dva_absorber_result *r, dva_ctx *ctx)
 {
     const dva_material *bm = &p->mat[p->abs[i].beam_material];
-    dva_fatigue_curve curve = {.endurance_cutoff = 1, .mean_pa = 0.0,
-                               .sut_pa = bm->Sut};
+    dva_fatigue_curve curve = {.endurance_cutoff = 1,
+                               .mean_pa = r->static_stress, .sut_pa = bm->Sut};
     double *tp = NULL, *work = NULL, damage, T = p->fatigue_duration_s;
     dva_rainflow_cycle *cyc = NULL;
     size_t n_tp = 0, n_c = 0;
@@ -433,8 +448,9 @@ dva_status dva_analysis_run(const dva_problem *p, dva_analysis *out,
     if ((st = dva_model_natural_frequencies(M, K, n, out->arm_hz,
                                             out->arm_modes, ctx)))
         return st;
-    dva_model_assemble(&s->arm, &s->device, s->pend, s->n_abs, M, K, C);
-    if ((st = dva_model_natural_frequencies(M, K, nd, out->ctl_hz,
+    if ((st = dva_gravity_assemble(&s->arm, &s->device, s->pend, s->n_abs,
+                                   NULL, M, K, C, ctx))
+        || (st = dva_model_natural_frequencies(M, K, nd, out->ctl_hz,
                                             out->ctl_modes, ctx)))
         return st;
     for (int k = 0; k < s->exc.n_freq; k++)

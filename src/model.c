@@ -129,6 +129,7 @@ void dva_model_arm_matrices(const dva_arm *arm, double *M, double *K,
         dva_model_add_point_mass(arm, i, sg->com, sg->mass, M, ld);
         arm->form->segment_rate(i, n, w);
         add_outer(M, ld, n, sg->inertia, w, zero);
+        dva_model_add_gravity_point(arm, i, sg->com, sg->mass, K, ld);
     }
     /* eq. (13), (14), (17), (18): K += k s s^T with s the spanned joints */
     for (int m = 0; m < arm->n_muscles; m++) {
@@ -141,21 +142,71 @@ void dva_model_arm_matrices(const dva_arm *arm, double *M, double *K,
     }
 }
 
-void dva_model_add_pendulum(const dva_arm *arm, const dva_pendulum *p, int dof,
-                            double *M, double *K, double *C, int ld)
+/* The gravity stiffness of one link: m g len cos(Phi - direction) on every
+ * pair of the coordinates that turn it (0..last, and dof when >= 0), the
+ * second derivative of -m g len cos(Phi - direction) since dPhi/dq = 1
+ * for each of them. */
+static void gravity_link(const dva_arm *arm, double m, double len, double Phi,
+                         int last, int dof, double *K, int ld)
+{
+    const dva_gravity *g = &arm->gravity;
+    double w = m * g->g * len * cos(dva_gravity_theta0(g, Phi));
+    for (int r = 0; r <= (dof >= 0 ? dof : last); r++)
+        for (int c = 0; c <= (dof >= 0 ? dof : last); c++)
+            if ((r <= last || r == dof) && (c <= last || c == dof))
+                K[r * ld + c] += w;
+}
+
+double dva_model_segment_angle(const dva_arm *arm, int seg)
+{
+    double phi = 0.0;
+    for (int j = 0; j <= seg; j++)
+        phi += arm->posture[j];
+    return phi;
+}
+
+void dva_model_add_gravity_point(const dva_arm *arm, int seg, double s,
+                                 double m, double *K, int ld)
+{
+    if (!dva_gravity_acts(&arm->gravity))
+        return;
+    for (int j = 0; j <= seg; j++)
+        gravity_link(arm, m, j == seg ? s : arm->seg[j].length,
+                     dva_model_segment_angle(arm, j), j, -1, K, ld);
+}
+
+void dva_model_add_device(const dva_arm *arm, const dva_device *dev, double *M,
+                          double *K, int ld)
+{
+    dva_model_add_point_mass(arm, dev->segment, dev->position, dev->mass, M,
+                             ld);
+    dva_model_add_gravity_point(arm, dev->segment, dev->position, dev->mass,
+                                K, ld);
+}
+
+void dva_model_add_pendulum_at(const dva_arm *arm, const dva_pendulum *p,
+                               double rest, int dof, double *M, double *K,
+                               double *C, int ld)
 {
     int n = arm->n_segments;
     double jx[DVA_MAX_DOF], jy[DVA_MAX_DOF], w[DVA_MAX_DOF];
-    /* The mass sits at position + arm along the host at rest: its arm
-     * Jacobian is the host point's, its own one is arm * e'(phi_host). */
-    dva_model_point_jacobian(arm, p->segment, p->position + p->arm, jx, jy);
-    double phi = 0.0;
-    for (int j = 0; j <= p->segment; j++)
-        phi += arm->posture[j];
+    double phi = dva_model_segment_angle(arm, p->segment), psi = phi + rest;
+    if (rest == 0) {
+        /* The mass sits at position + arm along the host at rest: its arm
+         * Jacobian is the host point's, its own one is arm * e'(phi_host). */
+        dva_model_point_jacobian(arm, p->segment, p->position + p->arm, jx, jy);
+    } else {
+        /* clamp point, plus the arm turned by rest: arm * e'(phi + rest) */
+        dva_model_point_jacobian(arm, p->segment, p->position, jx, jy);
+        for (int k = 0; k <= p->segment; k++) {
+            jx[k] -= p->arm * sin(psi);
+            jy[k] += p->arm * cos(psi);
+        }
+    }
     for (int k = n; k <= dof; k++)
         jx[k] = jy[k] = w[k] = 0.0;
-    jx[dof] = -p->arm * sin(phi);
-    jy[dof] = p->arm * cos(phi);
+    jx[dof] = -p->arm * sin(psi);
+    jy[dof] = p->arm * cos(psi);
     rate_absolute(p->segment, n, w);
     w[dof] = 1.0;
     /* only rows/columns 0..n-1 and dof are non-zero */
@@ -171,6 +222,18 @@ void dva_model_add_pendulum(const dva_arm *arm, const dva_pendulum *p, int dof,
     }
     K[dof * ld + dof] += p->stiffness;
     C[dof * ld + dof] += p->damping;
+    if (dva_gravity_acts(&arm->gravity)) {
+        /* the clamp rides the chain; the arm turns with the host and dof */
+        dva_model_add_gravity_point(arm, p->segment, p->position, p->mass, K,
+                                    ld);
+        gravity_link(arm, p->mass, p->arm, psi, p->segment, dof, K, ld);
+    }
+}
+
+void dva_model_add_pendulum(const dva_arm *arm, const dva_pendulum *p, int dof,
+                            double *M, double *K, double *C, int ld)
+{
+    dva_model_add_pendulum_at(arm, p, 0.0, dof, M, K, C, ld);
 }
 
 dva_status dva_model_check(const dva_arm *arm, const dva_device *dev,
@@ -200,19 +263,26 @@ dva_status dva_model_check(const dva_arm *arm, const dva_device *dev,
                             : DVA_OK;
 }
 
-void dva_model_assemble(const dva_arm *arm, const dva_device *dev,
-                        const dva_pendulum *pend, int n_abs,
-                        double *M, double *K, double *C)
+void dva_model_assemble_at(const dva_arm *arm, const dva_device *dev,
+                           const dva_pendulum *pend, const double *rest,
+                           int n_abs, double *M, double *K, double *C)
 {
     int n = arm->n_segments, ld = n + n_abs;
     for (int i = 0; i < ld * ld; i++)
         M[i] = K[i] = C[i] = 0.0;
     dva_model_arm_matrices(arm, M, K, C, ld);
     if (n_abs > 0 && dev && dev->present)
-        dva_model_add_point_mass(arm, dev->segment, dev->position, dev->mass,
-                                 M, ld);
+        dva_model_add_device(arm, dev, M, K, ld);
     for (int i = 0; i < n_abs; i++)
-        dva_model_add_pendulum(arm, &pend[i], n + i, M, K, C, ld);
+        dva_model_add_pendulum_at(arm, &pend[i], rest ? rest[i] : 0.0, n + i,
+                                  M, K, C, ld);
+}
+
+void dva_model_assemble(const dva_arm *arm, const dva_device *dev,
+                        const dva_pendulum *pend, int n_abs,
+                        double *M, double *K, double *C)
+{
+    dva_model_assemble_at(arm, dev, pend, NULL, n_abs, M, K, C);
 }
 
 dva_status dva_model_natural_frequencies(const double *M, const double *K,

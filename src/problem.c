@@ -756,6 +756,26 @@ static dva_status parse_device(parser *P, const node *g)
     return st;
 }
 
+/* gravity = { direction_deg; g; } (gravity.h): the model's plane vertical,
+ * gravity along direction_deg in it; absent, the horizontal plane. */
+static dva_status parse_gravity(parser *P, const node *g)
+{
+    static const char *const keys[] = {"direction_deg", "g", NULL};
+    static const range R_DIRECTION = {-180, 180, 0, 0};
+    dva_gravity *gr = &P->p->arm.gravity;
+    double deg = 0;
+    int has_g = 0;
+    dva_status st = check_keys(P, g, "gravity", keys);
+    if (!st) st = get_num(P, g, "gravity", "direction_deg", R_DIRECTION, &deg,
+                          NULL);
+    if (!st) st = get_num(P, g, "gravity", "g", R_NONNEG, &gr->g, &has_g);
+    if (!has_g)
+        gr->g = DVA_GRAVITY_DEFAULT_G;
+    gr->direction = deg * M_PI / 180.0;
+    gr->present = st == DVA_OK;
+    return st;
+}
+
 /* ---- materials and fatigue --------------------------------------------- */
 
 static dva_status parse_surface(parser *P, const node *g, const char *path,
@@ -1423,9 +1443,9 @@ static dva_status parse_root(parser *P, const node *root)
 {
     static const char *const keys[] = {"name", "description", "arm",
         "excitation", "random", "device", "absorbers", "materials", "fatigue",
-        "optimize", "pareto", NULL};
+        "optimize", "pareto", "gravity", NULL};
     dva_problem *p = P->p;
-    node *arm, *exc, *rnd, *dev, *abs, *mats, *fat, *opt, *par;
+    node *arm, *exc, *rnd, *dev, *abs, *mats, *fat, *opt, *par, *grav;
     int has;
     dva_status st = check_keys(P, root, "", keys);
     if (!st) st = get_str(P, root, "", "name", p->name, sizeof p->name, NULL);
@@ -1450,6 +1470,9 @@ static dva_status parse_root(parser *P, const node *root)
     if (!st) st = get_node(P, root, "", "device", CONFIG_TYPE_GROUP,
                            "a group { ... }", &dev, 0);
     if (!st && dev) st = parse_device(P, dev);
+    if (!st) st = get_node(P, root, "", "gravity", CONFIG_TYPE_GROUP,
+                           "a group { ... }", &grav, 0);
+    if (!st && grav) st = parse_gravity(P, grav);
     if (!st) st = get_node(P, root, "", "materials", CONFIG_TYPE_LIST,
                            "a list ( { ... }, ... ) of materials", &mats, 0);
     if (!st && mats) st = parse_list(P, mats, "materials", 0,

@@ -320,6 +320,12 @@ dva_status dva_problem_write(const dva_problem *p, FILE *f, dva_ctx *ctx)
         kv_real(f, "mass", p->device.mass);
         fprintf(f, " };\n");
     }
+    if (p->arm.gravity.present) {
+        fprintf(f, "gravity = {");
+        kv_real(f, "direction_deg", exact_degrees(p->arm.gravity.direction));
+        kv_real(f, "g", p->arm.gravity.g);
+        fprintf(f, " };\n");
+    }
     write_materials(f, p);
     fprintf(f, "fatigue = {");
     kv_str(f, "method", p->fatigue_method);

@@ -93,6 +93,12 @@ static json_t *absorber_json(const dva_problem *p,
     }
     if (r->random || dva_problem_is_rainflow(p))
         dva_json_set(bad, o, "damage_per_hour", beam_real(r, r->damage_per_hour));
+    if (p->arm.gravity.present) { /* gravity.h: the sag the swing is about */
+        dva_json_set(bad, o, "static_deflection_deg",
+                     json_real(r->static_angle * DEG));
+        dva_json_set(bad, o, "static_stress_mpa",
+                     beam_real(r, r->static_stress / 1e6));
+    }
     dva_json_set(bad, o, "transient_peak_deg",
                  dva_report_real(r->transient_peak * DEG));
     dva_json_set(bad, o, "transient_yield_sf", beam_real(r, r->transient_yield_sf));
@@ -230,6 +236,10 @@ static void print_absorber(FILE *out, const dva_problem *p,
                 "minimum %s deg\n", r->frequency_hz,
                 dva_report_fixed(pk, sizeof pk, 0, 3, r->angle_peak * DEG),
                 dva_report_fixed(env, sizeof env, 0, 3, r->angle_envmin * DEG));
+    if (p->arm.gravity.present)
+        fprintf(out, "    under gravity: static deflection %.3f deg, clamp "
+                "stress %.1f MPa (a mean stress)\n", r->static_angle * DEG,
+                r->static_stress / 1e6);
     if (r->has_beam) {
         fprintf(out, "    beam mode %.2f Hz, Dunkerley %.4f Hz\n",
                 r->beam_frequency_hz, r->dunkerley_frequency_hz);

@@ -26,6 +26,8 @@ struct dva_eval {
     csolver arm, ctl;
     dva_random *rnd; /* random excitation: the controlled system's modes */
     dva_response base; /* arm-alone part, solved once */
+    dva_gravity_solver *grav; /* under gravity: the absorbers' static sag */
+    double rest[DVA_MAX_ABSORBERS]; /* rad, the last assembly's */
 };
 
 /* Gaussian elimination with partial pivoting on [A | b], then back
@@ -199,9 +201,12 @@ dva_eval *dva_eval_create(const dva_system *sys, dva_ctx *ctx)
      * (the absorber rows stay zero from calloc) */
     dva_model_arm_matrices(&sys->arm, ev->M0, ev->K0, ev->C0, ev->nd);
     if (sys->n_abs > 0 && sys->device.present)
-        dva_model_add_point_mass(&sys->arm, sys->device.segment,
-                                 sys->device.position, sys->device.mass,
-                                 ev->M0, ev->nd);
+        dva_model_add_device(&sys->arm, &sys->device, ev->M0, ev->K0, ev->nd);
+    if (dva_gravity_acts(&sys->arm.gravity)
+        && !(ev->grav = dva_gravity_solver_alloc())) {
+        dva_fail(ctx, DVA_ENOMEM, "out of memory");
+        goto fail;
+    }
     dva_response *b = &ev->base;
     b->n_arm = ev->n;
     b->n_freq = sys->exc.n_freq;
@@ -229,6 +234,7 @@ void dva_eval_destroy(dva_eval *ev)
     if (!ev)
         return;
     dva_random_destroy(ev->rnd);
+    dva_gravity_solver_free(ev->grav);
     free(ev);
 }
 
@@ -237,16 +243,23 @@ dva_system *dva_eval_system(dva_eval *ev)
     return &ev->sys;
 }
 
-/* Current controlled matrices: the base plus every absorber. */
-static void assemble_current(dva_eval *ev)
+/* Current controlled matrices: the base plus every absorber, each about
+ * its static deflection under gravity (0 without). */
+static dva_status assemble_current(dva_eval *ev, dva_ctx *ctx)
 {
     size_t bytes = sizeof(double) * ev->nd * ev->nd;
+    dva_status st = dva_gravity_rest_angles(&ev->sys.arm, ev->sys.pend,
+                                            ev->sys.n_abs, ev->grav, ev->rest,
+                                            ctx);
+    if (st)
+        return st;
     memcpy(ev->M, ev->M0, bytes);
     memcpy(ev->K, ev->K0, bytes);
     memcpy(ev->C, ev->C0, bytes);
     for (int i = 0; i < ev->sys.n_abs; i++)
-        dva_model_add_pendulum(&ev->sys.arm, &ev->sys.pend[i], ev->n + i,
-                               ev->M, ev->K, ev->C, ev->nd);
+        dva_model_add_pendulum_at(&ev->sys.arm, &ev->sys.pend[i], ev->rest[i],
+                                  ev->n + i, ev->M, ev->K, ev->C, ev->nd);
+    return DVA_OK;
 }
 
 dva_status dva_eval_run(dva_eval *ev, dva_response *out, dva_ctx *ctx)
@@ -254,7 +267,10 @@ dva_status dva_eval_run(dva_eval *ev, dva_response *out, dva_ctx *ctx)
     const dva_excitation *e = &ev->sys.exc;
     const dva_response *b = &ev->base;
     int n = ev->n, nd = ev->nd;
-    assemble_current(ev);
+    dva_status ast = assemble_current(ev, ctx);
+    if (ast)
+        return ast;
+    memcpy(out->static_angle, ev->rest, sizeof ev->rest);
     out->n_arm = n;
     out->n_dof = nd;
     out->n_freq = e->n_freq;
@@ -306,8 +322,9 @@ dva_status dva_eval_solve(dva_eval *ev, double omega, const double complex *F,
     dva_status st = DVA_OK;
     if (x0)
         st = csolve(&ev->arm, ev->Ma, ev->Ka, ev->Ca, omega, F, x0, ctx);
+    if (!st && x)
+        st = assemble_current(ev, ctx);
     if (!st && x) {
-        assemble_current(ev);
         st = dva_eval_solve_last(ev, omega, F, x, ctx);
     }
     return st;

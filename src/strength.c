@@ -301,6 +301,16 @@ int dva_strength_method_gebai2016(double sigma_peak_pa,
     return DVA_STRENGTH_OK;
 }
 
+int dva_strength_add_static_mean(double static_pa,
+                                 dva_strength_stress_state *s)
+{
+    if (!isfinite(static_pa) || s == NULL)
+        return DVA_STRENGTH_BAD_INPUT;
+    s->sm_pa += fabs(static_pa);
+    s->smax_pa += fabs(static_pa);
+    return DVA_STRENGTH_OK;
+}
+
 static const dva_strength_method methods[] = {
     {"fully-reversed", dva_strength_method_fully_reversed},
     {"gebai2016", dva_strength_method_gebai2016},

@@ -923,9 +923,12 @@ dva_status dva_timedomain_absorber_peaks(dva_timedomain *td,
     int n = sys->arm.n_segments, nd = n + sys->n_abs;
     if (sys->n_abs < 1)
         return DVA_OK;
-    dva_model_assemble(&sys->arm, &sys->device, sys->pend, sys->n_abs, M, K, C);
+    dva_status st = dva_gravity_assemble(&sys->arm, &sys->device, sys->pend,
+                                         sys->n_abs, NULL, M, K, C, ctx);
+    if (st)
+        return st;
     dva_td_linear s = {nd, M, K, C, &sys->exc, n, 0.0, NULL, NULL};
-    dva_status st = dva_timedomain_set(td, &s, ctx);
+    st = dva_timedomain_set(td, &s, ctx);
     return st ? st : dva_timedomain_transient_peak(td, n, sys->n_abs, peak,
                                                    time, ctx);
 }
@@ -1213,7 +1216,9 @@ dva_status dva_timedomain_simulate(const dva_system *sys,
     dva_td_linear arm = {n, M, K, C, &sys->exc, n, o->ramp_s, NULL, NULL};
     st = random ? run_random(&arm, o, &l, out->dt, out->n_t, out->q0, ctx)
                 : run_system(&arm, o, out->dt, out->n_t, out->q0, ctx);
-    dva_model_assemble(&sys->arm, &sys->device, sys->pend, sys->n_abs, M, K, C);
+    if (!st)
+        st = dva_gravity_assemble(&sys->arm, &sys->device, sys->pend,
+                                  sys->n_abs, NULL, M, K, C, ctx);
     dva_td_linear ctl = {nd, M, K, C, &sys->exc, n, o->ramp_s, NULL, NULL};
     if (!st)
         st = random ? run_random(&ctl, o, &l, out->dt, out->n_t, out->q, ctx)

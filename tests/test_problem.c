@@ -813,6 +813,22 @@ static const bad_case bad_cases[] = {
      "random.duration_s", NULL, 0, "> 0", "0"},
     {"random unknown key", PEND, E1(DEVICE, "random = { seconds = 60.0; };\n" DEVICE),
      "random.seconds", NULL, 0, "duration_s", NULL},
+    /* -- issue 10 sec. 4: gravity -- */
+    {"gravity direction out of range", PEND,
+     E1(DEVICE, "gravity = { direction_deg = 190.0; g = 9.81; };\n" DEVICE),
+     "gravity.direction_deg", NULL, 0, "[-180, 180]", "190"},
+    {"gravity negative g", PEND,
+     E1(DEVICE, "gravity = { direction_deg = 0.0; g = -9.81; };\n" DEVICE),
+     "gravity.g", NULL, 0, ">= 0", "-9.81"},
+    {"gravity without a direction", PEND,
+     E1(DEVICE, "gravity = { g = 9.81; };\n" DEVICE),
+     "gravity.direction_deg", NULL, 0, "a number", NULL},
+    {"gravity unknown key", PEND,
+     E1(DEVICE, "gravity = { direction_deg = 0.0; gee = 9.81; };\n" DEVICE),
+     "gravity.gee", NULL, 0, "direction_deg, g", NULL},
+    {"gravity not a group", PEND,
+     E1(DEVICE, "gravity = 9.81;\n" DEVICE),
+     "gravity", NULL, 0, "a group", NULL},
 };
 
 #define N_BAD (sizeof bad_cases / sizeof bad_cases[0])
@@ -1361,7 +1377,7 @@ static void test_load_bundled(void **state)
         "gebai2016-dual.cfg", "gebai2016-absorber1.cfg",
         "gebai2016-absorber2.cfg", "gebai2016-physical-dual.cfg",
         "gebai2016-physical-absorber1.cfg", "gebai2016-physical-absorber2.cfg",
-        "gebai2016-design.cfg"};
+        "gebai2016-design.cfg", "gebai2016-physical-dual-vertical.cfg"};
     enum { N_LISTED = sizeof listed / sizeof *listed };
     int seen[N_LISTED] = {0}, n_cfg = 0;
     const char *dir = DVA_SOURCE_ROOT "/problems";
@@ -1626,6 +1642,38 @@ static void test_beam_as_built_keys(void **state)
     free(b);
 }
 
+/* gravity = { ... } reads, writes and reads back (direction in exact
+ * degrees); g defaults to DVA_GRAVITY_DEFAULT_G; absent, no gravity. */
+static void test_gravity_keys(void **state)
+{
+    (void)state;
+    static const char *path =
+        DVA_SOURCE_ROOT "/problems/gebai2016-physical-dual-vertical.cfg";
+    const dva_override ov[] = {{"gravity.direction_deg", "-33.3"}};
+    dva_problem *a = malloc(sizeof *a), *b = malloc(sizeof *b);
+    assert_true(a && b);
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    if (dva_problem_load_with(path, ov, 1, a, &ctx))
+        fail_msg("%s", dva_ctx_message(&ctx));
+    assert_int_equal(a->arm.gravity.present, 1);
+    assert_true(a->arm.gravity.direction == -33.3 * M_PI / 180.0);
+    assert_true(a->arm.gravity.g == 9.81);
+    tu_read_back(a, b);
+    tu_assert_same_problem(a, b);
+    char *text = apply_edits(PEND, (edit[MAX_EDITS]){
+        {DEVICE, "gravity = { direction_deg = 180.0; };\n" DEVICE}});
+    dva_status st = parse(text, &ctx);
+    free(text);
+    assert_int_equal(st, DVA_OK);
+    assert_true(prob.arm.gravity.present && prob.arm.gravity.g == DVA_GRAVITY_DEFAULT_G);
+    assert_true(prob.arm.gravity.direction == M_PI);
+    assert_int_equal(parse(PEND, &ctx), DVA_OK);
+    assert_int_equal(prob.arm.gravity.present, 0);
+    free(a);
+    free(b);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off();
@@ -1641,6 +1689,8 @@ int main(void)
         {"semantic error in a file: path and line", test_semantic_error_file},
         {"missing file names its path", test_missing_file},
         {"integer literal beyond 32 bits", test_large_integer_literal},
+        {"gravity: read, write, read back; defaults",
+         test_gravity_keys},
         {"tip.mount, clearance_m, fe: read, write, read back",
          test_beam_as_built_keys},
     };

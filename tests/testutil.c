@@ -185,6 +185,7 @@ void tu_assert_same_problem(const dva_problem *a, const dva_problem *b)
             SD(psd[t].psd[i]);
         }
     i = 0;
+    SI(arm.gravity.present); SD(arm.gravity.direction); SD(arm.gravity.g);
     SI(device.present); SI(device.segment); SD(device.position);
     SD(device.mass);
     /* materials */

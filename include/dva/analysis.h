@@ -18,6 +18,10 @@ typedef struct {
     double beam_frequency_hz;  /* eq. (22), the beam alone */
     double dunkerley_frequency_hz; /* eq. (21) */
     double stress_max, stress_alt, stress_mean, endurance_limit; /* Pa */
+    /* under gravity (gravity.h): the static deflection the swing is about,
+     * rad from the host, and its clamp stress, Pa, a mean stress in every
+     * fatigue method; 0 without gravity */
+    double static_angle, static_stress;
     double fatigue_sf, yield_sf; /* eq. (46), (47); +inf unstressed */
     /* the beam as built (dva_analysis_absorber_beam; NaN until then) */
     double fixed_base_hz[2];   /* FE beam and block on a fixed base */

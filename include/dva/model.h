@@ -9,6 +9,7 @@
 #define DVA_MODEL_H
 
 #include "dva/context.h"
+#include "dva/gravity.h"
 
 #define DVA_NAME_MAX 64
 #define DVA_MAX_SEGMENTS 12
@@ -67,6 +68,7 @@ struct dva_arm {
     double posture[DVA_MAX_SEGMENTS]; /* relative joint angles, rad */
     int n_muscles;
     dva_muscle mus[DVA_MAX_MUSCLES];
+    dva_gravity gravity; /* absent: the horizontal plane (gravity.h) */
 };
 
 /* The controller device: a point mass on a segment, present whenever at
@@ -95,6 +97,10 @@ struct dva_pendulum {
  * Cannot fail. */
 void dva_model_default_posture(int n, double *posture);
 
+/* Absolute angle of segment seg at the posture: the sum of the relative
+ * joint angles up to it, rad. */
+double dva_model_segment_angle(const dva_arm *arm, int seg);
+
 /* Translational Jacobian of the point at distance s along segment seg:
  * jx[k], jy[k] = d(velocity)/d(qdot_k), k < arm->n_segments. Cannot fail. */
 void dva_model_point_jacobian(const dva_arm *arm, int seg, double s,
@@ -113,16 +119,42 @@ void dva_model_add_point_mass(const dva_arm *arm, int seg, double s, double m,
 void dva_model_add_pendulum(const dva_arm *arm, const dva_pendulum *p, int dof,
                             double *M, double *K, double *C, int ld);
 
+/* The same, linearised about its static deflection `rest` (rad, from its
+ * host; gravity.h): its mass sits at position along the host plus arm at
+ * angle rest from it, and under arm->gravity K gains gravity's stiffness
+ * of that mass. rest 0 without gravity is dva_model_add_pendulum. */
+void dva_model_add_pendulum_at(const dva_arm *arm, const dva_pendulum *p,
+                               double rest, int dof, double *M, double *K,
+                               double *C, int ld);
+
+/* Add the device: its point mass to M and, under arm->gravity, its
+ * gravity stiffness to K. */
+void dva_model_add_device(const dva_arm *arm, const dva_device *dev, double *M,
+                          double *K, int ld);
+
+/* Under arm->gravity, K += the second derivative of -m g.r at the
+ * posture for a point mass m at distance s along segment seg; nothing
+ * without gravity. */
+void dva_model_add_gravity_point(const dva_arm *arm, int seg, double s,
+                                 double m, double *K, int ld);
+
 /* Check a system against its formulation and geometry (segments in range,
  * absorbers on their host). Returns DVA_EINPUT with a message on failure. */
 dva_status dva_model_check(const dva_arm *arm, const dva_device *dev,
                            const dva_pendulum *pend, int n_abs, dva_ctx *ctx);
 
 /* Full system: arm, device (when n_abs > 0 and dev present) and absorbers;
- * size n_segments + n_abs, ld = that size. Cannot fail. */
+ * size n_segments + n_abs, ld = that size. Cannot fail. Under gravity use
+ * dva_model_assemble_at with the static deflections (gravity.h). */
 void dva_model_assemble(const dva_arm *arm, const dva_device *dev,
                         const dva_pendulum *pend, int n_abs,
                         double *M, double *K, double *C);
+
+/* The same, each absorber i linearised about rest[i] (rad; rest NULL: all
+ * 0). Cannot fail. */
+void dva_model_assemble_at(const dva_arm *arm, const dva_device *dev,
+                           const dva_pendulum *pend, const double *rest,
+                           int n_abs, double *M, double *K, double *C);
 
 /* Undamped natural frequencies (Hz, ascending) of K x = w^2 M x with GSL's
  * generalised symmetric-definite solver; modes (n x n, column j = mode j,

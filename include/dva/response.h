@@ -85,6 +85,9 @@ typedef struct {
     double peak0[DVA_MAX_SEGMENTS], envmin0[DVA_MAX_SEGMENTS],
         rms0[DVA_MAX_SEGMENTS];
     double reduction[DVA_MAX_SEGMENTS]; /* eq. (39) on peaks, percent */
+    /* each absorber's static deflection under gravity (gravity.h), rad
+     * from its host, the angle the response is about; 0 without gravity */
+    double static_angle[DVA_MAX_ABSORBERS];
     double mom[DVA_MAX_DOF][4], mom0[DVA_MAX_SEGMENTS][4]; /* random only */
 } dva_response;
 

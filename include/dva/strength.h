@@ -182,6 +182,14 @@ int dva_strength_method_gebai2016(double sigma_peak_pa,
                                   double sigma_envmin_pa,
                                   dva_strength_stress_state *out);
 
+/* A static stress (a dead load's, such as a beam's sag under gravity, Pa)
+ * added to a load case: on the face it puts in tension the mean and the
+ * maximum grow by |static_pa| (a fluctuation's own mean, as gebai2016's,
+ * adds on that face in the worst case), the amplitude is unchanged. Bad
+ * input: non-finite. */
+int dva_strength_add_static_mean(double static_pa,
+                                 dva_strength_stress_state *s);
+
 /* ---- S-N life and damage ---------------------------------------------- */
 
 /* Fatigue strength fraction f (at 10^3 cycles) from Sut: 0.9 below 70 kpsi,
