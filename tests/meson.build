@@ -10,7 +10,7 @@ cmocka_dep = dependency('cmocka')
 test_modules = ['model', 'response', 'problem', 'strength', 'absorber', 'beam',
                 'recording', 'spectrum', 'calibrate',
                 'analysis', 'optimise', 'study', 'cli', 'plot', 'random',
-                'rainflow', 'specfatigue', 'timedomain', 'io', 'synth']
+                'rainflow', 'specfatigue', 'timedomain', 'io', 'synth', 'gravity']
 
 # testutil.c counts allocations through the linker (see there)
 wrap_args = ['-Wl,--wrap=malloc', '-Wl,--wrap=calloc', '-Wl,--wrap=realloc']
