@@ -1101,8 +1101,8 @@ static dva_status parse_beam_form(parser *P, const node *g, const char *path,
                           &has_model);
     if (st)
         return st;
-    if (!has_model)
-        strcpy(model, "euler-bernoulli");
+    if (!has_model) /* the beam as built (issue 10 sec. 1) */
+        strcpy(model, DVA_DEFAULT_STIFFNESS_MODEL);
     if (dva_strength_stiffness_find(model, &a->stiffness_model)) {
         char names[256], what[300];
         dva_strength_stiffness_names(names, sizeof names);

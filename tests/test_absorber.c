@@ -90,7 +90,7 @@ static double dunkerley_gebai_hz(int i, double a)
 static void test_tables_3_4_from_table_2(void **state)
 {
     (void)state;
-    dva_problem *p = tu_load_problem(PHYSICAL);
+    dva_problem *p = tu_load_problem_eb(PHYSICAL);
     assert_int_equal(p->n_abs, 2);
     for (int i = 0; i < 2; i++) {
         dva_absorber *abs = &p->abs[i];
@@ -175,7 +175,7 @@ static void test_tune_paper_dunkerley(void **state)
 {
     (void)state;
     static const double a_doc_cm[2] = {7.70, 5.28};
-    dva_problem *p = tu_load_problem(PHYSICAL);
+    dva_problem *p = tu_load_problem_eb(PHYSICAL);
     double f[DVA_MAX_SEGMENTS];
     arm_modes(p, f);
     for (int i = 0; i < 2; i++) {
@@ -208,7 +208,7 @@ static void test_tune_paper_dunkerley(void **state)
 static void test_tune_pendulum_closed_form(void **state)
 {
     (void)state;
-    dva_problem *p = tu_load_problem(PHYSICAL);
+    dva_problem *p = tu_load_problem_eb(PHYSICAL);
     double f[DVA_MAX_SEGMENTS];
     arm_modes(p, f);
     /* absorber 2 reaches mode 2; absorber 1 cannot reach mode 1 on its
@@ -235,7 +235,7 @@ static void test_tune_pendulum_closed_form(void **state)
     }
     /* the paper's stiffness model, pendulum frequency, on the arm modes:
      * 6EI/(3L - a) = m w^2 a^2 checked by hand at the answer */
-    dva_problem *q = tu_load_problem(PHYSICAL);
+    dva_problem *q = tu_load_problem_eb(PHYSICAL);
     for (int i = 0; i < 2; i++) {
         dva_absorber *abs = &q->abs[i];
         use_model(abs, "gebai2016");
@@ -257,7 +257,7 @@ static void test_tune_pendulum_closed_form(void **state)
 static void test_tune_width_thickness(void **state)
 {
     (void)state;
-    dva_problem *p = tu_load_problem(PHYSICAL);
+    dva_problem *p = tu_load_problem_eb(PHYSICAL);
     double f[DVA_MAX_SEGMENTS];
     arm_modes(p, f);
     for (int i = 0; i < 2; i++) {
@@ -266,7 +266,7 @@ static void test_tune_width_thickness(void **state)
         double t_want = cbrt(4 * m * a * a * a * om * om / (E_STEEL * BEAM_W[i]));
         dva_ctx ctx;
 
-        dva_problem *q = tu_load_problem(PHYSICAL);
+        dva_problem *q = tu_load_problem_eb(PHYSICAL);
         if (tune(&q->abs[i], q->mat, "beam.width", 1e-3, 0.1, f[i],
                  DVA_TUNE_PENDULUM, &ctx))
             fail_msg("tune width: %s", dva_ctx_message(&ctx));
@@ -286,7 +286,7 @@ static void test_tune_width_thickness(void **state)
         assert_true(q->abs[i].beam_width > w_want);
         free(q);
 
-        q = tu_load_problem(PHYSICAL);
+        q = tu_load_problem_eb(PHYSICAL);
         if (tune(&q->abs[i], q->mat, "beam.thickness", 1e-5, 0.01, f[i],
                  DVA_TUNE_PENDULUM, &ctx))
             fail_msg("tune thickness: %s", dva_ctx_message(&ctx));
@@ -312,7 +312,7 @@ static void test_tune_width_thickness(void **state)
 static void test_tune_unreachable(void **state)
 {
     (void)state;
-    dva_problem *p = tu_load_problem(PHYSICAL);
+    dva_problem *p = tu_load_problem_eb(PHYSICAL);
     double f[DVA_MAX_SEGMENTS];
     arm_modes(p, f);
     dva_absorber *abs = &p->abs[0];
@@ -356,7 +356,7 @@ static void test_tune_unreachable(void **state)
 static void test_model_item2_detuned(void **state)
 {
     (void)state;
-    dva_problem *p = tu_load_problem(PHYSICAL);
+    dva_problem *p = tu_load_problem_eb(PHYSICAL);
     dva_absorber *abs = &p->abs[0];
     assert_non_null(abs->stiffness_model);
     assert_string_equal(abs->stiffness_model->name, "euler-bernoulli");
@@ -384,7 +384,7 @@ static void test_model_item2_detuned(void **state)
 static void test_geometry_by_hand(void **state)
 {
     (void)state;
-    dva_problem *p = tu_load_problem(PHYSICAL);
+    dva_problem *p = tu_load_problem_eb(PHYSICAL);
     double host = p->arm.seg[p->abs[0].segment].length;
     tu_assert_close(host, 0.31113, 0.0, "forearm length (file)");
     typedef struct {
@@ -432,7 +432,7 @@ static void test_geometry_by_hand(void **state)
 static void test_beam_mass_by_hand(void **state)
 {
     (void)state;
-    dva_problem *p = tu_load_problem(PHYSICAL);
+    dva_problem *p = tu_load_problem_eb(PHYSICAL);
     for (int i = 0; i < 2; i++) {
         dva_absorber ab = p->abs[i];
         tu_assert_rel(dva_absorber_beam_mass(&ab, p->mat), beam_mass_of(i),
@@ -455,7 +455,7 @@ static void test_beam_mass_by_hand(void **state)
 static void test_beam_modes_by_hand(void **state)
 {
     (void)state;
-    dva_problem *p = tu_load_problem(PHYSICAL);
+    dva_problem *p = tu_load_problem_eb(PHYSICAL);
     const double pend_hz[] = {1.0, 3.564, 5.296, 40.0};
     for (int i = 0; i < 2; i++) {
         double fb = omega_beam(i) / (2 * PI);
@@ -500,7 +500,7 @@ static void check_field(dva_absorber *abs, const char *key, const double *member
 static void test_field_beam(void **state)
 {
     (void)state;
-    dva_problem *p = tu_load_problem(PHYSICAL);
+    dva_problem *p = tu_load_problem_eb(PHYSICAL);
     dva_absorber *a = &p->abs[0];
     assert_true(a->use_beta);
     assert_true(a->tip_material >= 0);
@@ -603,7 +603,7 @@ static void test_fe_pendulum(void **state)
 {
     (void)state;
     static const double ref[2] = {3.900, 6.559};
-    dva_problem *p = tu_load_problem(PHYSICAL);
+    dva_problem *p = tu_load_problem_eb(PHYSICAL);
     for (int i = 0; i < 2; i++) {
         dva_absorber *a = &p->abs[i];
         use_model(a, "fe");
@@ -682,7 +682,7 @@ static void test_fe_mount(void **state)
 static void test_fe_outside_geometry(void **state)
 {
     (void)state;
-    dva_problem *p = tu_load_problem(PHYSICAL);
+    dva_problem *p = tu_load_problem_eb(PHYSICAL);
     dva_absorber *a = &p->abs[0];
     a->mass_position = 0.005; /* near face behind the clamp */
     dva_pendulum eb, fe;
@@ -703,7 +703,7 @@ static void test_fe_outside_geometry(void **state)
 static void test_large_deflection(void **state)
 {
     (void)state;
-    dva_problem *p = tu_load_problem(PHYSICAL);
+    dva_problem *p = tu_load_problem_eb(PHYSICAL);
     dva_absorber *a = &p->abs[0];
     dva_beam_workspace *ws = dva_beam_alloc(DVA_BEAM_ELEMENTS,
                                             DVA_BEAM_OVERHANG_ELEMENTS);

@@ -102,7 +102,7 @@ static double se_hand(void)
 static void test_endurance_limit(void **state)
 {
     (void)state;
-    dva_problem *p = tu_load_problem(PHYSICAL);
+    dva_problem *p = tu_load_problem_eb(PHYSICAL);
     dva_analysis *a = tu_analyse(p);
     tu_assert_close(se_hand(), SE_PAPER, 0.1 * MPA, "hand Se vs the paper");
     for (int i = 0; i < 2; i++) {
@@ -141,7 +141,7 @@ static void judge_table(const dva_problem *p, int i, double max_deg,
 static void test_tables_8_10_paper_convention(void **state)
 {
     (void)state;
-    dva_problem *p = tu_load_problem(PHYSICAL);
+    dva_problem *p = tu_load_problem_eb(PHYSICAL);
     set_method(p, "gebai2016");
     const double se = se_hand();
     for (size_t c = 0; c < N_CASES; c++) {
@@ -176,7 +176,7 @@ static void test_tables_8_10_paper_convention(void **state)
 static void test_fully_reversed(void **state)
 {
     (void)state;
-    dva_problem *p = tu_load_problem(PHYSICAL);
+    dva_problem *p = tu_load_problem_eb(PHYSICAL);
     set_method(p, "fully-reversed");
     const double se = se_hand();
     for (size_t c = 0; c < N_CASES; c++) {
@@ -210,7 +210,7 @@ static void test_fully_reversed(void **state)
 static void test_life_basquin(void **state)
 {
     (void)state;
-    dva_problem *p = tu_load_problem(PHYSICAL);
+    dva_problem *p = tu_load_problem_eb(PHYSICAL);
     set_method(p, "fully-reversed");
     dva_pendulum pd;
     dva_absorber_pendulum(&p->abs[0], p->mat, &pd);
@@ -262,7 +262,7 @@ static double fatigue_fraction_hand(double sut)
 static void test_life_mean_stress(void **state)
 {
     (void)state;
-    dva_problem *p = tu_load_problem(PHYSICAL);
+    dva_problem *p = tu_load_problem_eb(PHYSICAL);
     set_method(p, "gebai2016");
     dva_pendulum pd;
     dva_absorber_pendulum(&p->abs[0], p->mat, &pd);
@@ -354,7 +354,7 @@ static void test_life_without_sn_line(void **state)
 static void test_life_dominant_frequency(void **state)
 {
     (void)state;
-    dva_problem *p = tu_load_problem(PHYSICAL);
+    dva_problem *p = tu_load_problem_eb(PHYSICAL);
     assert_int_equal(p->n_exc, 4);
     /* the mode-1 harmonics small, the mode-2 ones large */
     for (int i = 0; i < p->n_exc; i++)
@@ -428,7 +428,7 @@ static int beam_mode_warnings(const dva_absorber_result *r)
 static void test_beam_mode_warning(void **state)
 {
     (void)state;
-    dva_problem *p = tu_load_problem(PHYSICAL);
+    dva_problem *p = tu_load_problem_eb(PHYSICAL);
     dva_pendulum pd;
     dva_absorber_pendulum(&p->abs[0], p->mat, &pd);
     double fb = beam_mode_hz(0, BEAM_L[0]);
@@ -494,7 +494,7 @@ static void test_start_up_figures(void **state)
     assert_true(isnan(a->abs[0].transient_yield_sf));
     free(a);
     free(p);
-    p = tu_load_problem(PHYSICAL);
+    p = tu_load_problem_eb(PHYSICAL);
     a = tu_analyse(p);
     for (int i = 0; i < p->n_abs; i++) {
         const dva_absorber_result *r = &a->abs[i];
@@ -560,7 +560,7 @@ static int warnings_with(const dva_absorber_result *r, const char *what)
 static void test_beam_as_built(void **state)
 {
     (void)state;
-    dva_problem *p = tu_load_problem(PHYSICAL);
+    dva_problem *p = tu_load_problem_eb(PHYSICAL);
     dva_analysis *a = tu_analyse(p);
     const dva_absorber_result *r1 = &a->abs[0], *r2 = &a->abs[1];
     assert_true(r1->linearity_error_pct > 15 && r1->linearity_error_pct < 30);

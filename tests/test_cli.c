@@ -555,7 +555,12 @@ static void test_analyze_json(void **state)
     tu_assert_rel(num(json_array_get(abs, 0), "arm_m"), 0.0776, 1e-15, "absorber1 arm");
     json_decref(doc);
 
-    assert_status(run("phys", "analyze", PHYS, "--json", NULL), 0, "phys");
+    /* the closed form, whose Dunkerley figure uses the reported beam mode
+     * (under "fe" that is the FE second mode, not eq. 22's) */
+    assert_status(run("phys", "analyze", PHYS, "--json", "--set",
+                      "absorbers.absorber1.stiffness_model=euler-bernoulli",
+                      "--set", "absorbers.absorber2.stiffness_model=euler-bernoulli",
+                      NULL), 0, "phys");
     doc = json_output("phys");
     check_joints(doc);
     abs = get(doc, "absorbers");
@@ -1025,14 +1030,17 @@ static void test_tune_success(void **state)
      * the target, so w = 4 m a^3 omega^2 / (E t^3); absorber2 (6.75 Hz)
      * goes to the nearest arm mode, mode 2 */
     assert_status(run("tune-w", "tune", PHYS, "--absorber", "absorber2", "--vary",
-                      "beam.width", "-o", out2, NULL), 0, "tune-w");
+                      "beam.width", "--set",
+                      "absorbers.absorber2.stiffness_model=euler-bernoulli", "-o",
+                      out2, NULL), 0, "tune-w");
     double w = tuned_value("tune-w", "absorber2", "beam.width");
     assert_status(run("tune-w-an0", "analyze", PHYS, "--json", NULL), 0, "tune-w-an0");
     doc = json_output("tune-w-an0");
     double f2 = json_number_value(json_array_get(
         get(get(doc, "natural_frequencies_hz"), "arm"), 1));
     json_decref(doc);
-    p = tu_load_problem(PHYS);
+    p = load_with(PHYS, "absorbers.absorber2.stiffness_model", "euler-bernoulli",
+                  NULL);
     ab = &p->abs[dva_problem_absorber(p, "absorber2")];
     assert_string_equal(ab->stiffness_model->name, "euler-bernoulli");
     const dva_material *tip = &p->mat[ab->tip_material], *beam = &p->mat[ab->beam_material];

@@ -1009,7 +1009,7 @@ static void check_beam_base(const dva_problem *p)
     assert_true(a->use_beta);
     assert_close(a->beta, 0.0002, 1e-18);
     assert_non_null(a->stiffness_model);
-    assert_string_equal(a->stiffness_model->name, "euler-bernoulli");
+    assert_string_equal(a->stiffness_model->name, "fe"); /* the default */
     /* block mass = density x volume */
     assert_close(dva_absorber_tip_mass(a, p->mat), 8900.0 * 0.0224 * 0.023 * 0.023,
                  1e-12);

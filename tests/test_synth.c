@@ -85,7 +85,7 @@ static void stress_factor_inverts_basquin(void **state)
 static void physical_dual_rainflow_life(void **state)
 {
     (void)state;
-    dva_problem *p = tu_load_problem(PHYSICAL);
+    dva_problem *p = tu_load_problem_eb(PHYSICAL);
     dva_analysis *tone = tu_analyse(p);
     strcpy(p->fatigue_method, "rainflow");
     dva_analysis *rf = tu_analyse(p);

@@ -52,7 +52,8 @@ static fixture *load(const char *path)
     fixture *f = calloc(1, sizeof *f);
     dva_ctx ctx;
     dva_ctx_init(&ctx);
-    f->p = tu_load_problem(path);
+    /* the physical dual's figures are the closed form's (3EI/a^3) */
+    f->p = tu_load_problem_eb(path);
     f->sys = tu_problem_system(f->p);
     f->ev = tu_make_eval(f->sys);
     assert_int_equal(dva_eval_run(f->ev, &f->ss, &ctx), DVA_OK);

@@ -78,6 +78,17 @@ dva_problem *tu_load_problem(const char *path)
     return p;
 }
 
+dva_problem *tu_load_problem_eb(const char *path)
+{
+    dva_problem *p = tu_load_problem(path);
+    const dva_strength_stiffness_model *eb = NULL;
+    assert_int_equal(dva_strength_stiffness_find("euler-bernoulli", &eb), 0);
+    for (int i = 0; i < p->n_abs; i++)
+        if (p->abs[i].form == DVA_ABSORBER_BEAM)
+            p->abs[i].stiffness_model = eb;
+    return p;
+}
+
 dva_problem *tu_parse_problem(const char *text, const char *name)
 {
     dva_problem *p = malloc(sizeof *p);

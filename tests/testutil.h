@@ -49,6 +49,11 @@ void tu_assert_rel(double got, double want, double rel, const char *what);
 
 /* A problem file loaded (dva_problem_load). */
 dva_problem *tu_load_problem(const char *path);
+/* tu_load_problem with every beam-form absorber on stiffness_model
+ * "euler-bernoulli" (3EI/a^3 on a point mass): the closed form that tests
+ * of the physical problems written before "fe" became the default (issue
+ * 10) check against. */
+dva_problem *tu_load_problem_eb(const char *path);
 /* Problem text parsed as if read from a file called name. */
 dva_problem *tu_parse_problem(const char *text, const char *name);
 /* The problem's system (dva_problem_system). */

@@ -24,6 +24,10 @@
  * tremor assumed present whenever it is worn. */
 #define DVA_DEFAULT_DESIGN_LIFE_HOURS 20000.0
 #define DVA_PATH_MAX 1024
+/* stiffness_model of a beam-form absorber when absent: the FE beam and
+ * block as built (beam.h); "euler-bernoulli" and "gebai2016" are the
+ * closed forms. */
+#define DVA_DEFAULT_STIFFNESS_MODEL "fe"
 
 /* One harmonic joint moment. mode > 0 means "the mode-th natural frequency
  * of the arm alone"; otherwise freq_hz is used. */
