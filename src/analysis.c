@@ -449,7 +449,7 @@ dva_status dva_analysis_run(const dva_problem *p, dva_analysis *out,
                                             out->arm_modes, ctx)))
         return st;
     if ((st = dva_gravity_assemble(&s->arm, &s->device, s->pend, s->n_abs,
-                                   NULL, M, K, C, ctx))
+                                   NULL, NULL, M, K, C, ctx))
         || (st = dva_model_natural_frequencies(M, K, nd, out->ctl_hz,
                                             out->ctl_modes, ctx)))
         return st;

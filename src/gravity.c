@@ -141,12 +141,12 @@ dva_status dva_gravity_rest_angles(const dva_arm *arm, const dva_pendulum *pend,
 
 dva_status dva_gravity_assemble(const dva_arm *arm, const dva_device *dev,
                                 const dva_pendulum *pend, int n_abs,
-                                double *rest, double *M, double *K, double *C,
-                                dva_ctx *ctx)
+                                dva_gravity_solver *s, double *rest, double *M,
+                                double *K, double *C, dva_ctx *ctx)
 {
     double own[DVA_MAX_ABSORBERS];
     double *r = rest ? rest : own;
-    dva_status st = dva_gravity_rest_angles(arm, pend, n_abs, NULL, r, ctx);
+    dva_status st = dva_gravity_rest_angles(arm, pend, n_abs, s, r, ctx);
     if (!st)
         dva_model_assemble_at(arm, dev, pend, r, n_abs, M, K, C);
     return st;

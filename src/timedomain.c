@@ -65,6 +65,7 @@ struct dva_timedomain {
     double complex phi[TD_MAX_STATE][DVA_MAX_DOF];
     int red[TD_MAX_STATE], partner[TD_MAX_STATE]; /* reduced mode -> modes */
     int warm; /* the last modes are all underdamped pairs: a warm start */
+    dva_gravity_solver *grav; /* the absorbers' sag under gravity */
     int n_piece;
     piece pc[2];
     double steady[DVA_MAX_DOF], tau;
@@ -89,11 +90,13 @@ dva_timedomain *dva_timedomain_create(int n, dva_ctx *ctx)
         td->eval = gsl_vector_complex_alloc(td->N);
         td->evec = gsl_matrix_complex_alloc(td->N, td->N);
         td->ews = gsl_eigen_nonsymmv_alloc(td->N);
+        td->grav = dva_gravity_solver_alloc();
         /* balance: the blocks of the state matrix differ by w^2 ~ 1e4 */
         if (td->ews)
             gsl_eigen_nonsymmv_params(1, td->ews);
     }
-    if (!td || !td->S || !td->L || !td->x || !td->eval || !td->evec || !td->ews) {
+    if (!td || !td->S || !td->L || !td->x || !td->eval || !td->evec || !td->ews
+        || !td->grav) {
         dva_timedomain_destroy(td);
         dva_fail(ctx, DVA_ENOMEM, "out of memory");
         return NULL;
@@ -111,6 +114,7 @@ void dva_timedomain_destroy(dva_timedomain *td)
     gsl_vector_complex_free(td->eval);
     gsl_matrix_complex_free(td->evec);
     gsl_eigen_nonsymmv_free(td->ews);
+    dva_gravity_solver_free(td->grav);
     free(td);
 }
 
@@ -924,7 +928,8 @@ dva_status dva_timedomain_absorber_peaks(dva_timedomain *td,
     if (sys->n_abs < 1)
         return DVA_OK;
     dva_status st = dva_gravity_assemble(&sys->arm, &sys->device, sys->pend,
-                                         sys->n_abs, NULL, M, K, C, ctx);
+                                         sys->n_abs, td->grav, NULL, M, K, C,
+                                         ctx);
     if (st)
         return st;
     dva_td_linear s = {nd, M, K, C, &sys->exc, n, 0.0, NULL, NULL};
@@ -1218,7 +1223,7 @@ dva_status dva_timedomain_simulate(const dva_system *sys,
                 : run_system(&arm, o, out->dt, out->n_t, out->q0, ctx);
     if (!st)
         st = dva_gravity_assemble(&sys->arm, &sys->device, sys->pend,
-                                  sys->n_abs, NULL, M, K, C, ctx);
+                                  sys->n_abs, NULL, NULL, M, K, C, ctx);
     dva_td_linear ctl = {nd, M, K, C, &sys->exc, n, o->ramp_s, NULL, NULL};
     if (!st)
         st = random ? run_random(&ctl, o, &l, out->dt, out->n_t, out->q, ctx)

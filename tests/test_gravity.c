@@ -44,7 +44,7 @@ static double pendulum_hz(const dva_arm *arm, const dva_pendulum *p,
     double M[4], K[4], C[4], f[2];
     dva_ctx ctx;
     dva_ctx_init(&ctx);
-    if (dva_gravity_assemble(arm, NULL, p, 1, rest, M, K, C, &ctx)
+    if (dva_gravity_assemble(arm, NULL, p, 1, NULL, rest, M, K, C, &ctx)
         || dva_model_natural_frequencies(M, K, 2, f, NULL, &ctx))
         fail_msg("%s", dva_ctx_message(&ctx));
     return f[0];
@@ -263,7 +263,7 @@ static void test_chain_against_energy(void **state)
     double M[25], K[25], C[25];
     dva_ctx ctx;
     dva_ctx_init(&ctx);
-    assert_int_equal(dva_gravity_assemble(&c->arm, &c->dev, c->pend, 2,
+    assert_int_equal(dva_gravity_assemble(&c->arm, &c->dev, c->pend, 2, NULL,
                                           c->rest, M, K, C, &ctx), DVA_OK);
     assert_true(c->rest[0] != 0 && c->rest[1] != 0);
     double h = 1e-4, q[5] = {0};

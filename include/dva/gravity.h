@@ -71,15 +71,15 @@ dva_status dva_gravity_rest_angles(const struct dva_arm *arm,
                                    dva_ctx *ctx);
 
 /* dva_model_assemble_at about the static deflections under arm->gravity
- * (dva_model_assemble without it), found with a temporary solver; rest
- * (n_abs entries, may be NULL) receives them. Errors as
- * dva_gravity_rest_angles. */
+ * (dva_model_assemble without it), found with solver s (NULL: a temporary
+ * one; no heap allocation when given); rest (n_abs entries, may be NULL)
+ * receives them. Errors as dva_gravity_rest_angles. */
 struct dva_device;
 dva_status dva_gravity_assemble(const struct dva_arm *arm,
                                 const struct dva_device *dev,
                                 const struct dva_pendulum *pend, int n_abs,
-                                double *rest, double *M, double *K, double *C,
-                                dva_ctx *ctx);
+                                dva_gravity_solver *s, double *rest, double *M,
+                                double *K, double *C, dva_ctx *ctx);
 
 /* 1 when g is present with g > 0 (anything else leaves the model as it
  * was). */
