@@ -416,6 +416,35 @@ static void test_vertical_mean_stress(void **state)
     }
 }
 
+/* Under gravity the evaluator finds the sags on every run with its own
+ * solver: nothing allocated per run (the optimiser's loop), and the
+ * response holds the sags the analysis reports. */
+static void test_evaluator_no_allocation(void **state)
+{
+    (void)state;
+    dva_problem *p = tu_load_problem(VERTICAL);
+    dva_system *s = tu_problem_system(p);
+    dva_eval *ev = tu_make_eval(s);
+    dva_response *r = malloc(sizeof *r);
+    assert_non_null(r);
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    assert_int_equal(dva_eval_run(ev, r, &ctx), DVA_OK);
+    dva_eval_system(ev)->pend[0].stiffness *= 1.1;
+    long before = tu_allocations();
+    assert_int_equal(dva_eval_run(ev, r, &ctx), DVA_OK);
+    assert_true(tu_allocations() == before);
+    /* a stiffer beam sags less */
+    dva_analysis *a = tu_analyse(p);
+    assert_true(fabs(r->static_angle[0]) < fabs(a->abs[0].static_angle));
+    assert_true(r->static_angle[1] == a->abs[1].static_angle);
+    dva_analysis_destroy(a);
+    free(r);
+    dva_eval_destroy(ev);
+    free(s);
+    dva_problem_destroy(p);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -425,6 +454,7 @@ int main(void)
         cmocka_unit_test(test_chain_against_energy),
         cmocka_unit_test(test_absent_is_unchanged),
         cmocka_unit_test(test_vertical_mean_stress),
+        cmocka_unit_test(test_evaluator_no_allocation),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
