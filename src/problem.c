@@ -739,6 +739,25 @@ static dva_status parse_device(parser *P, const node *g)
     return st;
 }
 
+/* gravity = { direction_deg; g; } (gravity.h): the model's plane vertical,
+ * gravity along direction_deg in it; absent, the horizontal plane. */
+static dva_status parse_gravity(parser *P, const node *g)
+{
+    static const range R_DIRECTION = {-180, 180, 0, 0};
+    dva_gravity *gr = &P->p->arm.gravity;
+    double deg = 0;
+    int has_g = 0;
+    dva_status st = check_keys(P, g, "gravity", NULL);
+    if (!st) st = get_num(P, g, "gravity", "direction_deg", R_DIRECTION, &deg,
+                          NULL);
+    if (!st) st = get_num(P, g, "gravity", "g", R_NONNEG, &gr->g, &has_g);
+    if (!has_g)
+        gr->g = DVA_GRAVITY_DEFAULT_G;
+    gr->direction = deg * M_PI / 180.0;
+    gr->present = st == DVA_OK;
+    return st;
+}
+
 /* ---- materials and fatigue --------------------------------------------- */
 
 static dva_status parse_surface(parser *P, const node *g, const char *path,
@@ -1052,8 +1071,8 @@ static dva_status parse_beam_form(parser *P, const node *g, const char *path,
                           &has_model);
     if (st)
         return st;
-    if (!has_model)
-        strcpy(model, "euler-bernoulli");
+    if (!has_model) /* the beam as built (issue 10 sec. 1) */
+        strcpy(model, DVA_DEFAULT_STIFFNESS_MODEL);
     if (dva_strength_stiffness_find(model, &a->stiffness_model)) {
         char names[256], what[300];
         dva_strength_stiffness_names(names, sizeof names);
@@ -1385,7 +1404,7 @@ static dva_status check_topology(parser *P, const node *root)
 static dva_status parse_root(parser *P, const node *root)
 {
     dva_problem *p = P->p;
-    node *arm, *exc, *rnd, *dev, *abs, *mats, *fat, *opt, *par;
+    node *arm, *exc, *rnd, *dev, *abs, *mats, *fat, *opt, *par, *grav;
     int has;
     dva_status st = check_keys(P, root, "", NULL);
     if (!st) st = get_str(P, root, "", "name", p->name, sizeof p->name, NULL);
@@ -1410,6 +1429,9 @@ static dva_status parse_root(parser *P, const node *root)
     if (!st) st = get_node(P, root, "", "device", CONFIG_TYPE_GROUP,
                            "a group { ... }", &dev, 0);
     if (!st && dev) st = parse_device(P, dev);
+    if (!st) st = get_node(P, root, "", "gravity", CONFIG_TYPE_GROUP,
+                           "a group { ... }", &grav, 0);
+    if (!st && grav) st = parse_gravity(P, grav);
     if (!st) st = get_node(P, root, "", "materials", CONFIG_TYPE_LIST,
                            "a list ( { ... }, ... ) of materials", &mats, 0);
     if (!st && mats) st = parse_list(P, mats, "materials", 0,

@@ -194,6 +194,16 @@ static const dva_key keys[] = {
     {"device", "mass", DVA_KEY_REAL, "kg", NULL, REQ | POS, 0, INF, "", NULL,
      NULL, "its mass"},
 
+    /* gravity */
+    {"", "gravity", DVA_KEY_GROUP, "", NULL, 0, 0, 0, "", NULL, NULL,
+     "the model's plane vertical, with gravity in it (absent: the paper's "
+     "horizontal plane)"},
+    {"gravity", "direction_deg", DVA_KEY_REAL, "deg", NULL, REQ | NONNEG,
+     -180, 180, "", NULL, NULL,
+     "gravity's direction, measured like the absolute segment angles"},
+    {"gravity", "g", DVA_KEY_REAL, "m/s^2", "9.81", NONNEG, 0, INF, "", NULL,
+     NULL, "gravity's acceleration"},
+
     /* absorbers[] */
     {"", "absorbers", DVA_KEY_LIST, "", NULL, NONNEG, 0, DVA_MAX_ABSORBERS,
      "", NULL, NULL,
@@ -221,10 +231,11 @@ static const dva_key keys[] = {
      "damping as c = beta k of the beam's stiffness at the block"},
     {"absorbers[]", "damping", DVA_KEY_REAL, "N m s/rad", NULL, NONNEG, 0, INF,
      "exactly one of damping and beta", NULL, "beam", "damping c"},
-    {"absorbers[]", "stiffness_model", DVA_KEY_CHOICE, "", "euler-bernoulli",
+    {"absorbers[]", "stiffness_model", DVA_KEY_CHOICE, "", "fe",
      0, 0, 0, "", stiffness_models, "beam",
-     "the beam's stiffness: euler-bernoulli (3EI/a^3 at the block), "
-     "gebai2016 (eq. 23) or fe (finite elements with the block rigid)"},
+     "the beam's stiffness: fe (finite elements, the beam's mass and the "
+     "block rigid), euler-bernoulli (3EI/a^3 at the block) or gebai2016 "
+     "(eq. 23)"},
     {"absorbers[]", "clearance_m", DVA_KEY_REAL, "m", NULL, POS, 0, INF, "",
      NULL, "beam",
      "room for the block to swing: a warning (and a constraint) beyond it"},
