@@ -3,3 +3,7 @@ bench_exe = executable('dva_bench', 'bench.c',
   c_args : ['-DDVA_SOURCE_ROOT="' + meson.project_source_root() + '"'])
 benchmark('dva_bench', bench_exe, workdir : meson.project_source_root(),
   timeout : 600, verbose : true)
+
+# the elastica table's generator (src/elastica_table.h; see its comment)
+executable('dva_elastica_table', 'elastica_table.c',
+  dependencies : libdva_dep)

@@ -1,4 +1,5 @@
 #include "dva/beam.h"
+#include "elastica_table.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -17,12 +18,28 @@ typedef struct {
     int strayed; /* theta left [-pi/4, 3pi/4]: not the physical branch */
 } elastica_par;
 
+/* A symmetric matrix of half-bandwidth 3 over every node's (w, theta),
+ * the clamp's first, by diagonals: b[k][j] = G(j, j - k), k = 0..3 (zero
+ * off the matrix). Hermite elements couple neighbouring nodes only, and the rigid
+ * block is condensed onto one node, so K and M are of this form. */
+typedef struct {
+    double b[4][MAX_DOF];
+} band;
+
+/* An LDL^T factorisation of a band over the free DOFs (j >= 2):
+ * l[j][k] = L(j, j - k) for k = 1..3 (zero into the clamp), d[j] the
+ * pivots and dinv their inverses; rows n .. n + 2 zero (for solve). */
+typedef struct {
+    double l[MAX_DOF + 3][4], d[MAX_DOF], dinv[MAX_DOF];
+} ldlt;
+
 struct dva_beam_workspace {
     int n_flex, n_over;
-    /* full matrices over every node's (w, theta), clamp included, and the
-     * free DOFs' for the eigensolver (overwritten by it), each sized for
-     * this mesh: n_full^2 */
-    double *K, *M, *A, *B, *V;
+    band K, M;
+    ldlt k0, shifted; /* of K, and of K - sigma M */
+    /* the dense route's free-DOF matrices (overwritten by gensymmv), each
+     * sized for this mesh: nfree^2 */
+    double *A, *B, *V;
     double eval[2 * MAX_DOF]; /* eigenvalues, then the scaling D */
     /* one gensymmv workspace per free-DOF count: without and with overhang */
     gsl_eigen_gensymmv_workspace *eig[2];
@@ -41,8 +58,6 @@ void dva_beam_free(dva_beam_workspace *ws)
         return;
     gsl_eigen_gensymmv_free(ws->eig[0]);
     gsl_eigen_gensymmv_free(ws->eig[1]);
-    free(ws->K);
-    free(ws->M);
     free(ws->A);
     free(ws->B);
     free(ws->V);
@@ -67,9 +82,7 @@ dva_beam_workspace *dva_beam_alloc(int elements, int overhang)
         return NULL;
     ws->n_flex = elements;
     ws->n_over = overhang;
-    size_t n = 2 * (size_t)(elements + overhang + 1), nn = n * n;
-    ws->K = malloc(nn * sizeof(double));
-    ws->M = malloc(nn * sizeof(double));
+    size_t n = 2 * (size_t)(elements + overhang), nn = n * n;
     ws->A = malloc(nn * sizeof(double));
     ws->B = malloc(nn * sizeof(double));
     ws->V = malloc(nn * sizeof(double));
@@ -84,8 +97,8 @@ dva_beam_workspace *dva_beam_alloc(int elements, int overhang)
                                                 1e-3, 1e-12, 1e-12);
     ws->inner = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
     ws->outer = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
-    if (!ws->K || !ws->M || !ws->A || !ws->B || !ws->V || !ws->eig[0]
-        || !ws->eig[1] || !ws->ode || !ws->ode_var || !ws->inner || !ws->outer) {
+    if (!ws->A || !ws->B || !ws->V || !ws->eig[0] || !ws->eig[1] || !ws->ode
+        || !ws->ode_var || !ws->inner || !ws->outer) {
         dva_beam_free(ws);
         return NULL;
     }
@@ -116,26 +129,31 @@ static void element(double EI, double rhoA, double h, double ke[16],
     }
 }
 
-/* Add T^T e T to the full matrix G (leading dimension ld), where T maps the
- * global DOFs dof[0..3] to the element's: local = T global. */
-static void scatter(double *G, int ld, const double e[16], const double T[16],
-                    const int dof[4])
+/* Add T^T e T (T NULL: e) to G over the DOFs of nodes a and a + 1, where
+ * T maps them to the element's: local = T global. */
+static void scatter(band *G, int a, const double e[16], const double *T)
 {
-    double et[16];
-    for (int i = 0; i < 4; i++)
-        for (int j = 0; j < 4; j++) {
-            double s = 0;
-            for (int k = 0; k < 4; k++)
-                s += e[4 * i + k] * T[4 * k + j];
-            et[4 * i + j] = s;
-        }
-    for (int i = 0; i < 4; i++)
-        for (int j = 0; j < 4; j++) {
-            double s = 0;
-            for (int k = 0; k < 4; k++)
-                s += T[4 * k + i] * et[4 * k + j];
-            G[dof[i] * ld + dof[j]] += s;
-        }
+    double et[16], g[16];
+    if (T) {
+        for (int i = 0; i < 4; i++)
+            for (int j = 0; j < 4; j++) {
+                double s = 0;
+                for (int k = 0; k < 4; k++)
+                    s += e[4 * i + k] * T[4 * k + j];
+                et[4 * i + j] = s;
+            }
+        for (int i = 0; i < 4; i++)
+            for (int j = 0; j < 4; j++) {
+                double s = 0;
+                for (int k = 0; k < 4; k++)
+                    s += T[4 * k + i] * et[4 * k + j];
+                g[4 * i + j] = s;
+            }
+        e = g;
+    }
+    for (int p = 0; p < 4; p++)
+        for (int q = 0; q <= p; q++)
+            G->b[p - q][2 * a + p] += e[4 * p + q];
 }
 
 /* The mesh's elements and the rigid block assembled into ws->K, ws->M (node
@@ -145,17 +163,17 @@ static int assemble(dva_beam_workspace *ws, const dva_beam_spec *sp,
                     double x1, double lr, double over, double *xs)
 {
     int nf = ws->n_flex, no = over > 0 ? ws->n_over : 0;
-    int nodes = nf + 1 + no, ld = 2 * nodes;
+    int nodes = nf + 1 + no;
     double EI = sp->E * sp->width * pow(sp->thickness, 3) / 12.0;
     double rhoA = sp->density * sp->width * sp->thickness, ke[16], me[16];
-    memset(ws->K, 0, sizeof(double) * ld * ld);
-    memset(ws->M, 0, sizeof(double) * ld * ld);
-    const double I4[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+    for (int k = 0; k < 4; k++) {
+        memset(ws->K.b[k], 0, sizeof(double) * 2 * nodes);
+        memset(ws->M.b[k], 0, sizeof(double) * 2 * nodes);
+    }
     element(EI, rhoA, x1 / nf, ke, me);
     for (int e = 0; e < nf; e++) {
-        int dof[4] = {2 * e, 2 * e + 1, 2 * e + 2, 2 * e + 3};
-        scatter(ws->K, ld, ke, I4, dof);
-        scatter(ws->M, ld, me, I4, dof);
+        scatter(&ws->K, e, ke, NULL);
+        scatter(&ws->M, e, me, NULL);
     }
     for (int i = 0; i <= nf; i++)
         xs[i] = x1 * i / nf;
@@ -164,147 +182,355 @@ static int assemble(dva_beam_workspace *ws, const dva_beam_spec *sp,
     double d = sp->mass_position - x1, mb = sp->block_mass, e2 = sp->block_offset;
     double m = mb + rhoA * lr, S = mb * d + rhoA * lr * lr / 2;
     double J = sp->block_inertia + mb * (d * d + e2 * e2) + rhoA * lr * lr * lr / 3;
-    int r = 2 * nf;
-    ws->M[r * ld + r] += m;
-    ws->M[r * ld + r + 1] += S;
-    ws->M[(r + 1) * ld + r] += S;
-    ws->M[(r + 1) * ld + r + 1] += J;
+    ws->M.b[0][2 * nf] += m;
+    ws->M.b[1][2 * nf + 1] += S;
+    ws->M.b[0][2 * nf + 1] += J;
     if (no == 0)
         return nodes;
     /* overhang: its first node is the block's far face, w = w_r + lr theta_r */
     element(EI, rhoA, over / no, ke, me);
+    const double T[16] = {1, lr, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
     for (int e = 0; e < no; e++) {
-        int a = e == 0 ? nf : nf + e, b = nf + e + 1;
-        int dof[4] = {2 * a, 2 * a + 1, 2 * b, 2 * b + 1};
-        double T[16];
-        memcpy(T, I4, sizeof T);
-        if (e == 0)
-            T[1] = lr;
-        scatter(ws->K, ld, ke, T, dof);
-        scatter(ws->M, ld, me, T, dof);
+        scatter(&ws->K, nf + e, ke, e == 0 ? T : NULL);
+        scatter(&ws->M, nf + e, me, e == 0 ? T : NULL);
         xs[nf + e + 1] = x1 + lr + over * (e + 1) / no;
     }
     return nodes;
 }
 
-/* v^T G u over the full DOFs (leading dimension ld). */
-static double quad(const double *G, int ld, const double *v, const double *u)
+/* y = G u over n DOFs. */
+static void bmul(const band *G, int n, const double *u, double *y)
+{
+    const double *b0 = G->b[0], *b1 = G->b[1], *b2 = G->b[2], *b3 = G->b[3];
+    for (int j = 0; j < n; j++)
+        y[j] = b0[j] * u[j];
+    for (int j = 1; j < n; j++)
+        y[j] += b1[j] * u[j - 1];
+    for (int j = 2; j < n; j++)
+        y[j] += b2[j] * u[j - 2];
+    for (int j = 3; j < n; j++)
+        y[j] += b3[j] * u[j - 3];
+    for (int j = 0; j + 1 < n; j++)
+        y[j] += b1[j + 1] * u[j + 1];
+    for (int j = 0; j + 2 < n; j++)
+        y[j] += b2[j + 2] * u[j + 2];
+    for (int j = 0; j + 3 < n; j++)
+        y[j] += b3[j + 3] * u[j + 3];
+}
+
+static double dot(const double *a, const double *b, int n)
 {
     double s = 0;
-    for (int i = 0; i < ld; i++) {
-        double gi = 0;
-        for (int j = 0; j < ld; j++)
-            gi += G[i * ld + j] * u[j];
-        s += v[i] * gi;
-    }
+    for (int i = 0; i < n; i++)
+        s += a[i] * b[i];
     return s;
 }
 
-/* Mode shapes from the eigenvectors (free DOFs) into out, the block's far
- * face inserted after its near face; the rigid-body figures and mode 1's
- * participations from the full mass matrix. */
-static void shapes(dva_beam_workspace *ws, int nodes, int nfree,
-                   const double *xs, double lr, dva_beam_modes *out)
+/* Mode shapes from the eigenvectors phi[k] (every node's DOFs, the clamp's
+ * zero; Mphi[k] = M phi[k]) into out, the block's far face inserted after
+ * its near face; the rigid-body figures and mode 1's participations from
+ * the mass matrix. */
+static void shapes(dva_beam_workspace *ws, int nodes, double phi[2][MAX_DOF],
+                   double Mphi[2][MAX_DOF], const double *xs, double lr,
+                   dva_beam_modes *out)
 {
-    int ld = 2 * nodes, nf = ws->n_flex;
-    double ru[MAX_DOF], rr[MAX_DOF], phi[MAX_DOF];
+    int n = 2 * nodes, nf = ws->n_flex;
+    double ru[MAX_DOF], rr[MAX_DOF], Mru[MAX_DOF], Mrr[MAX_DOF];
     for (int i = 0; i < nodes; i++) {
         ru[2 * i] = 1, ru[2 * i + 1] = 0;
         rr[2 * i] = xs[i], rr[2 * i + 1] = 1;
     }
-    out->mass_total = quad(ws->M, ld, ru, ru);
-    out->first_moment = quad(ws->M, ld, ru, rr);
-    out->inertia_clamp = quad(ws->M, ld, rr, rr);
+    bmul(&ws->M, n, ru, Mru);
+    bmul(&ws->M, n, rr, Mrr);
+    out->mass_total = dot(ru, Mru, n);
+    out->first_moment = dot(rr, Mru, n);
+    out->inertia_clamp = dot(rr, Mrr, n);
     for (int k = 0; k < 2; k++) {
-        phi[0] = phi[1] = 0;
-        for (int i = 0; i < nfree; i++)
-            phi[2 + i] = ws->V[i * nfree + k];
-        double mm = quad(ws->M, ld, phi, phi);
-        double sign = phi[2 * nf] < 0 ? -1 : 1, sc = sign / sqrt(mm);
+        double mm = dot(phi[k], Mphi[k], n);
+        double sign = phi[k][2 * nf] < 0 ? -1 : 1, sc = sign / sqrt(mm);
         int o = 0;
         for (int i = 0; i < nodes; i++) {
             out->x[o] = xs[i];
-            out->w[k][o] = sc * phi[2 * i];
-            out->slope[k][o++] = sc * phi[2 * i + 1];
+            out->w[k][o] = sc * phi[k][2 * i];
+            out->slope[k][o++] = sc * phi[k][2 * i + 1];
             if (i == nf) { /* the far face moves with the block */
                 out->x[o] = xs[i] + lr;
-                out->w[k][o] = sc * (phi[2 * i] + lr * phi[2 * i + 1]);
-                out->slope[k][o++] = sc * phi[2 * i + 1];
+                out->w[k][o] = sc * (phi[k][2 * i] + lr * phi[k][2 * i + 1]);
+                out->slope[k][o++] = sc * phi[k][2 * i + 1];
             }
         }
         if (k == 0) {
-            for (int i = 0; i < ld; i++)
-                phi[i] *= sc;
-            out->part_translation = quad(ws->M, ld, phi, ru);
-            out->part_rotation = quad(ws->M, ld, phi, rr);
+            out->part_translation = sc * dot(phi[0], Mru, n);
+            out->part_rotation = sc * dot(phi[0], Mrr, n);
         }
     }
     out->n_nodes = nodes + 1;
 }
 
-dva_status dva_beam_solve(dva_beam_workspace *ws, const dva_beam_spec *sp,
-                          dva_beam_modes *out, dva_ctx *ctx)
+/* The mesh of a spec: the block's near face x1, the beam under the block
+ * lr, the overhang's length (0: none). DVA_EINPUT with a message when the
+ * spec is not physical. */
+static dva_status mesh(const dva_beam_workspace *ws, const dva_beam_spec *sp,
+                       double *x1, double *lr, double *over, dva_ctx *ctx)
 {
     double half = sp->block_length / 2, L = sp->length;
-    double x1 = sp->mass_position - half;
-    double over = L - (sp->mass_position + half);
+    *x1 = sp->mass_position - half;
+    *over = L - (sp->mass_position + half);
     /* a block running past the free end overhangs it: the beam under it is
      * only the rest of the beam */
-    double lr = fmin(sp->block_length, L - x1);
+    *lr = fmin(sp->block_length, L - *x1);
     if (!(sp->E > 0 && sp->density >= 0 && L > 0 && sp->width > 0
           && sp->thickness > 0 && sp->block_mass >= 0 && sp->block_length >= 0
           && sp->block_inertia >= 0 && sp->block_offset >= 0))
         return dva_fail(ctx, DVA_EINPUT, "beam: expected positive E, length, "
                         "width and thickness and non-negative density and "
                         "block figures");
-    if (!(x1 > 1e-9 * L && x1 <= L))
+    if (!(*x1 > 1e-9 * L && *x1 <= L))
         return dva_fail(ctx, DVA_EINPUT, "beam: expected the block on the beam "
                         "and clear of the clamp (its near face in (0, %.6g] m), "
-                        "found %.6g m", L, x1);
+                        "found %.6g m", L, *x1);
     /* a stub under a quarter element moves with the block: as tiny
      * elements it would make K too ill-conditioned for Cholesky */
-    if (over < x1 / ws->n_flex / 4) {
-        lr = L - x1;
-        over = 0;
+    if (*over < *x1 / ws->n_flex / 4) {
+        *lr = L - *x1;
+        *over = 0;
     }
-    double xs[DVA_BEAM_MAX_NODES];
-    int nodes = assemble(ws, sp, x1, lr, over, xs), ld = 2 * nodes;
-    int nfree = ld - 2;
-    /* M x = mu K x with mu = 1/omega^2: the lowest modes become the largest
-     * eigenvalues, which the solver gets to full relative precision (the
-     * other way round their error is eps omega_max^2); Jacobi-scaled by
-     * D = diag(K)^-1/2 for a well-conditioned Cholesky factor of K. */
+    return DVA_OK;
+}
+
+/* The dense route: M x = mu K x with mu = 1/omega^2 by gensymmv, so that
+ * the lowest modes become the largest eigenvalues, which the solver gets to
+ * full relative precision (the other way round their error is eps
+ * omega_max^2); Jacobi-scaled by D = diag(K)^-1/2 for a well-conditioned
+ * Cholesky factor of K. lambda[k] = omega_k^2, phi[k] every node's DOFs. */
+static int dense_modes(dva_beam_workspace *ws, int nodes, int over,
+                       double lambda[2], double phi[2][MAX_DOF])
+{
+    int nfree = 2 * nodes - 2;
     double *D = ws->eval + MAX_DOF;
     for (int i = 0; i < nfree; i++)
-        D[i] = 1 / sqrt(ws->K[(i + 2) * ld + i + 2]);
+        D[i] = 1 / sqrt(ws->K.b[0][i + 2]);
+    memset(ws->A, 0, sizeof(double) * nfree * nfree);
+    memset(ws->B, 0, sizeof(double) * nfree * nfree);
     for (int i = 0; i < nfree; i++)
-        for (int j = 0; j < nfree; j++) {
-            ws->A[i * nfree + j] = D[i] * ws->M[(i + 2) * ld + j + 2] * D[j];
-            ws->B[i * nfree + j] = D[i] * ws->K[(i + 2) * ld + j + 2] * D[j];
+        for (int k = 0; k <= 3 && i - k >= 0; k++) {
+            int j = i - k;
+            ws->A[i * nfree + j] = ws->A[j * nfree + i]
+                = D[i] * ws->M.b[k][i + 2] * D[j];
+            ws->B[i * nfree + j] = ws->B[j * nfree + i]
+                = D[i] * ws->K.b[k][i + 2] * D[j];
         }
     gsl_matrix_view A = gsl_matrix_view_array(ws->A, nfree, nfree);
     gsl_matrix_view B = gsl_matrix_view_array(ws->B, nfree, nfree);
     gsl_matrix_view V = gsl_matrix_view_array(ws->V, nfree, nfree);
     gsl_vector_view ev = gsl_vector_view_array(ws->eval, nfree);
     int gs = gsl_eigen_gensymmv(&A.matrix, &B.matrix, &ev.vector, &V.matrix,
-                                ws->eig[over > 0]);
+                                ws->eig[over]);
     if (!gs)
         gs = gsl_eigen_gensymmv_sort(&ev.vector, &V.matrix,
                                      GSL_EIGEN_SORT_VAL_DESC);
     if (gs)
+        return gs;
+    for (int k = 0; k < 2; k++) {
+        lambda[k] = 1 / ws->eval[k];
+        phi[k][0] = phi[k][1] = 0;
+        for (int i = 0; i < nfree; i++)
+            phi[k][2 + i] = ws->V[i * nfree + k] * D[i];
+    }
+    return GSL_SUCCESS;
+}
+
+/* Banded LDL^T of K - sigma M over the free DOFs 2 .. n - 1 (the clamp
+ * eliminated; for sigma = 0 a Cholesky of K, accurate to rounding relative
+ * to each eigenvalue as the dense route's). Returns the number of negative
+ * pivots, by Sylvester's law of inertia the number of eigenvalues below
+ * sigma (the Sturm count; Wittrick & Williams 1971), or -1 at a zero
+ * pivot. */
+static int factor(const dva_beam_workspace *ws, int n, double sigma, ldlt *f)
+{
+    const band *K = &ws->K, *M = &ws->M;
+    double *d = f->d, *di = f->dinv;
+    int neg = 0;
+    /* the clamp's DOFs as zero inverse pivots: no multipliers into them */
+    memset(f->l, 0, sizeof f->l[0] * 2);
+    d[0] = d[1] = di[0] = di[1] = 0;
+    for (int j = 2; j < n; j++) {
+        double *l = f->l[j], a[4];
+        for (int k = 0; k < 4; k++)
+            a[k] = K->b[k][j] - sigma * M->b[k][j];
+        /* L(j, c) = (A(j, c) - sum_m L(j, m) d(m) L(c, m)) / d(c) over the
+         * columns m < c within the band, c = j - 3, j - 2, j - 1 */
+        l[3] = j >= 3 ? a[3] * di[j - 3] : 0;
+        double v3 = j >= 3 ? a[3] : 0;
+        double v2 = a[2] - l[3] * d[j - 3 + (j < 3)] * f->l[j - 2][1];
+        l[2] = v2 * di[j - 2];
+        double v1 = a[1] - l[2] * d[j - 2] * f->l[j - 1][1]
+                  - l[3] * d[j - 3 + (j < 3)] * f->l[j - 1][2];
+        l[1] = v1 * di[j - 1];
+        double dj = a[0] - l[3] * v3 - l[2] * v2 - l[1] * v1;
+        if (!(dj != 0 && isfinite(dj)))
+            return -1;
+        d[j] = dj;
+        di[j] = 1 / dj;
+        neg += dj < 0;
+    }
+    memset(f->l[n], 0, sizeof f->l[0] * 3);
+    return neg;
+}
+
+/* x = (K - sigma M)^-1 b from factor's L and D over n DOFs (the clamp's
+ * zero in x, and x[n .. n + 2] for the loop: x holds n + 3). */
+static void solve(const ldlt *f, int n, const double *b, double *x)
+{
+    double zb[MAX_DOF + 1], *z = zb + 1; /* z[-1] for j = 2 */
+    z[-1] = z[0] = z[1] = 0;
+    for (int j = 2; j < n; j++) {
+        const double *l = f->l[j];
+        z[j] = b[j] - l[1] * z[j - 1] - l[2] * z[j - 2] - l[3] * z[j - 3];
+    }
+    x[0] = x[1] = x[n] = x[n + 1] = x[n + 2] = 0;
+    for (int j = n - 1; j >= 2; j--)
+        x[j] = z[j] * f->dinv[j] - f->l[j + 1][1] * x[j + 1]
+             - f->l[j + 2][2] * x[j + 2] - f->l[j + 3][3] * x[j + 3];
+}
+
+/* One step of inverse iteration with f = K - sigma M factored: x
+ * (M-normalised, Mx = M x) becomes y = (K - sigma M)^-1 M x normalised.
+ * Returns y's Rayleigh quotient sigma + x^T M y / y^T M y (K y = sigma M y
+ * + M x: no difference of large numbers). */
+static double inverse_step(dva_beam_workspace *ws, int n, const ldlt *f,
+                           double sigma, double *x, double *Mx)
+{
+    double y[MAX_DOF + 3], My[MAX_DOF];
+    solve(f, n, Mx, y);
+    bmul(&ws->M, n, y, My);
+    double yMy = dot(y, My, n), rho = sigma + dot(y, Mx, n) / yMy;
+    double s = 1 / sqrt(yMy);
+    for (int i = 0; i < n; i++) {
+        x[i] = s * y[i];
+        Mx[i] = s * My[i];
+    }
+    return rho;
+}
+
+/* x (and Mx) made M-orthogonal to the M-unit q (Mq = M q). */
+static void deflate(int n, double *x, double *Mx, const double *q,
+                    const double *Mq)
+{
+    double c = dot(x, Mq, n);
+    for (int i = 0; i < n; i++) {
+        x[i] -= c * q[i];
+        Mx[i] -= c * Mq[i];
+    }
+}
+
+/* Rayleigh-quotient iteration from x at sigma (cubic: Parlett, The
+ * Symmetric Eigenvalue Problem, sec. 4.6) until the shift is within 1e-6
+ * of the quotient: the step at that shift leaves the vector good to
+ * rounding. The quotient of a shifted solve carries eps lambda_max /
+ * lambda of noise (1e-8 for a stiff short beam), so the caller takes the
+ * eigenvalue from a solve with K alone. 0, or -1 when it does not
+ * converge. */
+static int rqi(dva_beam_workspace *ws, int n, double sigma, double *x,
+               double *Mx)
+{
+    for (int it = 0; it < 8; it++) {
+        /* a shift on an eigenvalue to the last bit: step off it */
+        if (factor(ws, n, sigma, &ws->shifted) < 0
+            && factor(ws, n, sigma *= 1 + 1e-12, &ws->shifted) < 0)
+            return -1;
+        double rho = inverse_step(ws, n, &ws->shifted, sigma, x, Mx);
+        if (!isfinite(rho))
+            return -1;
+        if (fabs(rho - sigma) <= 1e-6 * fabs(rho))
+            return 0;
+        sigma = rho;
+    }
+    return -1;
+}
+
+/* The banded route: the two lowest eigenpairs of K x = lambda M x.
+ * Inverse iteration with K from the rigid translation (three steps: mode
+ * 1 then to about 1e-5, lambda_2 / lambda_1 being 39 or more) and
+ * rotation kept M-orthogonal to mode 1 (two), Rayleigh-quotient iteration
+ * for the vectors, a last step with K for the eigenvalues; then a Sturm
+ * count proves them the lowest two. GSL_SUCCESS, or a failure code (the
+ * caller then takes the dense route). */
+static int banded_modes(dva_beam_workspace *ws, int nodes, const double *xs,
+                        double lambda[2], double phi[2][MAX_DOF],
+                        double Mphi[2][MAX_DOF])
+{
+    int n = 2 * nodes;
+    if (factor(ws, n, 0, &ws->k0) != 0)
+        return GSL_ESING;
+    for (int k = 0; k < 2; k++) {
+        double *x = phi[k], *Mx = Mphi[k], s = 0;
+        for (int i = 0; i < nodes; i++) {
+            x[2 * i] = k ? xs[i] : 1; /* translation; rotation */
+            x[2 * i + 1] = k;
+        }
+        x[0] = x[1] = 0;
+        bmul(&ws->M, n, x, Mx);
+        for (int it = 0; it < 3 - k; it++) {
+            if (k)
+                deflate(n, x, Mx, phi[0], Mphi[0]);
+            s = inverse_step(ws, n, &ws->k0, 0, x, Mx);
+        }
+        if (k)
+            deflate(n, x, Mx, phi[0], Mphi[0]);
+        if (rqi(ws, n, s, x, Mx))
+            return GSL_EMAXITER;
+        if (k)
+            deflate(n, x, Mx, phi[0], Mphi[0]);
+        lambda[k] = inverse_step(ws, n, &ws->k0, 0, x, Mx);
+        if (!(lambda[k] > 0))
+            return GSL_EFAILED;
+    }
+    if (!(lambda[0] < lambda[1] * (1 - 1e-8))
+        || factor(ws, n, lambda[1] * (1 + 1e-8), &ws->shifted) != 2)
+        return GSL_EFAILED;
+    return GSL_SUCCESS;
+}
+
+static dva_status solve_with(dva_beam_workspace *ws, const dva_beam_spec *sp,
+                             int banded, dva_beam_modes *out, dva_ctx *ctx)
+{
+    double x1, lr, over, xs[DVA_BEAM_MAX_NODES], lambda[2];
+    double phi[2][MAX_DOF], Mphi[2][MAX_DOF];
+    dva_status st = mesh(ws, sp, &x1, &lr, &over, ctx);
+    if (st)
+        return st;
+    int nodes = assemble(ws, sp, x1, lr, over, xs);
+    int gs = banded ? banded_modes(ws, nodes, xs, lambda, phi, Mphi)
+                    : GSL_EFAILED;
+    if (gs) { /* the sure way */
+        gs = dense_modes(ws, nodes, over > 0, lambda, phi);
+        for (int k = 0; k < 2 && !gs; k++)
+            bmul(&ws->M, 2 * nodes, phi[k], Mphi[k]);
+    }
+    if (gs)
         return dva_fail(ctx, DVA_ECOMPUTE, "beam: eigensolver failed (%s)",
                         gsl_strerror(gs));
     for (int k = 0; k < 2; k++) {
-        if (!(ws->eval[k] > 0))
+        if (!(lambda[k] > 0 && isfinite(lambda[k])))
             return dva_fail(ctx, DVA_ECOMPUTE, "beam: eigenvalue %d is %g, "
-                            "expected positive", k + 1, ws->eval[k]);
-        out->freq_hz[k] = 1 / (2 * M_PI * sqrt(ws->eval[k]));
+                            "expected positive", k + 1, lambda[k]);
+        out->freq_hz[k] = sqrt(lambda[k]) / (2 * M_PI);
     }
-    for (int i = 0; i < nfree; i++)
-        for (int k = 0; k < 2; k++)
-            ws->V[i * nfree + k] *= D[i];
-    shapes(ws, nodes, nfree, xs, lr, out);
+    shapes(ws, nodes, phi, Mphi, xs, lr, out);
     return DVA_OK;
+}
+
+dva_status dva_beam_solve(dva_beam_workspace *ws, const dva_beam_spec *sp,
+                          dva_beam_modes *out, dva_ctx *ctx)
+{
+    return solve_with(ws, sp, 1, out, ctx);
+}
+
+dva_status dva_beam_solve_dense(dva_beam_workspace *ws, const dva_beam_spec *sp,
+                                dva_beam_modes *out, dva_ctx *ctx)
+{
+    return solve_with(ws, sp, 0, out, ctx);
 }
 
 void dva_beam_pendulum(const dva_beam_modes *md, dva_pendulum *out)
@@ -525,24 +751,10 @@ static int swing_bracket(dva_beam_workspace *ws, double ext, double target,
     return gs;
 }
 
-dva_status dva_beam_elastica_swing(dva_beam_workspace *ws, double phi,
-                                   double ext, dva_elastica_swing *out,
-                                   dva_ctx *ctx)
+/* Linear theory at the swing's load and how far the elastica in out->exact
+ * is from it. */
+static void swing_compare(double lin, double ext, dva_elastica_swing *out)
 {
-    if (!(phi > 0 && phi < 1 && ext >= 0 && isfinite(ext)))
-        return dva_fail(ctx, DVA_EINPUT, "elastica: expected a swing in (0, "
-                        "57.3) deg (a dead load cannot bend the beam further "
-                        "across than its length), found %.4g deg",
-                        phi * 180 / M_PI);
-    double target = (1 + ext) * phi;
-    double lin = target / (1.0 / 3 + ext + ext * ext);
-    int gs = swing_newton(ws, ext, target, lin, &out->exact);
-    if (gs)
-        gs = swing_bracket(ws, ext, target, lin, &out->exact);
-    if (gs)
-        return dva_fail(ctx, DVA_ECOMPUTE, "elastica at a swing of %.4g deg: "
-                        "the load search failed (%s)", phi * 180 / M_PI,
-                        gsl_strerror(gs));
     dva_beam_elastica_linear(lin, ext, &out->linear);
     out->load_ratio = out->exact.load / lin;
     out->moment_error_pct = 100 * (out->exact.root_moment
@@ -552,5 +764,94 @@ dva_status dva_beam_elastica_swing(dva_beam_workspace *ws, double phi,
     out->linearity_error_pct = fabs(out->moment_error_pct)
                                    > fabs(out->rotation_error_pct)
                              ? out->moment_error_pct : out->rotation_error_pct;
+}
+
+static dva_status swing_check(double phi, double ext, dva_ctx *ctx)
+{
+    if (!(phi > 0 && phi < 1 && ext >= 0 && isfinite(ext)))
+        return dva_fail(ctx, DVA_EINPUT, "elastica: expected a swing in (0, "
+                        "57.3) deg (a dead load cannot bend the beam further "
+                        "across than its length), found %.4g deg",
+                        phi * 180 / M_PI);
     return DVA_OK;
+}
+
+dva_status dva_beam_elastica_swing_ode(dva_beam_workspace *ws, double phi,
+                                       double ext, dva_elastica_swing *out,
+                                       dva_ctx *ctx)
+{
+    if (swing_check(phi, ext, ctx))
+        return DVA_EINPUT;
+    double target = (1 + ext) * phi;
+    double lin = target / (1.0 / 3 + ext + ext * ext);
+    int gs = swing_newton(ws, ext, target, lin, &out->exact);
+    if (gs)
+        gs = swing_bracket(ws, ext, target, lin, &out->exact);
+    if (gs)
+        return dva_fail(ctx, DVA_ECOMPUTE, "elastica at a swing of %.4g deg: "
+                        "the load search failed (%s)", phi * 180 / M_PI,
+                        gsl_strerror(gs));
+    swing_compare(lin, ext, out);
+    return DVA_OK;
+}
+
+/* sum_jk c[j][k] T_j(x) T_k(y) for |x|, |y| <= 1 */
+static double cheb2(const double c[DVA_ELASTICA_NPHI][DVA_ELASTICA_NEXT],
+                    const double *tx, const double *ty)
+{
+    double s = 0;
+    for (int j = 0; j < DVA_ELASTICA_NPHI; j++) {
+        double r = 0;
+        for (int k = 0; k < DVA_ELASTICA_NEXT; k++)
+            r += c[j][k] * ty[k];
+        s += r * tx[j];
+    }
+    return s;
+}
+
+static void cheb_basis(double x, int n, double *t)
+{
+    t[0] = 1, t[1] = x;
+    for (int k = 2; k < n; k++)
+        t[k] = 2 * x * t[k - 1] - t[k - 2];
+}
+
+dva_status dva_beam_elastica_swing(dva_beam_workspace *ws, double phi,
+                                   double ext, dva_elastica_swing *out,
+                                   dva_ctx *ctx)
+{
+    if (swing_check(phi, ext, ctx))
+        return DVA_EINPUT;
+    if (phi > DVA_ELASTICA_PHI_MAX || ext > DVA_ELASTICA_EXT_MAX)
+        return dva_beam_elastica_swing_ode(ws, phi, ext, out, ctx);
+    double x = 2 * phi * phi / (DVA_ELASTICA_PHI_MAX * DVA_ELASTICA_PHI_MAX) - 1;
+    double y = 2 * ext / DVA_ELASTICA_EXT_MAX - 1;
+    double tx[DVA_ELASTICA_NPHI], ty[DVA_ELASTICA_NEXT], r[4];
+    cheb_basis(x, DVA_ELASTICA_NPHI, tx);
+    cheb_basis(y, DVA_ELASTICA_NEXT, ty);
+    for (int q = 0; q < 4; q++)
+        r[q] = cheb2(elastica_table[q], tx, ty);
+    double target = (1 + ext) * phi;
+    double lin = target / (1.0 / 3 + ext + ext * ext);
+    dva_elastica l;
+    dva_beam_elastica_linear(lin, ext, &l);
+    out->exact = (dva_elastica){lin * r[0], r[3], target, l.tip_rotation * r[1],
+                                l.root_moment * r[2]};
+    swing_compare(lin, ext, out);
+    return DVA_OK;
+}
+
+int dva_beam_elastica_ratios(dva_beam_workspace *ws, double phi, double ext,
+                             double ratios[4])
+{
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    dva_elastica_swing s;
+    if (dva_beam_elastica_swing_ode(ws, phi, ext, &s, &ctx))
+        return -1;
+    ratios[0] = s.load_ratio;
+    ratios[1] = s.exact.tip_rotation / s.linear.tip_rotation;
+    ratios[2] = s.exact.root_moment / s.linear.root_moment;
+    ratios[3] = s.exact.tip_x;
+    return 0;
 }

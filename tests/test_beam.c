@@ -347,6 +347,74 @@ static void test_pendulum_reduction(void **state)
     }
 }
 
+/* A reproducible uniform in [0, 1) (a 64-bit LCG, Knuth MMIX). */
+static double uniform(uint64_t *state)
+{
+    *state = *state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return (double)(*state >> 11) / 9007199254740992.0;
+}
+
+/* The banded route (dva_beam_solve) against the dense gensymmv route
+ * (dva_beam_solve_dense) over random absorbers: beams 40-140 mm long,
+ * 0.2-1 mm thick, blocks of 1 g to 0.3 kg, 5-35 mm long, centred or on a
+ * face, anywhere from near the clamp to overhanging the free end. Both
+ * solve the same discrete problem, so they agree to rounding: 1e-9 in the
+ * frequencies and in the pendulum. An overhang shorter than one element of
+ * the flexible part (its elements under half as long) makes K
+ * ill-conditioned enough that each route is only good to about 1e-7
+ * (against a long-double Sturm bisection): there 1e-7. */
+static void test_banded_matches_dense(void **state)
+{
+    (void)state;
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    dva_beam_workspace *ws = dva_beam_alloc(DVA_BEAM_ELEMENTS,
+                                            DVA_BEAM_OVERHANG_ELEMENTS);
+    assert_non_null(ws);
+    uint64_t seed = 20261215;
+    int compared = 0;
+    for (int t = 0; t < 3000; t++) {
+        double u[8];
+        for (int i = 0; i < 8; i++)
+            u[i] = uniform(&seed);
+        double L = 0.04 + 0.1 * u[0], l = 0.005 + 0.03 * u[1];
+        double h = 0.005 + 0.03 * u[2], mb = pow(10, -3 + 2.5 * u[3]);
+        dva_beam_spec sp = strip(L);
+        sp.thickness = 0.0002 + 0.0008 * u[6];
+        sp.width = 0.01 + 0.02 * u[5];
+        sp.block_mass = mb;
+        sp.block_length = l;
+        sp.block_inertia = dva_beam_block_inertia(mb, l, h);
+        sp.block_offset = u[7] < 0.5 ? 0 : (h + sp.thickness) / 2;
+        sp.mass_position = l / 2 + 1.1 * L * (0.05 + 0.95 * u[4]);
+        double x1 = sp.mass_position - l / 2, over = L - x1 - l;
+        double tol = over > 0 && over < x1 / DVA_BEAM_ELEMENTS ? 1e-7 : 1e-9;
+        dva_beam_modes a, b;
+        dva_status sa = dva_beam_solve(ws, &sp, &a, &ctx);
+        dva_status sb = dva_beam_solve_dense(ws, &sp, &b, &ctx);
+        assert_int_equal(sa, sb);
+        if (sa) /* the block off the beam: both refuse */
+            continue;
+        compared++;
+        tu_assert_rel(a.freq_hz[0], b.freq_hz[0], tol, "mode 1");
+        tu_assert_rel(a.freq_hz[1], b.freq_hz[1], tol, "mode 2");
+        dva_pendulum pa, pb;
+        dva_beam_pendulum(&a, &pa);
+        dva_beam_pendulum(&b, &pb);
+        double J = pb.mass * pb.arm * pb.arm + pb.inertia;
+        tu_assert_rel(pa.mass, pb.mass, 1e-12, "mass");
+        tu_assert_rel(pa.arm, pb.arm, tol, "arm");
+        tu_assert_close(pa.inertia / J, pb.inertia / J, tol, "inertia");
+        tu_assert_rel(pa.stiffness, pb.stiffness, tol, "stiffness");
+        /* the shapes are the same mode: unit modal mass, same sign */
+        for (int i = 0; i < a.n_nodes; i++)
+            tu_assert_close(a.w[0][i], b.w[0][i],
+                            1e-6 * fabs(b.w[0][a.n_nodes - 1]), "shape 1");
+    }
+    assert_true(compared > 2000);
+    dva_beam_free(ws);
+}
+
 static void test_bad_spec(void **state)
 {
     (void)state;
@@ -526,6 +594,53 @@ static void test_elastica_swing(void **state)
     dva_beam_free(ws);
 }
 
+/* The tabulated swing (dva_beam_elastica_swing) against the ODE route it
+ * was built from (dva_beam_elastica_swing_ode) at random swings and
+ * extension ratios inside the table's domain, off its Chebyshev points:
+ * 1e-6 in the linearity error (percent) and the tip rotation (relative),
+ * the rest alike; outside the domain it is that route. A stale table (the
+ * elastica or the domain changed without rerunning the generator) fails
+ * here. */
+static void test_elastica_table_matches_ode(void **state)
+{
+    (void)state;
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    dva_beam_workspace *ws = dva_beam_alloc(8, 2);
+    assert_non_null(ws);
+    uint64_t seed = 1945;
+    for (int t = 0; t < 400; t++) {
+        double phi = DVA_ELASTICA_PHI_MAX * (1e-3 + 0.999 * uniform(&seed));
+        double ext = DVA_ELASTICA_EXT_MAX * uniform(&seed);
+        dva_elastica_swing a, b;
+        assert_int_equal(dva_beam_elastica_swing(ws, phi, ext, &a, &ctx), DVA_OK);
+        assert_int_equal(dva_beam_elastica_swing_ode(ws, phi, ext, &b, &ctx),
+                         DVA_OK);
+        tu_assert_close(a.linearity_error_pct, b.linearity_error_pct, 1e-6,
+                        "linearity error");
+        tu_assert_close(a.moment_error_pct, b.moment_error_pct, 1e-6, "moment");
+        tu_assert_rel(a.exact.tip_rotation, b.exact.tip_rotation, 1e-6,
+                      "tip rotation");
+        tu_assert_rel(a.exact.load, b.exact.load, 1e-6, "load");
+        tu_assert_rel(a.exact.tip_y, b.exact.tip_y, 1e-9, "tip y");
+        tu_assert_rel(a.exact.tip_x, b.exact.tip_x, 1e-6, "tip x");
+    }
+    /* beyond the table: the ODE route itself */
+    static const double out[][2] = {{0.85, 0.1}, {0.5, 1.5}};
+    for (int i = 0; i < 2; i++) {
+        dva_elastica_swing a, b;
+        assert_int_equal(dva_beam_elastica_swing(ws, out[i][0], out[i][1], &a,
+                                                 &ctx), DVA_OK);
+        assert_int_equal(dva_beam_elastica_swing_ode(ws, out[i][0], out[i][1],
+                                                     &b, &ctx), DVA_OK);
+        tu_assert_close(a.linearity_error_pct, b.linearity_error_pct, 0,
+                        "outside the table");
+    }
+    assert_int_equal(dva_beam_elastica_swing(ws, 1.0, 0, &(dva_elastica_swing){0},
+                                             &ctx), DVA_EINPUT);
+    dva_beam_free(ws);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off();
@@ -537,11 +652,13 @@ int main(void)
         cmocka_unit_test(test_convergence),
         cmocka_unit_test(test_bundled_cross_check),
         cmocka_unit_test(test_pendulum_reduction),
+        cmocka_unit_test(test_banded_matches_dense),
         cmocka_unit_test(test_bad_spec),
         cmocka_unit_test(test_elastica_elliptic),
         cmocka_unit_test(test_elastica_table),
         cmocka_unit_test(test_elastica_small_load),
         cmocka_unit_test(test_elastica_swing),
+        cmocka_unit_test(test_elastica_table_matches_ode),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -24,7 +24,7 @@
  * an overhang beyond it (when there is one). 8 + 2 converge the first two
  * frequencies of the bundled absorbers to better than 1e-6 (tests/test_beam.c
  * measures it against 64 + 2; a bare beam, its mass all along, needs 16 for
- * 1e-6 in mode 1). About 30 us per solve on an idle core. */
+ * 1e-6 in mode 1). */
 #define DVA_BEAM_ELEMENTS 8
 #define DVA_BEAM_OVERHANG_ELEMENTS 2
 #define DVA_BEAM_MAX_ELEMENTS 64
@@ -75,12 +75,22 @@ void dva_beam_free(dva_beam_workspace *ws);
 
 /* First two natural frequencies and mode shapes of the beam and block on a
  * fixed base (Euler-Bernoulli beam, Hermite cubic elements with consistent
- * mass, the block a rigid body condensed onto the node at its near face,
- * GSL's gensymmv). DVA_EINPUT when the spec is not physical (the block's
- * near face not strictly between the clamp and the free end); DVA_ECOMPUTE
- * when GSL fails. No heap allocation. */
+ * mass, the block a rigid body condensed onto the node at its near face).
+ * K and M are block tridiagonal in node order: inverse iteration on a block
+ * LDL^T of K, Rayleigh-quotient iteration for the two lowest eigenpairs and
+ * a Sturm count that proves them the lowest (about 2 us for 8 + 2 elements;
+ * should a check fail, dva_beam_solve_dense's route). DVA_EINPUT when the
+ * spec is not physical (the block's near face not strictly between the
+ * clamp and the free end); DVA_ECOMPUTE when both routes fail. No heap
+ * allocation. */
 dva_status dva_beam_solve(dva_beam_workspace *ws, const dva_beam_spec *spec,
                           dva_beam_modes *out, dva_ctx *ctx);
+
+/* The same by GSL's gensymmv on the dense free-DOF matrices (about 20 us):
+ * the reference dva_beam_solve is tested against. */
+dva_status dva_beam_solve_dense(dva_beam_workspace *ws,
+                                const dva_beam_spec *spec,
+                                dva_beam_modes *out, dva_ctx *ctx);
 
 /* The pendulum of the arm model equivalent to mode 1 (mass, arm, inertia,
  * stiffness; segment, position and damping untouched). With phi(x) the
@@ -132,17 +142,40 @@ dva_status dva_beam_elastica(dva_beam_workspace *ws, double load, double ext,
 /* The design swing phi (rad) maps to the load as in the linear pendulum
  * model: the load point moves by (L + e) phi across the unloaded axis (the
  * linear model's x = a theta, eq. 36). The exact load is the one whose
- * elastica moves it that far: Newton on (root curvature, load) over the
- * variational equations from the linear solution (about 30-100 us up to
- * 47 deg), else Brent over the load around dva_beam_elastica (milliseconds).
- * The linear load is (L + e) phi / (L^3 (1/3 + ext + ext^2)) EI.
- * DVA_EINPUT when phi <= 0 or phi >= 1 rad, where no dead load reaches
- * that deflection (the beam would have to be longer than it is);
- * DVA_ECOMPUTE when GSL fails (so near 1 rad, above 55 deg, the load
- * exceeds 70 times linear and the search gives up). */
+ * elastica moves it that far. The linear load is (L + e) phi / (L^3 (1/3 +
+ * ext + ext^2)) EI. Up to DVA_ELASTICA_PHI_MAX and DVA_ELASTICA_EXT_MAX the
+ * answer is a function of (phi^2, ext) tabulated once from
+ * dva_beam_elastica_swing_ode (a Chebyshev series, src/elastica_table.h,
+ * to about 1e-11 in the ratios to linear theory; under a microsecond);
+ * beyond, that route. DVA_EINPUT when phi <= 0 or phi >= 1 rad, where no
+ * dead load reaches that deflection (the beam would have to be longer than
+ * it is); DVA_ECOMPUTE when GSL fails (so near 1 rad, above 55 deg, the
+ * load exceeds 70 times linear and the search gives up). */
 dva_status dva_beam_elastica_swing(dva_beam_workspace *ws, double phi,
                                    double ext, dva_elastica_swing *out,
                                    dva_ctx *ctx);
+
+/* The same solved afresh, the reference the table is built from and
+ * tested against: Newton on (root curvature, load) over the variational
+ * equations from the linear solution (about 30-100 us up to 47 deg), else
+ * Brent over the load around dva_beam_elastica (milliseconds). */
+dva_status dva_beam_elastica_swing_ode(dva_beam_workspace *ws, double phi,
+                                       double ext, dva_elastica_swing *out,
+                                       dva_ctx *ctx);
+
+/* The table's domain: swings up to 0.8 rad (45.8 deg; 5 % linearity error
+ * is near 15 deg) and extension ratios up to 1. */
+#define DVA_ELASTICA_PHI_MAX 0.8
+#define DVA_ELASTICA_EXT_MAX 1.0
+#define DVA_ELASTICA_NPHI 24
+#define DVA_ELASTICA_NEXT 24
+
+/* For the table's generator (bench/elastica_table.c): the swing's ratios
+ * to linear theory by dva_beam_elastica_swing_ode, in the table's order:
+ * load, tip rotation, root moment, and the load point's tip_x. 0, or -1
+ * when that route fails. */
+int dva_beam_elastica_ratios(dva_beam_workspace *ws, double phi, double ext,
+                             double ratios[4]);
 
 /* Linear theory of the same cantilever at load P L^2 / EI (closed form).
  * Cannot fail. */
