@@ -19,6 +19,7 @@
 #include "dva/random.h"
 #include "dva/response.h"
 #include "dva/specfatigue.h"
+#include "dva/strength.h"
 #include "dva/study.h"
 #include "dva/timedomain.h"
 
@@ -355,63 +356,142 @@ static int bench_transient_peak(void)
     return 0;
 }
 
+/* Median microseconds per call of fn(arg, i) over n calls, 7 repeats;
+ * nonzero from fn stops (and flags) the run. */
+static double per_call_us(int (*fn)(void *, long), void *arg, long n, int *bad)
+{
+    double t[7];
+    for (int rep = 0; rep < 7; rep++) {
+        double t0 = now();
+        for (long i = 0; i < n && !*bad; i++)
+            *bad = fn(arg, i);
+        t[rep] = (now() - t0) / n * 1e6;
+    }
+    return median(t, 7);
+}
+
+typedef struct {
+    dva_beam_workspace *ws;
+    dva_beam_spec sp;
+    dva_absorber abs;
+    const dva_material *mat;
+    dva_ctx ctx;
+    double sink;
+} beam_job;
+
+/* the mass position varies call to call, as in an optimiser */
+static int fe_banded(void *arg, long i)
+{
+    beam_job *j = arg;
+    dva_beam_modes m;
+    j->sp.mass_position = 0.0776 * (1.0 + 1e-4 * (i & 63));
+    int st = dva_beam_solve(j->ws, &j->sp, &m, &j->ctx);
+    j->sink += m.freq_hz[0];
+    return st;
+}
+
+static int fe_dense(void *arg, long i)
+{
+    beam_job *j = arg;
+    dva_beam_modes m;
+    j->sp.mass_position = 0.0776 * (1.0 + 1e-4 * (i & 63));
+    int st = dva_beam_solve_dense(j->ws, &j->sp, &m, &j->ctx);
+    j->sink += m.freq_hz[0];
+    return st;
+}
+
+static int fe_equivalent(void *arg, long i)
+{
+    beam_job *j = arg;
+    dva_pendulum p;
+    j->abs.mass_position = 0.0776 * (1.0 + 1e-4 * (i & 63));
+    int st = dva_absorber_equivalent(&j->abs, j->mat, j->ws, &p, &j->ctx);
+    j->sink += p.stiffness;
+    return st;
+}
+
+static int swing_table(void *arg, long i)
+{
+    beam_job *j = arg;
+    dva_elastica_swing s;
+    int st = dva_beam_elastica_swing(j->ws, 0.3 + 1e-4 * (i & 63), 0.144, &s,
+                                     &j->ctx);
+    j->sink += s.linearity_error_pct;
+    return st;
+}
+
+static int swing_ode(void *arg, long i)
+{
+    beam_job *j = arg;
+    dva_elastica_swing s;
+    int st = dva_beam_elastica_swing_ode(j->ws, 0.3 + 1e-4 * (i & 63), 0.144,
+                                         &s, &j->ctx);
+    j->sink += s.linearity_error_pct;
+    return st;
+}
+
 /* The beam as built of the physical dual's absorber 1, as the optimiser
- * calls it: the FE modes (mass position varying), and the elastica at a
- * design swing; microseconds per call and heap allocations per call. */
+ * calls it: the FE modes (mass position varying) by the banded route and
+ * by the dense gensymmv reference, the whole "fe" pendulum equivalent, and
+ * the elastica at a design swing from the table and by the ODE route;
+ * microseconds per call and heap allocations per call. */
 static int bench_beam(void)
 {
     static dva_problem p;
-    dva_ctx ctx;
-    dva_ctx_init(&ctx);
+    static beam_job j;
+    dva_ctx_init(&j.ctx);
     if (dva_problem_load(DVA_SOURCE_ROOT "/problems/gebai2016-physical-dual.cfg",
-                         &p, &ctx)) {
-        fprintf(stderr, "bench: %s\n", ctx.msg);
+                         &p, &j.ctx)) {
+        fprintf(stderr, "bench: %s\n", j.ctx.msg);
         return 1;
     }
-    dva_beam_workspace *ws = dva_beam_alloc(DVA_BEAM_ELEMENTS,
-                                            DVA_BEAM_OVERHANG_ELEMENTS);
-    dva_beam_spec sp;
-    dva_absorber_beam_spec(&p.abs[0], p.mat, &sp);
-    dva_beam_modes m;
-    dva_elastica_swing s;
-    double fe[7], el[7], sink = 0;
+    j.ws = dva_beam_alloc(DVA_BEAM_ELEMENTS, DVA_BEAM_OVERHANG_ELEMENTS);
+    dva_absorber_beam_spec(&p.abs[0], p.mat, &j.sp);
+    j.abs = p.abs[0];
+    j.mat = p.mat;
+    int bad = !j.ws
+           || dva_strength_stiffness_find("fe", &j.abs.stiffness_model) != 0;
+    const long n = 20000, nd = 2000, ne = 200000, no = 1000;
     long a0 = n_alloc;
-    const long n = 20000, ne = 2000;
-    for (int rep = 0; rep < 7 && ws; rep++) {
-        double t0 = now();
-        for (long i = 0; i < n; i++) {
-            sp.mass_position = 0.0776 * (1.0 + 1e-4 * (i & 63));
-            if (dva_beam_solve(ws, &sp, &m, &ctx))
-                break;
-            sink += m.freq_hz[0];
-        }
-        fe[rep] = (now() - t0) / n * 1e6;
-        t0 = now();
-        for (long i = 0; i < ne; i++) {
-            if (dva_beam_elastica_swing(ws, 0.3 + 1e-4 * (i & 63), 0.144, &s, &ctx))
-                break;
-            sink += s.linearity_error_pct;
-        }
-        el[rep] = (now() - t0) / ne * 1e6;
-    }
+    double fe = bad ? 0 : per_call_us(fe_banded, &j, n, &bad);
+    double eq = bad ? 0 : per_call_us(fe_equivalent, &j, n, &bad);
+    double el = bad ? 0 : per_call_us(swing_table, &j, ne, &bad);
     long allocs = n_alloc - a0;
-    dva_beam_free(ws);
-    if (!ws || ctx.status) {
-        fprintf(stderr, "bench: %s\n", ws ? ctx.msg : "out of memory");
+    double fd = bad ? 0 : per_call_us(fe_dense, &j, nd, &bad);
+    double eo = bad ? 0 : per_call_us(swing_ode, &j, no, &bad);
+    dva_beam_free(j.ws);
+    if (bad) {
+        fprintf(stderr, "bench: %s\n", j.ws ? j.ctx.msg : "out of memory");
         return 1;
     }
-    printf("beam_fe_modes_us %.2f us\n", median(fe, 7));
-    printf("beam_elastica_swing_us %.2f us\n", median(el, 7));
-    printf("beam_allocs_per_call %.3g allocs\n", (double)allocs / (7.0 * (n + ne)));
-    if (sink == 42.0)
+    printf("beam_fe_modes_us %.2f us\n", fe);
+    printf("beam_fe_modes_dense_us %.2f us\n", fd);
+    printf("beam_fe_equivalent_us %.2f us\n", eq);
+    printf("beam_elastica_swing_us %.3f us\n", el);
+    printf("beam_elastica_swing_ode_us %.2f us\n", eo);
+    printf("beam_allocs_per_call %.3g allocs\n",
+           (double)allocs / (7.0 * (2 * n + ne)));
+    if (j.sink == 42.0)
         printf("# (unreachable)\n");
     return 0;
 }
 
 int main(void)
 {
+    static const struct {
+        const char *name;
+        int (*fn)(void);
+    } benches[] = {
+        {"analyze", bench_analyze},   {"analyze_random", bench_analyze_random},
+        {"specfatigue", bench_specfatigue}, {"simulate", bench_simulate},
+        {"transient_peak", bench_transient_peak}, {"beam", bench_beam},
+        {"optimize", bench_optimize}, {"pareto", bench_pareto},
+    };
+    /* DVA_BENCH=name runs that one alone */
+    const char *only = getenv("DVA_BENCH");
     gsl_set_error_handler_off();
-    return bench_analyze() || bench_analyze_random() || bench_specfatigue()
-        || bench_simulate() || bench_transient_peak() || bench_beam()
-        || bench_optimize() || bench_pareto();
+    for (size_t i = 0; i < sizeof benches / sizeof *benches; i++)
+        if ((!only || strcmp(only, benches[i].name) == 0) && benches[i].fn())
+            return 1;
+    return 0;
 }

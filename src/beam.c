@@ -23,14 +23,16 @@ typedef struct {
  * off the matrix). Hermite elements couple neighbouring nodes only, and the rigid
  * block is condensed onto one node, so K and M are of this form. */
 typedef struct {
-    double b[4][MAX_DOF];
+    double b[4][MAX_DOF + 3];
 } band;
 
-/* An LDL^T factorisation of a band over the free DOFs (j >= 2):
- * l[j][k] = L(j, j - k) for k = 1..3 (zero into the clamp), d[j] the
- * pivots and dinv their inverses; rows n .. n + 2 zero (for solve). */
+/* An LDL^T factorisation of a band over the free DOFs (j >= 2), stored
+ * one row on so that row -1 exists: l[j + 1][k] = L(j, j - k) for k =
+ * 1..3, d[j + 1] the pivots and dinv[j + 1] their inverses. The clamp's
+ * rows (and row -1) are zero pivots with zero inverses, so that no
+ * multiplier reaches into them; rows n .. n + 2 are zero (for solve). */
 typedef struct {
-    double l[MAX_DOF + 3][4], d[MAX_DOF], dinv[MAX_DOF];
+    double l[MAX_DOF + 4][4], d[MAX_DOF + 1], dinv[MAX_DOF + 1];
 } ldlt;
 
 struct dva_beam_workspace {
@@ -166,9 +168,9 @@ static int assemble(dva_beam_workspace *ws, const dva_beam_spec *sp,
     int nodes = nf + 1 + no;
     double EI = sp->E * sp->width * pow(sp->thickness, 3) / 12.0;
     double rhoA = sp->density * sp->width * sp->thickness, ke[16], me[16];
-    for (int k = 0; k < 4; k++) {
-        memset(ws->K.b[k], 0, sizeof(double) * 2 * nodes);
-        memset(ws->M.b[k], 0, sizeof(double) * 2 * nodes);
+    for (int k = 0; k < 4; k++) { /* and 3 beyond, for bmul */
+        memset(ws->K.b[k], 0, sizeof(double) * (2 * nodes + 3));
+        memset(ws->M.b[k], 0, sizeof(double) * (2 * nodes + 3));
     }
     element(EI, rhoA, x1 / nf, ke, me);
     for (int e = 0; e < nf; e++) {
@@ -198,27 +200,21 @@ static int assemble(dva_beam_workspace *ws, const dva_beam_spec *sp,
     return nodes;
 }
 
-/* y = G u over n DOFs. */
-static void bmul(const band *G, int n, const double *u, double *y)
+/* y = G u over n DOFs (G's diagonals zero off the matrix up to n + 3). */
+static void bmul(const band *G, int n, const double *restrict u,
+                 double *restrict y)
 {
     const double *b0 = G->b[0], *b1 = G->b[1], *b2 = G->b[2], *b3 = G->b[3];
+    double pad[MAX_DOF + 6], *v = pad + 3;
+    v[-3] = v[-2] = v[-1] = v[n] = v[n + 1] = v[n + 2] = 0;
+    memcpy(v, u, sizeof(double) * n);
     for (int j = 0; j < n; j++)
-        y[j] = b0[j] * u[j];
-    for (int j = 1; j < n; j++)
-        y[j] += b1[j] * u[j - 1];
-    for (int j = 2; j < n; j++)
-        y[j] += b2[j] * u[j - 2];
-    for (int j = 3; j < n; j++)
-        y[j] += b3[j] * u[j - 3];
-    for (int j = 0; j + 1 < n; j++)
-        y[j] += b1[j + 1] * u[j + 1];
-    for (int j = 0; j + 2 < n; j++)
-        y[j] += b2[j + 2] * u[j + 2];
-    for (int j = 0; j + 3 < n; j++)
-        y[j] += b3[j + 3] * u[j + 3];
+        y[j] = b0[j] * v[j] + b1[j] * v[j - 1] + b2[j] * v[j - 2]
+             + b3[j] * v[j - 3] + b1[j + 1] * v[j + 1] + b2[j + 2] * v[j + 2]
+             + b3[j + 3] * v[j + 3];
 }
 
-static double dot(const double *a, const double *b, int n)
+static double dot(const double *restrict a, const double *restrict b, int n)
 {
     double s = 0;
     for (int i = 0; i < n; i++)
@@ -349,49 +345,49 @@ static int dense_modes(dva_beam_workspace *ws, int nodes, int over,
 static int factor(const dva_beam_workspace *ws, int n, double sigma, ldlt *f)
 {
     const band *K = &ws->K, *M = &ws->M;
-    double *d = f->d, *di = f->dinv;
+    double (*L)[4] = f->l + 1, *d = f->d + 1, *di = f->dinv + 1;
     int neg = 0;
-    /* the clamp's DOFs as zero inverse pivots: no multipliers into them */
-    memset(f->l, 0, sizeof f->l[0] * 2);
-    d[0] = d[1] = di[0] = di[1] = 0;
+    memset(f->l, 0, sizeof f->l[0] * 3);
+    d[-1] = d[0] = d[1] = di[-1] = di[0] = di[1] = 0;
     for (int j = 2; j < n; j++) {
-        double *l = f->l[j], a[4];
-        for (int k = 0; k < 4; k++)
-            a[k] = K->b[k][j] - sigma * M->b[k][j];
+        double a0 = K->b[0][j] - sigma * M->b[0][j];
+        double a1 = K->b[1][j] - sigma * M->b[1][j];
+        double a2 = K->b[2][j] - sigma * M->b[2][j];
+        double a3 = K->b[3][j] - sigma * M->b[3][j];
         /* L(j, c) = (A(j, c) - sum_m L(j, m) d(m) L(c, m)) / d(c) over the
          * columns m < c within the band, c = j - 3, j - 2, j - 1 */
-        l[3] = j >= 3 ? a[3] * di[j - 3] : 0;
-        double v3 = j >= 3 ? a[3] : 0;
-        double v2 = a[2] - l[3] * d[j - 3 + (j < 3)] * f->l[j - 2][1];
-        l[2] = v2 * di[j - 2];
-        double v1 = a[1] - l[2] * d[j - 2] * f->l[j - 1][1]
-                  - l[3] * d[j - 3 + (j < 3)] * f->l[j - 1][2];
-        l[1] = v1 * di[j - 1];
-        double dj = a[0] - l[3] * v3 - l[2] * v2 - l[1] * v1;
+        double l3 = a3 * di[j - 3];
+        double v2 = a2 - l3 * d[j - 3] * L[j - 2][1], l2 = v2 * di[j - 2];
+        double v1 = a1 - l2 * d[j - 2] * L[j - 1][1]
+                  - l3 * d[j - 3] * L[j - 1][2];
+        double l1 = v1 * di[j - 1];
+        double dj = a0 - l3 * a3 - l2 * v2 - l1 * v1;
         if (!(dj != 0 && isfinite(dj)))
             return -1;
+        L[j][1] = l1, L[j][2] = l2, L[j][3] = l3;
         d[j] = dj;
         di[j] = 1 / dj;
         neg += dj < 0;
     }
-    memset(f->l[n], 0, sizeof f->l[0] * 3);
+    memset(L[n], 0, sizeof L[0] * 3);
     return neg;
 }
 
 /* x = (K - sigma M)^-1 b from factor's L and D over n DOFs (the clamp's
  * zero in x, and x[n .. n + 2] for the loop: x holds n + 3). */
-static void solve(const ldlt *f, int n, const double *b, double *x)
+static void solve(const ldlt *restrict f, int n, const double *restrict b,
+                  double *restrict x)
 {
+    const double (*L)[4] = f->l + 1, *di = f->dinv + 1;
     double zb[MAX_DOF + 1], *z = zb + 1; /* z[-1] for j = 2 */
     z[-1] = z[0] = z[1] = 0;
-    for (int j = 2; j < n; j++) {
-        const double *l = f->l[j];
-        z[j] = b[j] - l[1] * z[j - 1] - l[2] * z[j - 2] - l[3] * z[j - 3];
-    }
+    for (int j = 2; j < n; j++)
+        z[j] = b[j] - L[j][1] * z[j - 1] - L[j][2] * z[j - 2]
+             - L[j][3] * z[j - 3];
     x[0] = x[1] = x[n] = x[n + 1] = x[n + 2] = 0;
     for (int j = n - 1; j >= 2; j--)
-        x[j] = z[j] * f->dinv[j] - f->l[j + 1][1] * x[j + 1]
-             - f->l[j + 2][2] * x[j + 2] - f->l[j + 3][3] * x[j + 3];
+        x[j] = z[j] * di[j] - L[j + 1][1] * x[j + 1] - L[j + 2][2] * x[j + 2]
+             - L[j + 3][3] * x[j + 3];
 }
 
 /* One step of inverse iteration with f = K - sigma M factored: x
@@ -450,9 +446,9 @@ static int rqi(dva_beam_workspace *ws, int n, double sigma, double *x,
 }
 
 /* The banded route: the two lowest eigenpairs of K x = lambda M x.
- * Inverse iteration with K from the rigid translation (three steps: mode
- * 1 then to about 1e-5, lambda_2 / lambda_1 being 39 or more) and
- * rotation kept M-orthogonal to mode 1 (two), Rayleigh-quotient iteration
+ * Two steps of inverse iteration with K from the rigid translation (mode 1
+ * then to about 1e-3, its quotient to 1e-6, lambda_2 / lambda_1 being 39
+ * or more) and rotation kept M-orthogonal to mode 1, Rayleigh-quotient iteration
  * for the vectors, a last step with K for the eigenvalues; then a Sturm
  * count proves them the lowest two. GSL_SUCCESS, or a failure code (the
  * caller then takes the dense route). */
@@ -471,7 +467,7 @@ static int banded_modes(dva_beam_workspace *ws, int nodes, const double *xs,
         }
         x[0] = x[1] = 0;
         bmul(&ws->M, n, x, Mx);
-        for (int it = 0; it < 3 - k; it++) {
+        for (int it = 0; it < 2; it++) {
             if (k)
                 deflate(n, x, Mx, phi[0], Mphi[0]);
             s = inverse_step(ws, n, &ws->k0, 0, x, Mx);
