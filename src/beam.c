@@ -836,18 +836,3 @@ dva_status dva_beam_elastica_swing(dva_beam_workspace *ws, double phi,
     swing_compare(lin, ext, out);
     return DVA_OK;
 }
-
-int dva_beam_elastica_ratios(dva_beam_workspace *ws, double phi, double ext,
-                             double ratios[4])
-{
-    dva_ctx ctx;
-    dva_ctx_init(&ctx);
-    dva_elastica_swing s;
-    if (dva_beam_elastica_swing_ode(ws, phi, ext, &s, &ctx))
-        return -1;
-    ratios[0] = s.load_ratio;
-    ratios[1] = s.exact.tip_rotation / s.linear.tip_rotation;
-    ratios[2] = s.exact.root_moment / s.linear.root_moment;
-    ratios[3] = s.exact.tip_x;
-    return 0;
-}

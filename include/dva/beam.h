@@ -76,10 +76,10 @@ void dva_beam_free(dva_beam_workspace *ws);
 /* First two natural frequencies and mode shapes of the beam and block on a
  * fixed base (Euler-Bernoulli beam, Hermite cubic elements with consistent
  * mass, the block a rigid body condensed onto the node at its near face).
- * K and M are block tridiagonal in node order: inverse iteration on a block
- * LDL^T of K, Rayleigh-quotient iteration for the two lowest eigenpairs and
- * a Sturm count that proves them the lowest (about 2 us for 8 + 2 elements;
- * should a check fail, dva_beam_solve_dense's route). DVA_EINPUT when the
+ * K and M are banded (half-bandwidth 3 in node order): inverse iteration
+ * on a banded LDL^T of K, Rayleigh-quotient iteration for the two lowest
+ * eigenpairs and a Sturm count that proves them the lowest (about 2-3 us
+ * for 8 + 2 elements; should a check fail, dva_beam_solve_dense's route). DVA_EINPUT when the
  * spec is not physical (the block's near face not strictly between the
  * clamp and the free end); DVA_ECOMPUTE when both routes fail. No heap
  * allocation. */
@@ -163,19 +163,12 @@ dva_status dva_beam_elastica_swing_ode(dva_beam_workspace *ws, double phi,
                                        double ext, dva_elastica_swing *out,
                                        dva_ctx *ctx);
 
-/* The table's domain: swings up to 0.8 rad (45.8 deg; 5 % linearity error
- * is near 15 deg) and extension ratios up to 1. */
+/* The table's domain: swings up to 0.8 rad (45.8 deg; the linearity error
+ * reaches 5 % near 18 deg) and extension ratios up to 1. */
 #define DVA_ELASTICA_PHI_MAX 0.8
 #define DVA_ELASTICA_EXT_MAX 1.0
 #define DVA_ELASTICA_NPHI 24
 #define DVA_ELASTICA_NEXT 24
-
-/* For the table's generator (bench/elastica_table.c): the swing's ratios
- * to linear theory by dva_beam_elastica_swing_ode, in the table's order:
- * load, tip rotation, root moment, and the load point's tip_x. 0, or -1
- * when that route fails. */
-int dva_beam_elastica_ratios(dva_beam_workspace *ws, double phi, double ext,
-                             double ratios[4]);
 
 /* Linear theory of the same cantilever at load P L^2 / EI (closed form).
  * Cannot fail. */
