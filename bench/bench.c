@@ -434,7 +434,8 @@ static int swing_ode(void *arg, long i)
  * calls it: the FE modes (mass position varying) by the banded route and
  * by the dense gensymmv reference, the whole "fe" pendulum equivalent, and
  * the elastica at a design swing from the table and by the ODE route;
- * microseconds per call and heap allocations per call. */
+ * microseconds per call, and heap allocations per call of the three routes
+ * an optimiser takes (banded FE, equivalent, table). */
 static int bench_beam(void)
 {
     static dva_problem p;
