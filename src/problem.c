@@ -77,6 +77,12 @@ static dva_status fail_at(parser *P, const node *at, const char *path,
     va_start(ap, fmt);
     vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
+    /* a value given by --set is the command line's, not a line's of the
+     * file (apply_override hooks the override onto the setting it made) */
+    const dva_override *ov = at ? config_setting_get_hook(at) : NULL;
+    if (ov)
+        return dva_fail(P->ctx, DVA_EINPUT, "--set %s=%s: %s", ov->key,
+                        ov->value, msg);
     int line = line_of(at);
     /* a setting from an @include file is that file's */
     const char *file = at && config_setting_source_file(at)
@@ -1874,7 +1880,8 @@ static dva_status syntax_error(const config_t *cfg, const char *text,
                                const char *path, dva_ctx *ctx)
 {
     if (config_error_type(cfg) == CONFIG_ERR_FILE_IO)
-        return dva_fail(ctx, DVA_EINPUT, "%s: cannot read the file", path);
+        return dva_fail(ctx, DVA_EINPUT, "%s: cannot read the file (%s)",
+                        path, config_error_text(cfg));
     const char *what = config_error_text(cfg), *in = config_error_file(cfg);
     int line = config_error_line(cfg);
     const char *dir = config_get_include_dir(cfg);
@@ -1999,9 +2006,12 @@ static dva_status apply_override(config_t *cfg, const dva_override *ov,
             s = c;
             continue;
         }
-        if (config_setting_type(s) == CONFIG_TYPE_ARRAY && c && numeric)
-            return config_setting_set_float(c, v) == CONFIG_TRUE ? DVA_OK
-                : dva_fail(ctx, DVA_EINPUT, "--set %s: cannot set", ov->key);
+        if (config_setting_type(s) == CONFIG_TYPE_ARRAY && c && numeric) {
+            if (config_setting_set_float(c, v) != CONFIG_TRUE)
+                return dva_fail(ctx, DVA_EINPUT, "--set %s: cannot set", ov->key);
+            config_setting_set_hook(c, (void *)ov);
+            return DVA_OK;
+        }
         if (config_setting_type(s) != CONFIG_TYPE_GROUP)
             return dva_fail(ctx, DVA_EINPUT, "--set %s: \"%s\" is not a key "
                             "of a group", ov->key, comp);
@@ -2019,6 +2029,7 @@ static dva_status apply_override(config_t *cfg, const dva_override *ov,
                : config_setting_set_string(c, ov->value);
         if (ok != CONFIG_TRUE)
             return dva_fail(ctx, DVA_EINPUT, "--set %s: cannot set", ov->key);
+        config_setting_set_hook(c, (void *)ov);
         return DVA_OK;
     }
     return dva_fail(ctx, DVA_EINPUT, "--set: empty key");
@@ -2044,6 +2055,125 @@ dva_status dva_problem_load_with(const char *path, const dva_override *ov,
         st = parse_config(&cfg, path, out, ctx);
     config_destroy(&cfg);
     return st;
+}
+
+/* ---- editing a problem file's text in place ---------------------------- */
+
+/* How many settings named like t share t's line before it in document
+ * order (libconfig keeps settings in the order written); 1 once t is met. */
+static int same_line_before(const node *s, const node *t, int *count)
+{
+    if (s == t)
+        return 1;
+    if (config_setting_name(s) && config_setting_name(t)
+        && config_setting_source_line(s) == config_setting_source_line(t)
+        && strcmp(config_setting_name(s), config_setting_name(t)) == 0)
+        (*count)++;
+    int n = config_setting_is_aggregate(s) ? config_setting_length(s) : 0;
+    for (int i = 0; i < n; i++)
+        if (same_line_before(config_setting_get_elem(s, (unsigned)i), t, count))
+            return 1;
+    return 0;
+}
+
+/* The value text of setting t, read from text, as [*b, *e): the nth
+ * "name =" (or "name:") on its line outside comments and strings. 0 when
+ * found. */
+static int value_span(const node *root, const node *t, const char *text,
+                      size_t *b, size_t *e)
+{
+    int nth = 0, line = config_setting_source_line(t);
+    const char *name = config_setting_name(t);
+    if (!name || line < 1 || !same_line_before(root, t, &nth))
+        return -1;
+    const char *c = text;
+    for (int l = 1; l < line && c; l++)
+        if ((c = strchr(c, '\n')))
+            c++;
+    size_t len = strlen(name);
+    for (; c && *c && *c != '\n'; c++) {
+        if (*c == '#' || (c[0] == '/' && c[1] == '/'))
+            return -1;
+        if (*c == '"') {
+            for (c++; *c && *c != '"' && *c != '\n'; c += *c == '\\' ? 2 : 1)
+                ;
+            if (*c != '"')
+                return -1;
+            continue;
+        }
+        int word = strncmp(c, name, len) == 0 && (c == text
+            || !(isalnum((unsigned char)c[-1]) || c[-1] == '_' || c[-1] == '-'));
+        const char *v = c + len;
+        while (word && (*v == ' ' || *v == '\t'))
+            v++;
+        if (!word || (*v != '=' && *v != ':') || nth-- > 0)
+            continue;
+        for (v++; *v == ' ' || *v == '\t'; v++)
+            ;
+        const char *end = v;
+        if (*v == '"')
+            end = strchr(v + 1, '"') ? strchr(v + 1, '"') + 1 : v;
+        else
+            end = v + strcspn(v, " \t;,}\n#/");
+        if (end == v)
+            return -1;
+        *b = (size_t)(v - text);
+        *e = (size_t)(end - text);
+        return 0;
+    }
+    return -1;
+}
+
+/* text with the value of ov->key replaced (a new string), or NULL with a
+ * message when the key is not a scalar written in text itself. */
+static char *edit_one(const char *text, const char *path,
+                      const dva_override *ov, dva_ctx *ctx)
+{
+    config_t cfg;
+    config_init(&cfg);
+    set_include_dir(&cfg, path);
+    char buf[512], *save, *out = NULL;
+    snprintf(buf, sizeof buf, "%s", ov->key);
+    node *s = config_read_string(&cfg, text) == CONFIG_TRUE
+        ? config_root_setting(&cfg) : NULL;
+    for (char *comp = strtok_r(buf, ".", &save); s && comp;
+         comp = strtok_r(NULL, ".", &save))
+        s = child(s, comp);
+    size_t b, e;
+    if (!s || config_setting_is_aggregate(s) || config_setting_source_file(s)
+        || value_span(config_root_setting(&cfg), s, text, &b, &e)) {
+        dva_fail(ctx, DVA_EINPUT, "%s: %s is not a value written in the file "
+                 "itself", path, ov->key);
+        goto done;
+    }
+    int quote = text[b] == '"';
+    size_t nv = strlen(ov->value), n = b + nv + 2 * quote + strlen(text + e);
+    if (!(out = malloc(n + 1))) {
+        dva_fail(ctx, DVA_ENOMEM, "out of memory");
+        goto done;
+    }
+    snprintf(out, n + 1, "%.*s%s%s%s%s", (int)b, text, quote ? "\"" : "",
+             ov->value, quote ? "\"" : "", text + e);
+done:
+    config_destroy(&cfg);
+    return out;
+}
+
+dva_status dva_problem_edit(const char *path, const dva_override *ov,
+                            int n_ov, char **out, dva_ctx *ctx)
+{
+    char *cur = read_text(path);
+    *out = NULL;
+    if (!cur)
+        return dva_fail(ctx, DVA_EINPUT, "%s: cannot read the file (%s)", path,
+                        strerror(errno));
+    for (int i = 0; cur && i < n_ov; i++) {
+        char *next = edit_one(cur, path, &ov[i], ctx);
+        free(cur);
+        cur = next;
+    }
+    *out = cur;
+    return cur ? DVA_OK : ctx->status;
 }
 
 dva_status dva_problem_load(const char *path, dva_problem *out, dva_ctx *ctx)

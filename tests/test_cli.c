@@ -392,7 +392,8 @@ static void test_usage(void **state)
     } says[] = {
         {{"analyse", DUAL}, "unknown command \"analyse\"; did you mean \"analyze\"?"},
         {{"analyze", DESIGN, "--set", "optimize.starts=20000.0"},
-         "optimize.starts: expected an integer in [1, 100000], found 20000.0"},
+         "--set optimize.starts=20000.0: expected an integer in [1, 100000], "
+         "found 20000.0"},
         {{"analyze", DVA_SOURCE_ROOT "/problems"},
          "problems: cannot read the file (Is a directory)"},
     };
@@ -958,6 +959,27 @@ static void test_tune(void **state)
                       "--target", "mode9", NULL), 2, "tune-bad");
 }
 
+/* tune -o keeps the file: the written text has the input's lines, each
+ * byte of them, but for n lines that hold the rewritten values (issue 12). */
+static void assert_same_but_lines(const char *in, const char *out, int n)
+{
+    char *a = tu_read_file(in, NULL), *b = tu_read_file(out, NULL);
+    assert_true(a && b);
+    int differ = 0, lines_a = 0, lines_b = 0;
+    char *sa, *sb, *la = strtok_r(a, "\n", &sa), *lb = strtok_r(b, "\n", &sb);
+    for (; la && lb; la = strtok_r(NULL, "\n", &sa), lb = strtok_r(NULL, "\n", &sb)) {
+        differ += strcmp(la, lb) != 0;
+        lines_a++;
+        lines_b++;
+    }
+    assert_null(la);
+    assert_null(lb);
+    assert_int_equal(lines_a, lines_b);
+    assert_int_equal(differ, n);
+    free(a);
+    free(b);
+}
+
 /* The value `dva tune` prints: "NAME KEY = VALUE m". */
 static double tuned_value(const char *name, const char *absorber, const char *key)
 {
@@ -1018,7 +1040,13 @@ static void test_tune_success(void **state)
     tu_assert_rel(num(j1, "arm_m"), a1, 1e-15, "written mass_position");
     tu_assert_rel(num(j1, "dunkerley_frequency_hz"), f1, 1e-9,
                   "tuned Dunkerley frequency = arm mode 1");
+    /* the printed factors are the written design's (issue 12) */
+    char *o = output("tune-dk", "out"), want[160];
+    snprintf(want, sizeof want, "# absorber1: fatigue SF %.3f", num(j1, "fatigue_sf"));
+    tu_assert_contains(o, want);
+    free(o);
     json_decref(doc);
+    assert_same_but_lines(PHYS, out1, 1);
 
     /* beam.width on the pendulum frequency (the default), Euler-Bernoulli:
      * k_a = k_x a^2 = 3 E I / a with I = w t^3 / 12 equals m a^2 omega^2 at
@@ -1046,7 +1074,17 @@ static void test_tune_success(void **state)
     json_t *j2 = json_array_get(get(doc, "absorbers"), 1);
     assert_string_equal(json_string_value(get(j2, "name")), "absorber2");
     tu_assert_rel(num(j2, "frequency_hz"), f2, 1e-9, "tuned frequency = arm mode 2");
+    /* the narrower beam's yield factor falls below 1: a warning names it */
+    if (num(j2, "yield_sf") < 1) {
+        char *e = output("tune-w", "err");
+        tu_assert_contains(e, "absorber2 of the tuned design has a");
+        tu_assert_contains(e, "(below 1)");
+        free(e);
+    } else
+        fail_msg("expected absorber2's tuned yield factor below 1, found %g",
+                 num(j2, "yield_sf"));
     json_decref(doc);
+    assert_same_but_lines(PHYS, out2, 1);
 }
 
 /* ---- 5. nothing half-written -------------------------------------------- */

@@ -1626,6 +1626,72 @@ static void test_beam_as_built_keys(void **state)
     free(b);
 }
 
+/* Issue 12: a bad --set value is blamed on the command-line argument, not
+ * on the file line of the group it landed in; a bad value in the file itself
+ * still names its line. */
+static void test_set_blames_argument(void **state)
+{
+    (void)state;
+    static const char *path = DVA_SOURCE_ROOT "/problems/gebai2016-dual.cfg";
+    dva_problem *a = malloc(sizeof *a);
+    assert_non_null(a);
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    const dva_override bad[] = {
+        {"absorbers.absorber1.pendulum.beta", "abc"},
+        {"absorbers.absorber1.pendulum.mass", "-1"}};
+    for (int i = 0; i < 2; i++) {
+        assert_int_equal(dva_problem_load_with(path, &bad[i], 1, a, &ctx),
+                         DVA_EINPUT);
+        char want[160];
+        snprintf(want, sizeof want, "--set %s=%s: expected a number",
+                 bad[i].key, bad[i].value);
+        tu_assert_contains(dva_ctx_message(&ctx), want);
+        assert_null(strstr(dva_ctx_message(&ctx), ".cfg:"));
+    }
+    /* a good --set is taken, and is what the problem holds */
+    const dva_override ok = {"absorbers.absorber2.pendulum.beta", "0.001"};
+    assert_int_equal(dva_problem_load_with(path, &ok, 1, a, &ctx), DVA_OK);
+    assert_true(a->abs[1].beta == 0.001);
+    free(a);
+}
+
+/* dva_problem_edit rewrites only the named values: the second "length" of
+ * a line is the nested group's, a string keeps its quotes, a comment that
+ * names the key is left alone, and a key not written is refused. The
+ * expected text is the input edited by hand. */
+static void test_edit_in_place(void **state)
+{
+    (void)state;
+    static const char *in =
+        "# length = 9 stays\n"
+        "a = { length = 1.0; b = { length = 2.0; }; };  // length = 8\n"
+        "s = \"x\";\n";
+    static const char *want =
+        "# length = 9 stays\n"
+        "a = { length = 1.0; b = { length = 3.5e-05; }; };  // length = 8\n"
+        "s = \"y z\";\n";
+    char path[] = "/tmp/dva-test-edit-XXXXXX";
+    FILE *f = tu_temp_file(path);
+    fputs(in, f);
+    fclose(f);
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    const dva_override ov[] = {{"a.b.length", "3.5e-05"}, {"s", "y z"}};
+    char *out = NULL;
+    if (dva_problem_edit(path, ov, 2, &out, &ctx))
+        fail_msg("%s", dva_ctx_message(&ctx));
+    assert_string_equal(out, want);
+    free(out);
+    const dva_override missing = {"a.width", "1"};
+    assert_int_equal(dva_problem_edit(path, &missing, 1, &out, &ctx), DVA_EINPUT);
+    assert_null(out);
+    tu_assert_contains(dva_ctx_message(&ctx), "a.width is not a value written");
+    const dva_override group = {"a.b", "1"};
+    assert_int_equal(dva_problem_edit(path, &group, 1, &out, &ctx), DVA_EINPUT);
+    unlink(path);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off();
@@ -1643,6 +1709,8 @@ int main(void)
         {"integer literal beyond 32 bits", test_large_integer_literal},
         {"tip.mount, clearance_m, fe: read, write, read back",
          test_beam_as_built_keys},
+        {"a bad --set value is blamed on the argument", test_set_blames_argument},
+        {"values edited in place, comments kept", test_edit_in_place},
     };
     size_t n_misc = sizeof misc / sizeof misc[0];
     size_t n = N_BAD + N_OK + n_misc;

@@ -187,6 +187,15 @@ void dva_problem_unit_inputs(const dva_problem *p, double complex *F);
 dva_status dva_problem_arm_frequencies(const dva_problem *p, double *freq_hz,
                                        dva_ctx *ctx);
 
+/* The text of the problem file at path with the values of ov's keys (as
+ * --set names them) replaced in place, every other byte (comments, layout)
+ * kept: *out is a new string for the caller to free (NULL on failure). A
+ * string value keeps its quotes. DVA_EINPUT when the file cannot be read or
+ * a key is not a scalar written in the file itself (missing, a group, or in
+ * an @include file). */
+dva_status dva_problem_edit(const char *path, const dva_override *ov,
+                            int n_ov, char **out, dva_ctx *ctx);
+
 /* Write p as a problem file that loads back to the same numbers. */
 dva_status dva_problem_write(const dva_problem *p, FILE *f, dva_ctx *ctx);
 

@@ -26,7 +26,13 @@ void help_tune(FILE *out)
         "  --frequency F     pendulum: sqrt(k_a/(m a^2)) (default, the frequency the\n"
         "                    dynamics uses); dunkerley: eq. (21) with the beam mode\n"
         "                    (the paper's way)\n"
-        "  -o FILE           write the tuned problem (atomically)\n");
+        "  -o FILE           write the tuned problem (atomically): FILE's text\n"
+        "                    with the tuned value and the --set values rewritten\n"
+        "                    in place, comments and layout kept (the whole\n"
+        "                    problem, without comments, when one of them is not\n"
+        "                    written in FILE itself)\n\n"
+        "Prints the tuned design's fatigue and yield factors of every beam and\n"
+        "warns when one is below 1: tuning moves the frequency, not the stress.\n");
 }
 
 typedef struct {
@@ -132,6 +138,70 @@ static dva_status write_problem(FILE *f, void *arg, dva_ctx *ctx)
     return dva_problem_write(arg, f, ctx);
 }
 
+static dva_status write_text(FILE *f, void *arg, dva_ctx *ctx)
+{
+    return fputs(arg, f) < 0 ? dva_fail(ctx, DVA_EIO, "write error") : DVA_OK;
+}
+
+/* Write the tuned problem to a.out: the input file with the tuned value
+ * and the --set values rewritten in place (its comments and layout kept),
+ * or, when one of them is not written in the file itself, the whole
+ * problem as dva_problem_write has it (with a note saying so). */
+static int write_tuned(const tune_args *a, const dva_problem *p,
+                       dva_absorber *ab)
+{
+    dva_override ov[CLI_MAX_SET + 1];
+    char key[256], v[DVA_REAL_TEXT_MAX];
+    memcpy(ov, a->set, sizeof a->set[0] * (size_t)a->n_set);
+    snprintf(key, sizeof key, "absorbers.%s.%s", ab->name, a->vary);
+    ov[a->n_set] = (dva_override){key,
+        dva_format_double(v, *dva_absorber_field(ab, a->vary), 1)};
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    char *text = NULL;
+    int rc = cli_output_file(a->out);
+    if (rc)
+        return rc;
+    if (dva_problem_edit(a->file, ov, a->n_set + 1, &text, &ctx)) {
+        cli_note("tune: %s; %s gets the whole problem, without the file's "
+                 "comments", dva_ctx_message(&ctx), a->out);
+        dva_ctx_init(&ctx);
+    }
+    if (text ? dva_write_atomic(a->out, write_text, text, &ctx)
+             : dva_write_atomic(a->out, write_problem, (void *)p, &ctx))
+        rc = cli_fail(&ctx);
+    free(text);
+    return rc;
+}
+
+/* The tuned design's fatigue and yield factors of every beam, warning
+ * below 1 (tuning moves the frequency, not the stress). */
+static int print_factors(const dva_problem *p)
+{
+    dva_analysis *an = dva_analysis_create();
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    if (!an) {
+        cli_error("out of memory");
+        return CLI_FAIL;
+    }
+    int rc = dva_analysis_run(p, an, &ctx) ? cli_fail(&ctx) : CLI_OK;
+    for (int i = 0; !rc && i < p->n_abs; i++) {
+        const dva_absorber_result *r = &an->abs[i];
+        if (!r->has_beam)
+            continue;
+        printf("# %s: fatigue SF %.3f (%s), yield SF %.3f\n", p->abs[i].name,
+               r->fatigue_sf, p->fatigue_method, r->yield_sf);
+        if (r->fatigue_sf < 1 || r->yield_sf < 1)
+            cli_warn("tune: %s of the tuned design has a %s factor of %.3f "
+                     "(below 1)", p->abs[i].name,
+                     r->fatigue_sf < 1 ? "fatigue" : "yield",
+                     r->fatigue_sf < 1 ? r->fatigue_sf : r->yield_sf);
+    }
+    dva_analysis_destroy(an);
+    return rc;
+}
+
 int cmd_tune(int argc, char **argv)
 {
     tune_args a;
@@ -175,9 +245,9 @@ int cmd_tune(int argc, char **argv)
            "kg, a = %.6g m, k_a = %.6g N m/rad\n", a.freq,
            dva_absorber_frequency_hz(ab, p->mat, kind), label, hz, q.mass, q.arm,
            q.stiffness);
-    if (a.out && (rc = cli_output_file(a.out)) == CLI_OK
-        && dva_write_atomic(a.out, write_problem, p, &ctx))
-        rc = cli_fail(&ctx);
+    rc = print_factors(p);
+    if (!rc && a.out)
+        rc = write_tuned(&a, p, ab);
 done:
     free(p);
     return rc;
