@@ -38,6 +38,8 @@ json_t *dva_json_finish(json_t *doc, int bad)
 
 json_t *dva_report_real(double v)
 {
+    if (isinf(v))
+        return json_string(v > 0 ? "infinite" : "-infinite");
     return isfinite(v) ? json_real(v) : json_null();
 }
 

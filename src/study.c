@@ -537,9 +537,12 @@ dva_status dva_pareto_write_json(FILE *f, const dva_problem *p,
     return st;
 }
 
-/* A JSON number or null (non-finite) back into a double. */
+/* A JSON number, "infinite" or null (dva_report_real) back into a double. */
 static double real_of(const json_t *v, double if_null)
 {
+    const char *s = json_string_value(v);
+    if (s && (strcmp(s, "infinite") == 0 || strcmp(s, "-infinite") == 0))
+        return s[0] == '-' ? -INFINITY : INFINITY;
     return json_is_number(v) ? json_number_value(v) : if_null;
 }
 

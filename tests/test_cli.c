@@ -501,11 +501,15 @@ static void check_absorber(json_t *a, int beam)
             if (!json_is_null(v))
                 fail_msg("pendulum absorber: %s is not null", BEAM_KEYS[i]);
         } else if (life) {
-            /* finite life exactly when the fatigue factor is below 1 */
-            if (num(a, "fatigue_sf") < 1.0 ? !json_is_number(v) : !json_is_null(v))
+            /* finite life exactly when the fatigue factor is below 1, and
+             * an infinite one is the string "infinite", never null (null
+             * is "not applicable", issue 12) */
+            const char *sv = json_string_value(v);
+            int infinite = sv && strcmp(sv, "infinite") == 0;
+            if (num(a, "fatigue_sf") < 1.0 ? !json_is_number(v) : !infinite)
                 fail_msg("%s: %s is %s with fatigue_sf %g", json_string_value(
-                         get(a, "name")), BEAM_KEYS[i],
-                         json_is_null(v) ? "null" : "a number", num(a, "fatigue_sf"));
+                         get(a, "name")), BEAM_KEYS[i], json_is_null(v) ? "null"
+                         : sv ? sv : "a number", num(a, "fatigue_sf"));
         } else if (!json_is_number(v))
             fail_msg("beam absorber: %s is not a number", BEAM_KEYS[i]);
     }

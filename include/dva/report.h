@@ -20,7 +20,10 @@ void dva_json_set(int *bad, json_t *obj, const char *key, json_t *value);
 void dva_json_append(int *bad, json_t *arr, json_t *value);
 json_t *dva_json_finish(json_t *doc, int bad);
 
-/* A JSON real, or null for a non-finite value (an infinite life). */
+/* A JSON real; the string "infinite" ("-infinite") for an infinite value
+ * (a life at or below the endurance limit, the factor of an unstressed
+ * beam); null for NaN, which means "not applicable" (no S-N line, no such
+ * joint). Cannot fail but for memory (NULL). */
 json_t *dva_report_real(double v);
 
 /* The "absorbers" entry of analysis JSON for absorber i; NULL when it

@@ -8,6 +8,12 @@ through the shared libdva (ctypes; numpy for arrays).
     f, resp = p.frf(numpy.linspace(1, 15, 500))
     best = p.optimize(threads=2)     # the content of optimum.json
 
+In the dicts, as in dva's JSON, an infinite figure (the life of a beam at
+or below its endurance limit, the factor of an unstressed one) is the
+string "infinite" and None means "not applicable" (a pendulum-form
+absorber's stresses, a life without an S-N line); dva.real() turns a
+value into a float (inf, or nan for None).
+
 Every call goes through libdva's public C API, the one the dva command
 uses, so the numbers are the command's. The library is found through
 DVA_LIBRARY (a path to libdva.so) when set, else the installed one
@@ -22,8 +28,22 @@ import os
 
 import numpy
 
-__all__ = ["Problem", "Error", "InputError", "ComputeError", "NoMemoryError",
+__all__ = ["Problem", "real", "Error", "InputError", "ComputeError", "NoMemoryError",
            "FileError", "library_path"]
+
+def real(value):
+    """A JSON figure of dva as a float: "infinite" and "-infinite" (dva's
+    spelling of infinite values) become +-inf, None ("not applicable")
+    becomes nan, numbers stay as they are."""
+    if value is None:
+        return float("nan")
+    if value in ("infinite", "-infinite"):
+        return float(value[:-len("infinite")] + "inf")
+    if isinstance(value, numbers.Real) and not isinstance(value, bool):
+        return float(value)
+    raise TypeError("expected a dva JSON number, \"infinite\" or None, "
+                    "found %r" % (value,))
+
 
 # dva_status (include/dva/context.h)
 _OK, _ECOMPUTE, _EINPUT, _ENOMEM, _EIO = 0, 1, 2, 3, 4

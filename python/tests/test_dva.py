@@ -39,6 +39,24 @@ def test_set_is_the_cli_set(run_dva):
     assert p.overrides == {BETA: 0.002}
 
 
+def test_infinite_life_is_not_not_applicable():
+    """Issue 12: an infinite life is "infinite", not the null of a figure that
+    does not apply (a pendulum-form absorber has no beam)."""
+    beam = os.path.join(os.path.dirname(DUAL), "gebai2016-physical-dual.cfg")
+    # a thinner beam bends to the same swing at a lower clamp stress
+    p = dva.Problem.load(beam).set("absorbers.absorber2.beam.thickness", 0.0001)
+    a = p.analyze()["absorbers"][1]
+    assert a["fatigue_sf"] > 1
+    assert a["life_hours"] == "infinite"
+    assert dva.real(a["life_hours"]) == math.inf
+    pend = dva.Problem.load(DUAL).analyze()["absorbers"][0]
+    assert pend["life_hours"] is None
+    assert math.isnan(dva.real(pend["life_hours"]))
+    assert dva.real(2) == 2.0 and dva.real("-infinite") == -math.inf
+    with pytest.raises(TypeError):
+        dva.real("abc")
+
+
 def test_set_takes_numpy_numbers():
     a = dva.Problem.load(DUAL).set(BETA, numpy.float64(0.002)).analyze()
     b = dva.Problem.load(DUAL).set(BETA, "0.002").analyze()
