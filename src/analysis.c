@@ -27,6 +27,111 @@ static void warn(dva_absorber_result *r, int words, const char *fmt, double a,
         r->n_warn++;
 }
 
+/* Plausible SI ranges of the quantities a unit slip usually spoils.
+ * Segments: an adult's upper arm, forearm and hand are 0.08-0.4 m and
+ * 0.3-3 kg (Winter, Biomechanics and Motor Control of Human Movement, 4th
+ * ed., Table 4.1), widened tenfold; joint stiffness tens to hundreds of
+ * N m/rad (Gebai 2016 Table 1: 10-180); absorbers worn on a forearm. */
+static const struct {
+    const char *quantity, *unit;
+    double lo, hi;
+} plausible[] = {
+    {"segment.length", "m", 0.02, 1.0},
+    {"segment.mass", "kg", 0.03, 20.0},
+    {"segment.inertia", "kg m^2", 1e-6, 1.0},
+    {"muscle.stiffness", "N m/rad", 0.1, 5000.0},
+    {"beam.length", "m", 0.005, 0.5},
+    {"beam.width", "m", 5e-4, 0.1},
+    {"beam.thickness", "m", 1e-5, 0.01},
+    {"pendulum.mass", "kg", 1e-3, 2.0},
+    {"pendulum.arm", "m", 0.005, 0.5},
+};
+
+int dva_analysis_plausible(const char *quantity, double *lo, double *hi)
+{
+    for (size_t k = 0; k < sizeof plausible / sizeof plausible[0]; k++)
+        if (strcmp(plausible[k].quantity, quantity) == 0) {
+            *lo = plausible[k].lo;
+            *hi = plausible[k].hi;
+            return 0;
+        }
+    return -1;
+}
+
+/* A warning on out when v (key: where it is in the file) is outside the
+ * quantity's plausible range. */
+static void check_plausible(dva_analysis *out, const char *key,
+                            const char *quantity, double v)
+{
+    for (size_t k = 0; k < sizeof plausible / sizeof plausible[0]; k++) {
+        if (strcmp(plausible[k].quantity, quantity) != 0
+            || (v >= plausible[k].lo && v <= plausible[k].hi)
+            || out->n_warn >= DVA_MAX_WARNINGS)
+            continue;
+        snprintf(out->warn[out->n_warn++], sizeof out->warn[0], "%s = %.6g %s "
+                 "is outside the plausible %g to %g %s (a unit slip?)", key, v,
+                 plausible[k].unit, plausible[k].lo, plausible[k].hi,
+                 plausible[k].unit);
+    }
+}
+
+/* Every value of p that has a plausible range, checked. */
+static void plausibility(const dva_problem *p, dva_analysis *out)
+{
+    char key[160];
+    for (int j = 0; j < p->arm.n_segments; j++) {
+        const dva_segment *sg = &p->arm.seg[j];
+        static const char *const q[] = {"length", "mass", "inertia"};
+        const double v[] = {sg->length, sg->mass, sg->inertia};
+        for (int k = 0; k < 3; k++) {
+            char quantity[32];
+            snprintf(key, sizeof key, "arm.segments.%s.%s", sg->name, q[k]);
+            snprintf(quantity, sizeof quantity, "segment.%s", q[k]);
+            check_plausible(out, key, quantity, v[k]);
+        }
+    }
+    for (int m = 0; m < p->arm.n_muscles; m++) {
+        snprintf(key, sizeof key, "arm.muscles.%s.stiffness", p->arm.mus[m].name);
+        check_plausible(out, key, "muscle.stiffness", p->arm.mus[m].stiffness);
+    }
+    for (int i = 0; i < p->n_abs; i++) {
+        const dva_absorber *a = &p->abs[i];
+        int beam = a->form == DVA_ABSORBER_BEAM;
+        static const char *const qb[] = {"beam.length", "beam.width",
+                                         "beam.thickness"};
+        static const char *const qp[] = {"pendulum.mass", "pendulum.arm"};
+        const double vb[] = {a->beam_length, a->beam_width, a->beam_thickness};
+        const double vp[] = {a->mass, a->arm};
+        for (int k = 0; k < (beam ? 3 : 2); k++) {
+            const char *q = beam ? qb[k] : qp[k];
+            snprintf(key, sizeof key, "absorbers.%s.%s", a->name, q);
+            check_plausible(out, key, q, beam ? vb[k] : vp[k]);
+        }
+    }
+}
+
+/* The swing against the model's small-angle range, and the beam's
+ * proportions: thicker than wide bends it about its stiff axis (the width
+ * and thickness swapped?); a block wider than the beam at the clamp
+ * overhangs it, which the beam model (bending only) does not carry. */
+static void validity_warnings(const dva_problem *p, const dva_absorber *a,
+                              int words, dva_absorber_result *out)
+{
+    if (out->angle_peak > p->small_angle)
+        warn(out, words, "the swing (%.4g deg) is beyond the small-angle range "
+             "of the linear model (%.4g deg, limits.small_angle_deg)",
+             out->angle_peak * 180 / M_PI, p->small_angle * 180 / M_PI);
+    if (a->form != DVA_ABSORBER_BEAM)
+        return;
+    if (a->beam_thickness > a->beam_width)
+        warn(out, words, "the beam is thicker (%.4g mm) than it is wide (%.4g "
+             "mm): width and thickness swapped?", a->beam_thickness * 1e3,
+             a->beam_width * 1e3);
+    if (a->tip_width > a->beam_width)
+        warn(out, words, "the block (%.4g mm wide) is wider than its beam's "
+             "clamp (%.4g mm)", a->tip_width * 1e3, a->beam_width * 1e3);
+}
+
 /* Cycles and hours on the Basquin line at the fully reversed stress that
  * Goodman makes equivalent to (sa, sm), sa / (1 - sm/Sut) (Shigley 9th ed.
  * sec. 6-14; sa itself when fully reversed): +inf at or below Se, 0 when
@@ -166,6 +271,7 @@ static void judge(const dva_problem *p, int i, const dva_pendulum *pend,
     out->angle_envmin = angle_envmin;
     out->dominant_hz = dominant_hz;
     out->has_beam = a->form == DVA_ABSORBER_BEAM;
+    validity_warnings(p, a, words, out);
     if (!out->has_beam)
         return;
     dva_absorber_beam_modes(a, p->mat, out->frequency_hz,
@@ -429,6 +535,7 @@ dva_status dva_analysis_run(const dva_problem *p, dva_analysis *out,
         return st;
     const dva_system *s = &out->sys;
     int n = s->arm.n_segments, nd = n + s->n_abs;
+    plausibility(p, out);
     dva_model_arm_matrices(&s->arm, M, K, C, n);
     if ((st = dva_model_natural_frequencies(M, K, n, out->arm_hz,
                                             out->arm_modes, ctx)))

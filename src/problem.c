@@ -870,6 +870,21 @@ static int spectral_method(const char *name)
     return dva_specfatigue_method_find(name, &m) == 0;
 }
 
+/* limits = { small_angle_deg; } (g may be NULL: the default): where the
+ * model's own assumptions stop, for analysis's warnings (the optimiser's
+ * limits are optimize.constraints). */
+static dva_status parse_limits(parser *P, const node *g)
+{
+    static const char *const keys[] = {"small_angle_deg", NULL};
+    static const range R_SMALL = {0, 90, 1, 0};
+    double deg = DVA_DEFAULT_SMALL_ANGLE_DEG;
+    dva_status st = g ? check_keys(P, g, "limits", keys) : DVA_OK;
+    if (!st && g) st = get_num(P, g, "limits", "small_angle_deg", R_SMALL, &deg,
+                               NULL);
+    P->p->small_angle = deg * M_PI / 180.0;
+    return st;
+}
+
 /* fatigue = { method; design_life_hours; duration_s; } (g may be NULL:
  * defaults). Random excitation defaults to Dirlik, tones to fully
  * reversed; rainflow (a synthesised history counted) takes either. */
@@ -1429,9 +1444,9 @@ static dva_status parse_root(parser *P, const node *root)
 {
     static const char *const keys[] = {"name", "description", "arm",
         "excitation", "random", "device", "absorbers", "materials", "fatigue",
-        "optimize", "pareto", NULL};
+        "optimize", "pareto", "limits", NULL};
     dva_problem *p = P->p;
-    node *arm, *exc, *rnd, *dev, *abs, *mats, *fat, *opt, *par;
+    node *arm, *exc, *rnd, *dev, *abs, *mats, *fat, *opt, *par, *lim;
     int has;
     dva_status st = check_keys(P, root, "", keys);
     if (!st) st = get_str(P, root, "", "name", p->name, sizeof p->name, NULL);
@@ -1464,6 +1479,9 @@ static dva_status parse_root(parser *P, const node *root)
     if (!st) st = get_node(P, root, "", "fatigue", CONFIG_TYPE_GROUP,
                            "a group { ... }", &fat, 0);
     if (!st) st = parse_fatigue(P, fat);
+    if (!st) st = get_node(P, root, "", "limits", CONFIG_TYPE_GROUP,
+                           "a group { ... }", &lim, 0);
+    if (!st) st = parse_limits(P, lim);
     if (!st) st = get_node(P, root, "", "absorbers", CONFIG_TYPE_LIST,
                            "a list ( { ... }, ... ) of absorbers", &abs, 0);
     if (!st && abs) st = parse_list(P, abs, "absorbers", 0, DVA_MAX_ABSORBERS,

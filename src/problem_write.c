@@ -329,6 +329,11 @@ dva_status dva_problem_write(const dva_problem *p, FILE *f, dva_ctx *ctx)
     if (rainflow)
         kv_real(f, "duration_s", p->fatigue_duration_s);
     fprintf(f, " };\n");
+    if (p->small_angle != DVA_DEFAULT_SMALL_ANGLE_DEG * M_PI / 180.0) {
+        fprintf(f, "limits = {");
+        kv_real(f, "small_angle_deg", p->small_angle * 180.0 / M_PI);
+        fprintf(f, " };\n");
+    }
     write_absorbers(f, p);
     write_optimize(f, p);
     return ferror(f) ? dva_fail(ctx, DVA_EIO, "cannot write the problem file")

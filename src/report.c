@@ -49,11 +49,11 @@ static json_t *beam_real(const dva_absorber_result *r, double v)
     return r->has_beam ? dva_report_real(v) : json_null();
 }
 
-static json_t *warnings_json(const dva_absorber_result *r, int *bad)
+static json_t *warnings_json(const char (*warn)[160], int n, int *bad)
 {
     json_t *w = json_array();
-    for (int k = 0; k < r->n_warn; k++)
-        dva_json_append(bad, w, json_string(r->warn[k]));
+    for (int k = 0; k < n; k++)
+        dva_json_append(bad, w, json_string(warn[k]));
     return w;
 }
 
@@ -98,7 +98,7 @@ static json_t *absorber_json(const dva_problem *p,
     dva_json_set(bad, o, "transient_peak_deg",
                  dva_report_real(r->transient_peak * DEG));
     dva_json_set(bad, o, "transient_yield_sf", beam_real(r, r->transient_yield_sf));
-    dva_json_set(bad, o, "warnings", warnings_json(r, bad));
+    dva_json_set(bad, o, "warnings", warnings_json(r->warn, r->n_warn, bad));
     return o;
 }
 
@@ -202,6 +202,7 @@ json_t *dva_report_analysis_json(const dva_problem *p, const dva_analysis *a)
     for (int i = 0; i < a->sys.n_abs; i++)
         dva_json_append(bad, abs, absorber_json(p, &a->abs[i], i, bad));
     dva_json_set(bad, doc, "absorbers", abs);
+    dva_json_set(bad, doc, "warnings", warnings_json(a->warn, a->n_warn, bad));
     return dva_json_finish(doc, ok);
 }
 
@@ -338,6 +339,10 @@ void dva_report_analysis_text(const dva_problem *p, const dva_analysis *a,
         fprintf(out, "\nabsorbers\n");
     for (int i = 0; i < a->sys.n_abs; i++)
         print_absorber(out, p, &a->abs[i], i);
+    if (a->n_warn)
+        fprintf(out, "\nproblem\n");
+    for (int k = 0; k < a->n_warn; k++)
+        fprintf(out, "    warning: %s\n", a->warn[k]);
 }
 
 /* ---- simulate ---------------------------------------------------------- */

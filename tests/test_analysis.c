@@ -471,7 +471,8 @@ static void test_pendulum_form_has_no_beam(void **state)
     for (int i = 0; i < 2; i++) {
         assert_int_equal(p->abs[i].form, DVA_ABSORBER_PENDULUM);
         assert_int_equal(a->abs[i].has_beam, 0);
-        assert_int_equal(a->abs[i].n_warn, 0);
+        /* no beam warning; only the swing (50 and 43 deg) beyond 10 deg */
+        assert_int_equal(a->abs[i].n_warn, a->abs[i].angle_peak > p->small_angle);
         /* own frequency sqrt(k/(m a^2))/2pi from Table 3 */
         tu_assert_rel(a->abs[i].frequency_hz,
                       sqrt(KA_T3[i] / (m[i] * arm[i] * arm[i])) / (2 * PI), 1e-12,
@@ -594,6 +595,105 @@ static void test_beam_as_built(void **state)
     free(p);
 }
 
+/* ---- where the model stops being true (issue 12) ------------------------ */
+
+/* Warnings of a (the problem's own) containing what. */
+static int problem_warnings_with(const dva_analysis *a, const char *what)
+{
+    int n = 0;
+    for (int k = 0; k < a->n_warn; k++)
+        n += strstr(a->warn[k], what) != NULL;
+    return n;
+}
+
+/* A swing beyond limits.small_angle_deg warns, one just within does not;
+ * the limit defaults to 10 deg, where sin theta / theta = 0.995 (0.5 %,
+ * the linearisation's error the default stands for). */
+static void test_small_angle_warning(void **state)
+{
+    (void)state;
+    dva_problem *p = tu_load_problem(PHYSICAL);
+    tu_assert_rel(p->small_angle, 10 * M_PI / 180, 1e-15, "default 10 deg");
+    double th = p->small_angle;
+    tu_assert_close(1 - sin(th) / th, 0.005, 2e-4, "0.5 % at 10 deg");
+    dva_pendulum pd;
+    dva_absorber_pendulum(&p->abs[1], p->mat, &pd);
+    dva_absorber_result r;
+    const char *what = "beyond the small-angle range";
+    dva_analysis_judge(p, 1, &pd, th * 1.001, 0.0, F_ARM[1], F_ARM[1], &r);
+    assert_int_equal(warnings_with(&r, what), 1);
+    dva_analysis_judge(p, 1, &pd, th * 0.999, 0.0, F_ARM[1], F_ARM[1], &r);
+    assert_int_equal(warnings_with(&r, what), 0);
+    /* the pendulum form too, and a limit from the file */
+    free(p);
+    static const char *lim = "\nlimits = { small_angle_deg = 0.01; };\n";
+    char *text = tu_read_file(DUAL, NULL);
+    assert_non_null(text);
+    size_t n = strlen(text) + strlen(lim) + 1;
+    char *more = malloc(n);
+    assert_non_null(more);
+    snprintf(more, n, "%s%s", text, lim);
+    p = tu_parse_problem(more, "dual-small-angle");
+    free(more);
+    free(text);
+    tu_assert_rel(p->small_angle, 0.01 * M_PI / 180, 1e-15, "limits.small_angle_deg");
+    dva_analysis *a = tu_analyse(p);
+    for (int i = 0; i < p->n_abs; i++)
+        assert_int_equal(warnings_with(&a->abs[i], what),
+                         a->abs[i].angle_peak > p->small_angle);
+    assert_true(a->abs[0].angle_peak > p->small_angle);
+    free(a);
+    free(p);
+}
+
+/* Values outside their stated plausible ranges warn, naming the key: a
+ * forearm of 450 m (m for mm), a muscle of 1e6 N m/rad; the bundled
+ * problems' values are all plausible. A beam thicker than wide and a block
+ * wider than its beam warn per absorber. */
+static void test_implausible_values(void **state)
+{
+    (void)state;
+    double lo, hi;
+    assert_int_equal(dva_analysis_plausible("segment.length", &lo, &hi), 0);
+    assert_true(lo <= 0.1 && hi >= 0.5 && hi < 450);
+    assert_int_equal(dva_analysis_plausible("muscle.stiffness", &lo, &hi), 0);
+    assert_true(lo <= 10 && hi >= 180 && hi < 1e6); /* Gebai Table 1 */
+    assert_int_equal(dva_analysis_plausible("nonsense", &lo, &hi), -1);
+    dva_problem *p = tu_load_problem(DUAL);
+    dva_analysis *a = tu_analyse(p);
+    assert_int_equal(a->n_warn, 0);
+    free(a);
+    int fa = dva_problem_segment(p, "forearm");
+    p->arm.seg[fa].length = 450;
+    p->arm.mus[1].stiffness = 1e6;
+    a = tu_analyse(p);
+    assert_int_equal(a->n_warn, 2);
+    assert_int_equal(problem_warnings_with(a, "arm.segments.forearm.length = 450 m"), 1);
+    assert_int_equal(problem_warnings_with(a, "arm.muscles.elbow.stiffness = 1e+06"), 1);
+    free(a);
+    free(p);
+
+    p = tu_load_problem(PHYSICAL);
+    a = tu_analyse(p);
+    assert_int_equal(a->n_warn, 0);
+    /* Table 2: block 2 (20 mm) is wider than beam 2 (18 mm), block 1 (23
+     * mm) narrower than beam 1 (24 mm) */
+    assert_int_equal(warnings_with(&a->abs[0], "wider than its beam"), 0);
+    assert_int_equal(warnings_with(&a->abs[1], "wider than its beam"), 1);
+    assert_int_equal(warnings_with(&a->abs[0], "thicker"), 0);
+    free(a);
+    /* width and thickness swapped (and the width in mm) */
+    double w = p->abs[0].beam_width;
+    p->abs[0].beam_width = p->abs[0].beam_thickness;
+    p->abs[0].beam_thickness = w;
+    p->abs[1].beam_width = 18;
+    a = tu_analyse(p);
+    assert_int_equal(warnings_with(&a->abs[0], "thicker (24 mm) than it is wide"), 1);
+    assert_int_equal(problem_warnings_with(a, "absorbers.absorber2.beam.width = 18 m"), 1);
+    free(a);
+    free(p);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off();
@@ -610,6 +710,8 @@ int main(void)
         cmocka_unit_test(test_pendulum_form_has_no_beam),
         cmocka_unit_test(test_report_json_refuses_bad_text),
         cmocka_unit_test(test_start_up_figures),
+        cmocka_unit_test(test_small_angle_warning),
+        cmocka_unit_test(test_implausible_values),
     };
     return cmocka_run_group_tests_name("analysis", tests, NULL, NULL);
 }

@@ -633,6 +633,28 @@ static void test_analyze_text(void **state)
 static void test_analyze_set(void **state)
 {
     (void)state;
+    /* issue 12: a unit slip warns in the JSON's warnings, the report and on
+     * stderr; the plausible problem has no such warning */
+    assert_status(run("an-slip", "analyze", DUAL, "--json", "--set",
+                      "arm.segments.forearm.length=450", NULL), 0, "an-slip");
+    json_t *slip = json_output("an-slip");
+    json_t *w = get(slip, "warnings");
+    assert_int_equal(json_array_size(w), 1);
+    tu_assert_contains(json_string_value(json_array_get(w, 0)),
+                       "arm.segments.forearm.length = 450 m is outside");
+    json_decref(slip);
+    char *e = output("an-slip", "err");
+    tu_assert_contains(e, "forearm.length = 450 m is outside");
+    free(e);
+    assert_status(run("an-slip-t", "analyze", DUAL, "--set",
+                      "arm.segments.forearm.length=450", NULL), 0, "an-slip-t");
+    char *o = output("an-slip-t", "out");
+    tu_assert_contains(o, "warning: arm.segments.forearm.length = 450 m");
+    free(o);
+    assert_status(run("an-plain", "analyze", DUAL, "--json", NULL), 0, "an-plain");
+    slip = json_output("an-plain");
+    assert_int_equal(json_array_size(get(slip, "warnings")), 0);
+    json_decref(slip);
     assert_status(run("an-set", "analyze", DUAL, "--json", "--set",
                       "arm.muscles.elbow.stiffness=80", NULL), 0, "an-set");
     json_t *doc = json_output("an-set");

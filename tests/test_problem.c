@@ -1692,6 +1692,42 @@ static void test_edit_in_place(void **state)
     unlink(path);
 }
 
+/* limits.small_angle_deg: read in degrees, kept in radians, written only
+ * when not the default and read back the same; outside (0, 90] refused. */
+static void test_limits_small_angle(void **state)
+{
+    (void)state;
+    char *text = tu_read_file(DVA_SOURCE_ROOT "/problems/gebai2016-dual.cfg", NULL);
+    assert_non_null(text);
+    static const char *const add[] = {"\nlimits = { small_angle_deg = 15.0; };\n",
+        "\nlimits = { small_angle_deg = 0.0; };\n",
+        "\nlimits = { small_angle_deg = 91.0; };\n",
+        "\nlimits = { small_angle = 5.0; };\n"};
+    for (int k = 0; k < 4; k++) {
+        size_t n = strlen(text) + strlen(add[k]) + 1;
+        char *t = malloc(n);
+        assert_non_null(t);
+        snprintf(t, n, "%s%s", text, add[k]);
+        dva_ctx ctx;
+        dva_ctx_init(&ctx);
+        dva_status st = dva_problem_parse(t, "limits.cfg", &prob, &ctx);
+        free(t);
+        if (k == 0) {
+            assert_int_equal(st, DVA_OK);
+            tu_assert_rel(prob.small_angle, 15 * M_PI / 180, 1e-15, "15 deg");
+            dva_problem *b = malloc(sizeof *b);
+            assert_non_null(b);
+            tu_read_back(&prob, b);
+            tu_assert_same_problem(&prob, b);
+            free(b);
+        } else {
+            assert_int_equal(st, DVA_EINPUT);
+            tu_assert_contains(dva_ctx_message(&ctx), "limits.small_angle");
+        }
+    }
+    free(text);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off();
@@ -1711,6 +1747,8 @@ int main(void)
          test_beam_as_built_keys},
         {"a bad --set value is blamed on the argument", test_set_blames_argument},
         {"values edited in place, comments kept", test_edit_in_place},
+        {"limits.small_angle_deg read, written, refused outside (0, 90]",
+         test_limits_small_angle},
     };
     size_t n_misc = sizeof misc / sizeof misc[0];
     size_t n = N_BAD + N_OK + n_misc;

@@ -178,7 +178,7 @@ void tu_assert_same_problem(const dva_problem *a, const dva_problem *b)
         SD(exc[i].bandwidth_hz); SI(exc[i].psd);
     }
     i = 0;
-    SI(n_psd); SD(random_duration); SD(design_life_hours);
+    SI(n_psd); SD(random_duration); SD(design_life_hours); SD(small_angle);
     for (int t = 0; t < a->n_psd; t++)
         for (i = 0; i < a->psd[t].n; i++) {
             SD(psd[t].f_hz[i]);

@@ -6,7 +6,7 @@
 #include "dva/problem.h"
 #include "dva/response.h"
 
-#define DVA_MAX_WARNINGS 4
+#define DVA_MAX_WARNINGS 8
 
 typedef struct {
     dva_pendulum pend;
@@ -57,6 +57,10 @@ typedef struct {
     double ctl_modes[DVA_MAX_DOF * DVA_MAX_DOF];           /* nd x nd */
     double exc_hz[DVA_MAX_FREQ];
     dva_absorber_result abs[DVA_MAX_ABSORBERS];
+    /* the problem's own: values outside the plausible ranges of
+     * dva_analysis_plausible (usually a unit slip) */
+    int n_warn;
+    char warn[DVA_MAX_WARNINGS][160];
 } dva_analysis;
 
 /* A zeroed analysis on the heap (about 0.1 MB); NULL when out of memory.
@@ -121,7 +125,18 @@ dva_status dva_analysis_absorber_beam(const dva_problem *p, int i,
                                       double top_hz, dva_absorber_result *out,
                                       dva_ctx *ctx);
 
-/* Analyse problem p into *out (makes and frees its own evaluator). */
+/* The plausible range [*lo, *hi] (SI) of a problem quantity, by the last
+ * part of its key: "segment.length", "segment.mass", "segment.inertia",
+ * "muscle.stiffness", "beam.length", "beam.width", "beam.thickness",
+ * "pendulum.mass", "pendulum.arm". A value outside is usually a unit slip
+ * (mm or g for m or kg). Returns 0, or -1 for an unknown quantity. */
+int dva_analysis_plausible(const char *quantity, double *lo, double *hi);
+
+/* Analyse problem p into *out (makes and frees its own evaluator). Beside
+ * each absorber's figures it warns (out->abs[i].warn) of a swing beyond
+ * p->small_angle (the linear model's range), a beam thicker than it is
+ * wide and a block wider than its beam at the clamp, and (out->warn) of
+ * each value outside its plausible range. */
 dva_status dva_analysis_run(const dva_problem *p, dva_analysis *out,
                             dva_ctx *ctx);
 

@@ -23,6 +23,11 @@
  * 3.4 years (20,000 h), the service life asked of a worn orthosis, with
  * tremor assumed present whenever it is worn. */
 #define DVA_DEFAULT_DESIGN_LIFE_HOURS 20000.0
+
+/* limits.small_angle_deg when absent: the swing beyond which analysis
+ * warns that the linear model (sin theta ~ theta, cos theta ~ 1) no longer
+ * holds; at 10 deg sin theta is 0.5 % below theta. */
+#define DVA_DEFAULT_SMALL_ANGLE_DEG 10.0
 #define DVA_PATH_MAX 1024
 
 /* One harmonic joint moment. mode > 0 means "the mode-th natural frequency
@@ -136,6 +141,7 @@ typedef struct {
     char fatigue_method[DVA_NAME_MAX];
     double design_life_hours; /* fatigue.design_life_hours (random) */
     double fatigue_duration_s; /* fatigue.duration_s: rainflow history */
+    double small_angle; /* rad: limits.small_angle_deg, the model's range */
     dva_optimize_spec opt;
     dva_pareto_spec pareto;
 } dva_problem;

@@ -139,6 +139,8 @@ int cmd_analyze(int argc, char **argv)
     }
     if ((rc = apply_angles(p, a, ang, n_ang)))
         goto done;
+    for (int k = 0; k < a->n_warn; k++)
+        cli_warn("%s", a->warn[k]);
     for (int i = 0; i < a->sys.n_abs; i++)
         for (int k = 0; k < a->abs[i].n_warn; k++)
             cli_warn("%s: %s", p->abs[i].name, a->abs[i].warn[k]);
