@@ -545,12 +545,18 @@ static void test_report_json_refuses_bad_text(void **state)
 
 /* ---- the beam as built ------------------------------------------------------ */
 
+/* How many of the n warnings w contain what. */
+static int warnings_in(const char (*w)[160], int n, const char *what)
+{
+    int found = 0;
+    for (int k = 0; k < n; k++)
+        found += strstr(w[k], what) != NULL;
+    return found;
+}
+
 static int warnings_with(const dva_absorber_result *r, const char *what)
 {
-    int n = 0;
-    for (int k = 0; k < r->n_warn; k++)
-        n += strstr(r->warn[k], what) != NULL;
-    return n;
+    return warnings_in(r->warn, r->n_warn, what);
 }
 
 /* The paper's dual swings absorber 1 by 33.7 deg: the elastica is 20-25 %
@@ -600,10 +606,7 @@ static void test_beam_as_built(void **state)
 /* Warnings of a (the problem's own) containing what. */
 static int problem_warnings_with(const dva_analysis *a, const char *what)
 {
-    int n = 0;
-    for (int k = 0; k < a->n_warn; k++)
-        n += strstr(a->warn[k], what) != NULL;
-    return n;
+    return warnings_in(a->warn, a->n_warn, what);
 }
 
 /* A swing beyond limits.small_angle_deg warns, one just within does not;
