@@ -1635,6 +1635,47 @@ static void test_pareto_none_optimal(void **state)
 
 /* ---- 8. sweep ------------------------------------------------------------ */
 
+/* Issue 12: --progress on a long command when stderr is not a terminal
+ * (here a file): always and auto print a line at the first item and at the
+ * last, with done/total, the elapsed time and (before the last) an estimate
+ * of the rest; never and --quiet print none; a bad mode is bad usage. */
+static void test_progress_lines(void **state)
+{
+    (void)state;
+    char dir[512];
+    subdir(dir, sizeof dir, "progress");
+    static const char *const modes[] = {"always", "auto", "never", "quiet"};
+    for (int k = 0; k < 4; k++) {
+        char name[32];
+        snprintf(name, sizeof name, "progress-%s", modes[k]);
+        int quiet = k == 3;
+        assert_status(run(name, "sweep", DUAL, "--set",
+                          "absorbers.absorber1.pendulum.beta=0.0002:0.002:4",
+                          "-o", dir, quiet ? "--quiet" : "--progress",
+                          quiet ? NULL : modes[k], NULL), 0, name);
+        char *e = output(name, "err");
+        const char *first = strstr(e, "dva: sweep: 1/4 points, ");
+        const char *last = strstr(e, "dva: sweep: 4/4 points, ");
+        if (k < 2) {
+            assert_non_null(first);
+            assert_non_null(last);
+            assert_true(first < last);
+            const char *nl = strchr(first, '\n');
+            assert_non_null(nl);
+            assert_true(strstr(first, " elapsed, about ") < nl);
+            assert_true(strstr(first, " left") < nl);
+            assert_null(strstr(last, "left"));
+        } else
+            assert_null(strstr(e, "points, "));
+        free(e);
+    }
+    assert_status(run("progress-bad", "optimize", DESIGN, "--progress", "often",
+                      "-o", dir, NULL), 2, "progress-bad");
+    char *e = output("progress-bad", "err");
+    tu_assert_contains(e, "--progress: expected auto, always or never, found \"often\"");
+    free(e);
+}
+
 static void test_sweep(void **state)
 {
     (void)state;
@@ -2366,6 +2407,7 @@ int main(void)
         cmocka_unit_test(test_pareto_max_rows_threads),
         cmocka_unit_test(test_pareto_resume_other_sweep),
         cmocka_unit_test(test_pareto_none_optimal),
+        cmocka_unit_test(test_progress_lines),
         cmocka_unit_test(test_sweep),
         cmocka_unit_test(test_sweep_optimize),
         cmocka_unit_test(test_compare),

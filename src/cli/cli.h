@@ -35,6 +35,39 @@ void cli_note(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 void cli_progress(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 void cli_progress_end(void);
 
+/* --progress MODE of the long commands (optimize, compare, pareto, sweep):
+ * auto (the default) rewrites one line in place on a terminal and, when
+ * stderr is not one (a batch or cluster log), prints a line at the first
+ * item, every CLI_PROGRESS_SECONDS and at the last; always prints those
+ * lines whatever stderr is; never (and --quiet) prints nothing. */
+enum { CLI_PROGRESS_AUTO, CLI_PROGRESS_ALWAYS, CLI_PROGRESS_NEVER };
+#define CLI_PROGRESS_SECONDS 5.0
+#define CLI_PROGRESS_HELP \
+    "  --progress M  auto (default): one line rewritten in place on a\n" \
+    "                terminal, else (a log) a line with done/total, elapsed\n" \
+    "                time and an estimate of the rest every 5 s; always:\n" \
+    "                those lines whatever stderr is; never\n"
+
+/* The mode named by arg, or -1 after an error naming cmd. */
+int cli_progress_mode(const char *cmd, const char *arg);
+
+/* One long run's progress: done of total items, with the elapsed time and
+ * an estimate of the rest (from the rate of this run's items). */
+typedef struct {
+    int mode, tty;
+    double t0, last; /* s, monotonic */
+    int lines;       /* lines printed (not a terminal) */
+} cli_meter;
+
+/* Start the clock (mode as cli_progress_mode gives it). */
+void cli_meter_start(cli_meter *m, int mode);
+
+/* Report done of total, done_here of them by this run (the others were
+ * resumed); what names the items ("points", "levels", "starts"), extra
+ * (may be "") follows the counts. */
+void cli_meter_report(cli_meter *m, const char *cmd, int done, int total,
+                      int done_here, const char *what, const char *extra);
+
 /* The joint and absorber names of p, for the plot functions' panels. */
 void cli_plot_names(const dva_problem *p, const char **joints,
                     const char **absorbers);
@@ -74,6 +107,7 @@ int cli_take_set(int argc, char **argv, int *i, dva_override *ov, int *n);
 typedef struct {
     const char *file, *dir;
     int json, quiet, resume, threads, max_rows;
+    int progress; /* CLI_PROGRESS_*: --progress, never under --quiet */
     dva_override set[CLI_MAX_SET];
     int n_set;
 } cli_opt_args;

@@ -12,7 +12,7 @@ void help_compare(FILE *out)
 {
     fprintf(out,
         "usage: dva compare FILE [-o DIR] [--threads N] [--quiet]\n"
-        "                   [--set KEY=VALUE]...\n\n"
+        "                   [--progress auto|always|never] [--set KEY=VALUE]...\n\n"
         "Optimises each absorber of FILE alone (the others removed, their\n"
         "variables dropped) and all of them together, under the same\n"
         "constraints, and prints a table in the spirit of Gebai 2016 Tables 5\n"
@@ -27,7 +27,8 @@ void help_compare(FILE *out)
         "cell and an infinite factor \"inf\".\n\n"
         "  -o DIR       output directory (default results/<problem name>)\n"
         "  --threads N  OpenMP threads for the starts (default: all cores)\n"
-        "  --quiet      no progress line or notes\n"
+        "  --quiet      no progress line or notes (--progress never)\n"
+        CLI_PROGRESS_HELP
         "  --set K=V    override a key of FILE (see dva analyze --help)\n");
 }
 

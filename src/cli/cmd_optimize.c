@@ -19,7 +19,7 @@ void help_optimize(FILE *out)
 {
     fprintf(out,
         "usage: dva optimize FILE [-o DIR] [--json] [--threads N] [--quiet]\n"
-        "                    [--set KEY=VALUE]...\n\n"
+        "                    [--progress auto|always|never] [--set KEY=VALUE]...\n\n"
         "Maximises the reduction at the objective joint (optimize.objective)\n"
         "over the design variables of FILE's optimize block, under its\n"
         "safety-factor, angle, mass, beam-mode and linearity limits, each\n"
@@ -36,21 +36,19 @@ void help_optimize(FILE *out)
         "  -o DIR         output directory (default results/<problem name>)\n"
         "  --json         print optimum.json on stdout instead of the report\n"
         "  --threads N    OpenMP threads (default: all cores)\n"
-        "  --quiet        no progress line or notes\n"
+        "  --quiet        no progress line or notes (--progress never)\n"
+        CLI_PROGRESS_HELP
         "  --set K=V      override a key of FILE (see dva analyze --help)\n");
 }
 
 static void progress(int done, int total, double best, void *arg)
 {
-    (void)arg;
+    char extra[64];
     if (isfinite(best))
-        cli_progress("optimize: %d/%d starts, best %.4f %%   ", done, total,
-                     best);
+        snprintf(extra, sizeof extra, ", best %.4f %%", best);
     else
-        cli_progress("optimize: %d/%d starts, none feasible yet   ", done,
-                     total);
-    if (done == total)
-        cli_progress_end();
+        snprintf(extra, sizeof extra, ", none feasible yet");
+    cli_meter_report(arg, "optimize", done, total, done, "starts", extra);
 }
 
 int cli_optimize_args(int argc, char **argv, cli_opt_args *a, const char *cmd)
@@ -80,6 +78,11 @@ int cli_optimize_args(int argc, char **argv, cli_opt_args *a, const char *cmd)
             a->json = 1;
         else if (strcmp(argv[i], "--quiet") == 0)
             a->quiet = cli_quiet = 1;
+        else if (strcmp(argv[i], "--progress") == 0) {
+            if (!(v = cli_optarg(argc, argv, &i))
+                || (a->progress = cli_progress_mode(cmd, v)) < 0)
+                return CLI_USAGE;
+        }
         else if (strcmp(argv[i], "--resume") == 0 && strcmp(cmd, "pareto") == 0)
             a->resume = 1;
         else if (strcmp(argv[i], "--max-rows") == 0 && strcmp(cmd, "pareto") == 0) {
@@ -108,10 +111,14 @@ int cli_optimize_args(int argc, char **argv, cli_opt_args *a, const char *cmd)
 
 dva_opt_options cli_opt_options(const cli_opt_args *a)
 {
+    static cli_meter meter; /* one optimisation at a time */
     dva_opt_options o = {0};
     o.threads = a->threads;
-    if (!a->quiet && !cli_quiet && isatty(STDERR_FILENO))
+    cli_meter_start(&meter, a->quiet ? CLI_PROGRESS_NEVER : a->progress);
+    if (meter.mode != CLI_PROGRESS_NEVER) {
         o.progress = progress;
+        o.progress_arg = &meter;
+    }
     return o;
 }
 

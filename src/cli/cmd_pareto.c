@@ -12,7 +12,8 @@ void help_pareto(FILE *out)
 {
     fprintf(out,
         "usage: dva pareto FILE [-o DIR] [--resume] [--threads N] [--quiet]\n"
-        "                  [--max-rows N] [--set KEY=VALUE]...\n\n"
+        "                  [--max-rows N] [--progress auto|always|never]\n"
+        "                  [--set KEY=VALUE]...\n\n"
         "Epsilon-constraint sweep of the limit named in FILE's pareto block\n"
         "(fatigue_sf_min, yield_sf_min, max_angle_deg or max_added_mass) at\n"
         "evenly spaced levels from `from` to `to`: at each level the objective\n"
@@ -30,14 +31,15 @@ void help_pareto(FILE *out)
         "  --max-rows N  compute at most N new rows, then stop (resume later)\n"
         "  --threads N   OpenMP threads (levels run in parallel; rows do not\n"
         "                depend on the thread count)\n"
-        "  --quiet       no progress line or notes\n"
+        "  --quiet       no progress line or notes (--progress never)\n"
+        CLI_PROGRESS_HELP
         "  --set K=V     override a key of FILE (see dva analyze --help)\n");
 }
 
 typedef struct {
     const dva_problem *p;
     const char *dir;
-    int progress;
+    cli_meter meter;
     dva_ctx ctx;
     dva_status st;
 } pareto_out;
@@ -97,10 +99,9 @@ static int on_row(const dva_pareto_row *rows, int n, int done, void *arg)
         complete += rows[k].status != DVA_ROW_PENDING;
     if (!o->st)
         o->st = write_tables(o->p, o->dir, (dva_pareto_row *)rows, n, &o->ctx);
-    if (o->progress)
-        cli_progress("pareto: %d/%d levels (%d this run)   ", complete, n, done);
-    if (o->progress && complete == n)
-        cli_progress_end();
+    char extra[48];
+    snprintf(extra, sizeof extra, " (%d this run)", done);
+    cli_meter_report(&o->meter, "pareto", complete, n, done, "levels", extra);
     return o->st != DVA_OK;
 }
 
@@ -152,7 +153,7 @@ int cmd_pareto(int argc, char **argv)
         return rc;
     dva_problem *p = malloc(sizeof *p);
     dva_pareto_row *rows = NULL;
-    pareto_out out = {p, dir, 0, {0}, DVA_OK};
+    pareto_out out = {p, dir, {0}, {0}, DVA_OK};
     dva_ctx ctx;
     dva_ctx_init(&ctx);
     dva_ctx_init(&out.ctx);
@@ -189,7 +190,7 @@ int cmd_pareto(int argc, char **argv)
         cli_note("pareto: the last run stopped while writing its tables (%s); "
                  "resuming from pareto.json", ctx.msg);
     dva_ctx_init(&ctx);
-    out.progress = !a.quiet && isatty(STDERR_FILENO);
+    cli_meter_start(&out.meter, a.quiet ? CLI_PROGRESS_NEVER : a.progress);
     dva_pareto_options o = {a.threads, a.max_rows, on_row, &out};
     dva_status st = dva_pareto_run(p, rows, &o, &ctx);
     cli_progress_end(); /* --max-rows stops before the last level */

@@ -19,7 +19,8 @@ void help_sweep(FILE *out)
 {
     fprintf(out,
         "usage: dva sweep FILE --set KEY[,KEY]=FROM:TO:N[:log] [--set ...]\n"
-        "                 [--optimize] [-o DIR] [--threads N] [--quiet]\n\n"
+        "                 [--optimize] [-o DIR] [--threads N] [--quiet]\n"
+        "                 [--progress auto|always|never]\n\n"
         "Parameter study over numeric keys of FILE (dotted paths as for\n"
         "--set: absorbers.absorber1.pendulum.beta, arm.muscles.elbow.stiffness,\n"
         "excitation.0.frequency): every point of the grid of the ranged keys\n"
@@ -37,7 +38,8 @@ void help_sweep(FILE *out)
         "  --optimize    optimise at every point (FILE's optimize block)\n"
         "  -o DIR        output directory (default results/<problem name>)\n"
         "  --threads N   threads for the starts (only with --optimize)\n"
-        "  --quiet       no progress line or notes\n");
+        "  --quiet       no progress line or notes (--progress never)\n"
+        CLI_PROGRESS_HELP);
 }
 
 typedef struct {
@@ -369,7 +371,9 @@ static int run_grid(const sweep_args *s, int total, sweep_table *t,
 {
     dva_override ov[CLI_MAX_SET + MAX_AXES * DVA_SWEEP_MAX_KEYS];
     char vals[MAX_AXES][40];
-    int progress = !s->opt.quiet && isatty(STDERR_FILENO), rc = CLI_OK;
+    int rc = CLI_OK;
+    cli_meter meter;
+    cli_meter_start(&meter, s->opt.quiet ? CLI_PROGRESS_NEVER : s->opt.progress);
     for (int g = 0; g < total && !rc; g++) {
         double *row = t->v + (size_t)g * MAX_COLS;
         int n_ov = point_overrides(s, g, ov, vals, row);
@@ -379,8 +383,8 @@ static int run_grid(const sweep_args *s, int total, sweep_table *t,
             rc = run_point(s, ov, n_ov, t, g, p, a);
         if (!rc)
             t->n_rows = g + 1;
-        if (!rc && progress)
-            cli_progress("sweep: %d/%d points   ", g + 1, total);
+        if (!rc)
+            cli_meter_report(&meter, "sweep", g + 1, total, g + 1, "points", "");
     }
     cli_progress_end();
     return rc;

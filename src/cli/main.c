@@ -6,6 +6,8 @@
 #include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
+#include <time.h>
+#include <unistd.h>
 
 #include <gsl/gsl_errno.h>
 
@@ -35,6 +37,75 @@ void cli_progress_end(void)
     if (progress_open)
         fputc('\n', stderr);
     progress_open = 0;
+}
+
+int cli_progress_mode(const char *cmd, const char *arg)
+{
+    static const char *const names[] = {"auto", "always", "never"};
+    for (int k = 0; k < 3; k++)
+        if (strcmp(arg, names[k]) == 0)
+            return k;
+    cli_error("%s: --progress: expected auto, always or never, found \"%s\"",
+              cmd, arg);
+    return -1;
+}
+
+static double now_s(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+void cli_meter_start(cli_meter *m, int mode)
+{
+    m->mode = cli_quiet ? CLI_PROGRESS_NEVER : mode;
+    m->tty = mode == CLI_PROGRESS_AUTO && isatty(STDERR_FILENO);
+    m->t0 = m->last = now_s();
+    m->lines = 0;
+}
+
+/* A duration for people: seconds, then minutes, then hours. */
+static const char *duration(char *buf, size_t n, double s)
+{
+    if (s < 10)
+        snprintf(buf, n, "%.1f s", s);
+    else if (s < 120)
+        snprintf(buf, n, "%.0f s", s);
+    else if (s < 7200)
+        snprintf(buf, n, "%.1f min", s / 60);
+    else
+        snprintf(buf, n, "%.1f h", s / 3600);
+    return buf;
+}
+
+void cli_meter_report(cli_meter *m, const char *cmd, int done, int total,
+                      int done_here, const char *what, const char *extra)
+{
+    if (m->mode == CLI_PROGRESS_NEVER)
+        return;
+    double t = now_s(), el = t - m->t0;
+    if (!m->tty && m->lines > 0 && done < total
+        && t - m->last < CLI_PROGRESS_SECONDS)
+        return;
+    char e[32], left[48] = "";
+    if (done_here > 0 && done < total) {
+        char r[32];
+        snprintf(left, sizeof left, ", about %s left",
+                 duration(r, sizeof r, el / done_here * (total - done)));
+    }
+    if (m->tty) {
+        cli_progress("%s: %d/%d %s%s, %s elapsed%s   ", cmd, done, total, what,
+                     extra, duration(e, sizeof e, el), left);
+        if (done == total)
+            cli_progress_end();
+        return;
+    }
+    cli_progress_end();
+    fprintf(stderr, "dva: %s: %d/%d %s%s, %s elapsed%s\n", cmd, done, total,
+            what, extra, duration(e, sizeof e, el), left);
+    m->last = t;
+    m->lines++;
 }
 
 static void vmessage(const char *kind, const char *fmt, va_list ap)
