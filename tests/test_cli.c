@@ -1398,6 +1398,28 @@ static void test_pareto_resume(void **state)
         assert_true(csv_num(c, k, kn) == 0 || csv_num(c, k, nd) == 1);
     }
     assert_true(knees <= 1);
+    /* issue 12: each level's design as a problem file; analysing it gives
+     * the row's reductions and the achieved fatigue factor (the design and
+     * its limit went through the writer and the parser) */
+    int wr = csv_col(c, "wrist_reduction_pct");
+    for (int k = 0; k < 9; k += 4) {
+        char cfg[700], name[32], level[32];
+        snprintf(level, sizeof level, "levels/%s.cfg", csv_str(c, k, lv));
+        path_in(cfg, sizeof cfg, t1, level);
+        snprintf(name, sizeof name, "p1-level%d", k);
+        assert_status(run(name, "analyze", cfg, "--json", NULL), 0, name);
+        json_t *doc = json_output(name);
+        json_t *j = json_array_get(get(doc, "joints"), 2);
+        assert_string_equal(json_string_value(get(j, "name")), "wrist");
+        tu_assert_rel(num(j, "reduction_pct"), csv_num(c, k, wr), 1e-9,
+                      "level file's wrist reduction = the table's");
+        json_t *a = get(doc, "absorbers");
+        double sf = INFINITY;
+        for (size_t i = 0; i < json_array_size(a); i++)
+            sf = fmin(sf, num(json_array_get(a, i), "fatigue_sf"));
+        tu_assert_rel(sf, csv_num(c, k, fs), 1e-9, "level file's fatigue_sf");
+        json_decref(doc);
+    }
     check_pareto_rows(c);
     csv_free(c);
     path_in(path, sizeof path, t1, "pareto.json");

@@ -22,7 +22,9 @@ void help_pareto(FILE *out)
         "DIR/pareto.csv, pareto.md and pareto.json (status optimal, infeasible\n"
         "or failed per level, every joint's reduction, the achieved factors,\n"
         "added mass, the design variables, the non-dominated rows and the knee)\n"
-        "and, with gnuplot installed, pareto.svg and pareto.png from pareto.gp.\n"
+        "and, with gnuplot installed, pareto.svg and pareto.png from pareto.gp;\n"
+        "each optimal level's design as a problem file DIR/levels/<level>.cfg\n"
+        "(dva analyze DIR/levels/2.cfg reports the table's reduction).\n"
         "Rows are written as they complete, so an interrupted run keeps them.\n"
         "Exit status 1 when a level failed, or when every level is done and\n"
         "none is optimal (the tables are written all the same).\n\n"
@@ -42,6 +44,8 @@ typedef struct {
     cli_meter meter;
     dva_ctx ctx;
     dva_status st;
+    dva_problem *level; /* 2 scratch problems: a level's, its design */
+    char *written;      /* levels/<level>.cfg written by this run */
 } pareto_out;
 
 typedef struct {
@@ -91,6 +95,35 @@ static dva_status write_tables(const dva_problem *p, const char *dir,
     return st ? st : dva_manifest_commit(dir, "pareto", set, 3, ctx);
 }
 
+static dva_status w_problem(FILE *f, void *a, dva_ctx *c)
+{
+    return dva_problem_write(a, f, c);
+}
+
+/* DIR/levels/<level>.cfg: each optimal level's design as a problem file
+ * (the level's limit set, the design variables at the row's optimum), for
+ * `dva analyze` and the rest; each written once a run, atomically. */
+static dva_status write_levels(pareto_out *o, const dva_pareto_row *rows,
+                               int n, dva_ctx *ctx)
+{
+    char dir[4096], path[4200], v[DVA_REAL_TEXT_MAX];
+    cli_path(dir, sizeof dir, o->dir, "levels");
+    dva_status st = DVA_OK;
+    for (int k = 0; k < n && !st; k++) {
+        if (rows[k].status != DVA_ROW_OPTIMAL || o->written[k])
+            continue;
+        dva_pareto_level_problem(o->p, rows[k].level, &o->level[0]);
+        dva_optimise_apply(&o->level[0], rows[k].x, &o->level[1]);
+        snprintf(path, sizeof path, "%s/%s.cfg", dir,
+                 dva_format_double(v, rows[k].level, 0));
+        st = dva_mkdirs(dir, ctx);
+        if (!st)
+            st = dva_write_atomic(path, w_problem, &o->level[1], ctx);
+        o->written[k] = !st;
+    }
+    return st;
+}
+
 static int on_row(const dva_pareto_row *rows, int n, int done, void *arg)
 {
     pareto_out *o = arg;
@@ -99,6 +132,8 @@ static int on_row(const dva_pareto_row *rows, int n, int done, void *arg)
         complete += rows[k].status != DVA_ROW_PENDING;
     if (!o->st)
         o->st = write_tables(o->p, o->dir, (dva_pareto_row *)rows, n, &o->ctx);
+    if (!o->st)
+        o->st = write_levels(o, rows, n, &o->ctx);
     char extra[48];
     snprintf(extra, sizeof extra, " (%d this run)", done);
     cli_meter_report(&o->meter, "pareto", complete, n, done, "levels", extra);
@@ -153,7 +188,7 @@ int cmd_pareto(int argc, char **argv)
         return rc;
     dva_problem *p = malloc(sizeof *p);
     dva_pareto_row *rows = NULL;
-    pareto_out out = {p, dir, {0}, {0}, DVA_OK};
+    pareto_out out = {p, dir, {0}, {0}, DVA_OK, malloc(2 * sizeof *p), NULL};
     dva_ctx ctx;
     dva_ctx_init(&ctx);
     dva_ctx_init(&out.ctx);
@@ -169,7 +204,8 @@ int cmd_pareto(int argc, char **argv)
     if ((rc = cli_output_dir(p, a.dir, dir, sizeof dir)))
         goto done;
     rows = calloc(p->pareto.points, sizeof *rows);
-    if (!rows) {
+    out.written = calloc(p->pareto.points, 1);
+    if (!rows || !out.level || !out.written) {
         cli_error("out of memory");
         rc = CLI_FAIL;
         goto done;
@@ -198,14 +234,18 @@ int cmd_pareto(int argc, char **argv)
         rc = cli_fail(&ctx);
         goto done;
     }
-    if (out.st || write_tables(p, dir, rows, p->pareto.points, &out.ctx)) {
+    if (out.st || write_tables(p, dir, rows, p->pareto.points, &out.ctx)
+        || write_levels(&out, rows, p->pareto.points, &out.ctx)) {
         rc = cli_fail(&out.ctx);
         goto done;
     }
     dva_pareto_write_md(stdout, p, rows, p->pareto.points, &ctx);
-    cli_note("pareto: written: %s/pareto.csv, pareto.md, pareto.json", dir);
+    cli_note("pareto: written: %s/pareto.csv, pareto.md, pareto.json and "
+             "levels/<level>.cfg", dir);
     rc = finish(p, rows, dir);
 done:
+    free(out.written);
+    free(out.level);
     free(rows);
     free(p);
     return rc;
