@@ -479,10 +479,7 @@ static json_t *row_json(const dva_problem *p, const dva_pareto_row *r,
     return o;
 }
 
-/* FNV-1a of the problem as dva_problem_write spells it (after its first
- * line, which names the file): a resumed sweep must be of the same problem,
- * --set overrides included. "" when it cannot be written. */
-static void problem_hash(const dva_problem *p, char *hex, size_t n)
+void dva_study_fingerprint(const dva_problem *p, char *hex, size_t n)
 {
     char *text = NULL;
     size_t len = 0;
@@ -506,7 +503,7 @@ static json_t *sweep_json(const dva_problem *p, int *bad)
 {
     json_t *o = json_object();
     char hash[32];
-    problem_hash(p, hash, sizeof hash);
+    dva_study_fingerprint(p, hash, sizeof hash);
     dva_json_set(bad, o, "problem_fnv1a", json_string(hash));
     dva_json_set(bad, o, "constraint", json_string(p->pareto.constraint));
     dva_json_set(bad, o, "from", json_real(p->pareto.from));

@@ -2388,6 +2388,96 @@ static void kill_loop(kill_case *k, double budget)
     assert_true(runs >= 3);
 }
 
+/* Write text to path (a test's fixture). */
+static void put_file(const char *path, const char *text)
+{
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fputs(text, f);
+    assert_int_equal(fclose(f), 0);
+}
+
+/* sweep --resume (issue 12): from what a killed run leaves (its
+ * fingerprint, the header and whole rows, then a row cut short), only the
+ * missing points are computed: a kept row is not recomputed (one cell of it
+ * changed here survives) and the cut row is; with the kept row as written,
+ * the outputs are the uninterrupted run's. Another sweep's directory is
+ * refused. */
+static void test_sweep_resume(void **state)
+{
+    (void)state;
+    char ref[512], dir[512], a[700], b[700];
+    subdir(ref, sizeof ref, "sweep-res-ref");
+    subdir(dir, sizeof dir, "sweep-res");
+    assert_status(run("sres-ref", "sweep", DESIGN, "--optimize", "--set",
+                      "device.mass=0.03:0.07:4", "--set", "optimize.starts=4",
+                      "--quiet", "-o", ref, NULL), 0, "sres-ref");
+    path_in(a, sizeof a, ref, "sweep.csv");
+    char *text = tu_read_file(a, NULL);
+    /* header, two rows, and half of the third */
+    char *end = text;
+    for (int k = 0; k < 3; k++)
+        end = strchr(end, '\n') + 1;
+    char *third = strchr(end, '\n');
+    assert_non_null(third);
+    size_t keep = (size_t)(end - text) + (size_t)(third - end) / 2;
+    for (int variant = 0; variant < 2; variant++) {
+        char *partial = malloc(keep + 1);
+        assert_non_null(partial);
+        memcpy(partial, text, keep);
+        partial[keep] = '\0';
+        /* variant 0 marks row 2's first figure after the axis: 1234.5 */
+        char *row2 = strchr(strchr(partial, '\n') + 1, '\n') + 1;
+        char *cell = strchr(row2, ',') + 1, *next = strchr(cell, ',');
+        char *marked = NULL;
+        if (variant == 0) {
+            size_t n = strlen(partial) + 16;
+            marked = malloc(n);
+            assert_non_null(marked);
+            snprintf(marked, n, "%.*s1234.5%s", (int)(cell - partial), partial, next);
+        }
+        tu_remove_tree(dir);
+        subdir(dir, sizeof dir, "sweep-res");
+        path_in(b, sizeof b, dir, "sweep.csv");
+        put_file(b, marked ? marked : partial);
+        path_in(a, sizeof a, ref, "sweep.resume");
+        char *fp = tu_read_file(a, NULL);
+        path_in(b, sizeof b, dir, "sweep.resume");
+        put_file(b, fp);
+        free(fp);
+        assert_status(run("sres", "sweep", DESIGN, "--optimize", "--set",
+                          "device.mass=0.03:0.07:4", "--set", "optimize.starts=4",
+                          "--resume", "-o", dir, NULL), 0, "sres");
+        char *e = output("sres", "err");
+        tu_assert_contains(e, "resuming with 2 of 4 points done");
+        free(e);
+        path_in(b, sizeof b, dir, "sweep.csv");
+        if (variant == 0) {
+            csv *c = csv_read(b);
+            assert_int_equal(c->n_rows, 4);
+            tu_assert_close(csv_num(c, 1, 1), 1234.5, 0, "kept row not recomputed");
+            csv_free(c);
+        } else {
+            static const char *const set[] = {"sweep.csv", "sweep.md"};
+            for (int k = 0; k < 2; k++) {
+                path_in(a, sizeof a, ref, set[k]);
+                path_in(b, sizeof b, dir, set[k]);
+                assert_same_file(a, b);
+            }
+        }
+        free(marked);
+        free(partial);
+    }
+    free(text);
+    /* another sweep (5 points) into the same directory: refused */
+    assert_status(run("sres-other", "sweep", DESIGN, "--optimize", "--set",
+                      "device.mass=0.03:0.07:5", "--set", "optimize.starts=4",
+                      "--resume", "-o", dir, NULL), 2, "sres-other");
+    char *e = output("sres-other", "err");
+    tu_assert_contains(e, "written for another problem or sweep; refusing to resume");
+    free(e);
+}
+
 static void test_kill_and_resume(void **state)
 {
     (void)state;
@@ -2398,6 +2488,10 @@ static void test_kill_and_resume(void **state)
         {"kill-sweep", "sweep.csv", {"sweep.csv", "sweep.md", NULL}, "sweep", 0,
          {"dva", "sweep", DUAL, "-o", NULL, "--quiet", "--set",
           "absorbers.absorber1.pendulum.beta=0.0002:0.02:9:log", NULL}},
+        {"kill-sweep-optimize", "sweep.csv", {"sweep.csv", "sweep.md", NULL},
+         "sweep", 1, {"dva", "sweep", DESIGN, "-o", NULL, "--quiet", "--optimize",
+                      "--set", "device.mass=0.03:0.07:5", "--set",
+                      "optimize.starts=4", NULL}},
         {"kill-pareto", "pareto.json", {"pareto.csv", "pareto.md", "pareto.json"},
          "pareto", 1, {"dva", "pareto", DESIGN, "-o", NULL, "--quiet", PARETO_SET,
                        NULL}},
@@ -2435,6 +2529,7 @@ int main(void)
         cmocka_unit_test(test_compare),
         cmocka_unit_test(test_output_dir_lock),
         cmocka_unit_test(test_bad_catalogue),
+        cmocka_unit_test(test_sweep_resume),
         cmocka_unit_test(test_kill_and_resume),
         cmocka_unit_test(test_compare_error),
         cmocka_unit_test(test_spectrum_tremor_window),

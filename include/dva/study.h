@@ -39,6 +39,12 @@ typedef struct {
     void *arg;
 } dva_pareto_options;
 
+/* FNV-1a of the problem as dva_problem_write spells it (after its first
+ * line, which names the file), as 16 hex digits in hex (n >= 17): a resumed
+ * study must be of the same problem, --set overrides included. "" when it
+ * cannot be written. */
+void dva_study_fingerprint(const dva_problem *p, char *hex, size_t n);
+
 /* The levels of p->pareto: evenly spaced, both ends included. rows must
  * have p->pareto.points entries; sets level and leaves status pending
  * (rows already complete, e.g. loaded to resume, are kept as they are). */

@@ -83,7 +83,8 @@ int cli_optimize_args(int argc, char **argv, cli_opt_args *a, const char *cmd)
                 || (a->progress = cli_progress_mode(cmd, v)) < 0)
                 return CLI_USAGE;
         }
-        else if (strcmp(argv[i], "--resume") == 0 && strcmp(cmd, "pareto") == 0)
+        else if (strcmp(argv[i], "--resume") == 0
+                 && (strcmp(cmd, "pareto") == 0 || strcmp(cmd, "sweep") == 0))
             a->resume = 1;
         else if (strcmp(argv[i], "--max-rows") == 0 && strcmp(cmd, "pareto") == 0) {
             if (!(v = cli_optarg(argc, argv, &i)))

@@ -1,13 +1,18 @@
 /* dva sweep FILE --set KEY=V1:V2:N [--set ...] [--optimize] [-o DIR] */
+#include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
+#include <jansson.h>
+
 #include "cli.h"
 #include "dva/io.h"
 #include "dva/plot.h"
+#include "dva/report.h"
 #include "dva/study.h"
 
 #define DEG (180.0 / M_PI)
@@ -19,8 +24,8 @@ void help_sweep(FILE *out)
 {
     fprintf(out,
         "usage: dva sweep FILE --set KEY[,KEY]=FROM:TO:N[:log] [--set ...]\n"
-        "                 [--optimize] [-o DIR] [--threads N] [--quiet]\n"
-        "                 [--progress auto|always|never]\n\n"
+        "                 [--optimize] [-o DIR] [--resume] [--threads N]\n"
+        "                 [--quiet] [--progress auto|always|never]\n\n"
         "Parameter study over numeric keys of FILE (dotted paths as for\n"
         "--set: absorbers.absorber1.pendulum.beta, arm.muscles.elbow.stiffness,\n"
         "excitation.0.frequency): every point of the grid of the ranged keys\n"
@@ -34,9 +39,15 @@ void help_sweep(FILE *out)
         "At most 1000000 points. With --optimize a ranged key may not be one\n"
         "of the design variables (the optimiser would overwrite it), and the\n"
         "exit status is 1 when no point has a feasible design (the tables are\n"
-        "written all the same).\n\n"
+        "written all the same). Each row is added to sweep.csv as its point\n"
+        "finishes (whole rows only), beside the run's fingerprint\n"
+        "(sweep.resume: the problem, --set values included, the axes and\n"
+        "--optimize), so a killed run keeps its finished points.\n\n"
         "  --optimize    optimise at every point (FILE's optimize block)\n"
         "  -o DIR        output directory (default results/<problem name>)\n"
+        "  --resume      keep the rows a killed run of the same sweep left in\n"
+        "                DIR/sweep.csv and compute only the missing points\n"
+        "                (exit 2 when DIR holds another sweep's)\n"
         "  --threads N   threads for the starts (only with --optimize)\n"
         "  --quiet       no progress line or notes (--progress never)\n"
         CLI_PROGRESS_HELP);
@@ -222,6 +233,20 @@ static int run_point(const sweep_args *s, const dva_override *ov, int n_ov,
     return CLI_OK;
 }
 
+/* Row r of t as a CSV line: the shortest text that reads back exactly,
+ * NaN (not applicable) as an empty cell. */
+static void csv_row(FILE *f, const sweep_table *t, int r)
+{
+    for (int c = 0; c < t->n_cols; c++) {
+        double v = t->v[(size_t)r * MAX_COLS + c];
+        char buf[DVA_REAL_TEXT_MAX];
+        fprintf(f, c ? "," : "");
+        if (!isnan(v))
+            fputs(dva_format_double(buf, v, 0), f);
+    }
+    fputc('\n', f);
+}
+
 static dva_status write_csv(FILE *f, void *arg, dva_ctx *ctx)
 {
     const sweep_table *t = arg;
@@ -229,17 +254,156 @@ static dva_status write_csv(FILE *f, void *arg, dva_ctx *ctx)
     for (int c = 0; c < t->n_cols; c++)
         fprintf(f, "%s%s", c ? "," : "", t->names[c]);
     fputc('\n', f);
-    for (int r = 0; r < t->n_rows; r++) {
-        for (int c = 0; c < t->n_cols; c++) {
-            double v = t->v[(size_t)r * MAX_COLS + c];
-            char buf[DVA_REAL_TEXT_MAX];
-            fprintf(f, c ? "," : "");
-            if (!isnan(v))
-                fputs(dva_format_double(buf, v, 0), f);
-        }
-        fputc('\n', f);
-    }
+    for (int r = 0; r < t->n_rows; r++)
+        csv_row(f, t, r);
     return DVA_OK;
+}
+
+/* ---- rows streamed as they finish, and --resume ------------------------ */
+
+/* What a resumed run must share with the killed one: the problem at point
+ * 0 (the fixed --set and the axes' first values in it), the axes and
+ * --optimize. Written to DIR/sweep.resume before the first row. */
+static json_t *fingerprint(const sweep_args *s, const dva_problem *p0, int total)
+{
+    int ok = 0, *bad = &ok;
+    char hash[32];
+    dva_study_fingerprint(p0, hash, sizeof hash);
+    json_t *doc = json_object(), *axes = json_array();
+    dva_json_set(bad, doc, "name", json_string(p0->name));
+    dva_json_set(bad, doc, "problem_fnv1a", json_string(hash));
+    for (int k = 0; k < s->n_axes; k++) {
+        const dva_sweep_axis *ax = &s->axes[k];
+        json_t *a = json_object(), *keys = json_array();
+        for (int j = 0; j < ax->n_keys; j++)
+            dva_json_append(bad, keys, json_string(ax->keys[j]));
+        dva_json_set(bad, a, "keys", keys);
+        dva_json_set(bad, a, "from", json_real(ax->from));
+        dva_json_set(bad, a, "to", json_real(ax->to));
+        dva_json_set(bad, a, "n", json_integer(ax->n));
+        dva_json_set(bad, a, "log", json_boolean(ax->log));
+        dva_json_append(bad, axes, a);
+    }
+    dva_json_set(bad, doc, "axes", axes);
+    dva_json_set(bad, doc, "optimize", json_boolean(s->optimize));
+    dva_json_set(bad, doc, "points", json_integer(total));
+    return dva_json_finish(doc, ok);
+}
+
+static dva_status write_json(FILE *f, void *arg, dva_ctx *ctx)
+{
+    return dva_report_dump_json(arg, f, ctx);
+}
+
+/* A fresh run: no sweep.csv of another run left beside this run's
+ * fingerprint, then the fingerprint. */
+static dva_status stream_start(const char *dir, json_t *fp, dva_ctx *ctx)
+{
+    char path[4200];
+    cli_path(path, sizeof path, dir, "sweep.csv");
+    if (unlink(path) != 0 && errno != ENOENT)
+        return dva_fail(ctx, DVA_EIO, "%s: cannot remove (%s)", path,
+                        strerror(errno));
+    cli_path(path, sizeof path, dir, "sweep.resume");
+    return dva_write_atomic(path, write_json, fp, ctx);
+}
+
+/* Rows from..n_rows-1 of t onto DIR/sweep.csv: the whole table (header
+ * included) replaced atomically when from is 0, else appended in one
+ * write(2), which a kill does not split: the file holds whole rows. */
+static dva_status stream_rows(const char *dir, const sweep_table *t, int from,
+                              dva_ctx *ctx)
+{
+    char path[4200], *text = NULL;
+    size_t len = 0;
+    cli_path(path, sizeof path, dir, "sweep.csv");
+    if (from == 0)
+        return dva_write_atomic(path, write_csv, (void *)t, ctx);
+    FILE *m = open_memstream(&text, &len);
+    if (!m)
+        return dva_fail(ctx, DVA_ENOMEM, "out of memory");
+    for (int r = from; r < t->n_rows; r++)
+        csv_row(m, t, r);
+    int bad = fclose(m) != 0;
+    int fd = bad ? -1 : open(path, O_WRONLY | O_APPEND);
+    ssize_t w = fd < 0 ? -1 : write(fd, text, len);
+    dva_status st = fd < 0 || w != (ssize_t)len || close(fd) != 0
+        ? dva_fail(ctx, DVA_EIO, "%s: cannot append a row (%s)", path,
+                   errno ? strerror(errno) : "short write")
+        : DVA_OK;
+    if (fd >= 0 && st)
+        close(fd);
+    free(text);
+    return st;
+}
+
+/* Split line (cut at its end) at commas into at most max cells. */
+static int cells(char *line, char **cell, int max)
+{
+    int n = 0;
+    for (char *c = line; n < max; c++) {
+        cell[n++] = c;
+        if (!(c = strchr(c, ',')))
+            break;
+        *c = '\0';
+    }
+    return n;
+}
+
+/* The whole rows of DIR/sweep.csv into t (a last line without its newline
+ * is a row the kill cut short, and dropped); its header is the columns. */
+static void read_rows(const char *dir, sweep_table *t, int total)
+{
+    char path[4200], *cell[MAX_COLS];
+    cli_path(path, sizeof path, dir, "sweep.csv");
+    FILE *f = fopen(path, "r");
+    char *line = NULL;
+    size_t cap = 0;
+    ssize_t len;
+    for (int r = -1; f && (len = getline(&line, &cap, f)) > 0
+         && line[len - 1] == '\n' && r < total; r++) {
+        line[len - 1] = '\0';
+        int n = cells(line, cell, MAX_COLS);
+        if (r < 0) {
+            for (int c = 0; c < n; c++)
+                snprintf(t->names[c], sizeof t->names[0], "%s", cell[c]);
+            t->n_cols = n;
+            continue;
+        }
+        if (n != t->n_cols)
+            break;
+        double *v = t->v + (size_t)r * MAX_COLS;
+        for (int c = 0; c < n; c++)
+            v[c] = *cell[c] ? strtod(cell[c], NULL) : NAN;
+        t->n_rows = r + 1;
+    }
+    free(line);
+    if (f)
+        fclose(f);
+    for (int c = 0; c < t->n_cols; c++)
+        for (int r = 0; strcmp(t->names[c], "feasible") == 0 && r < t->n_rows; r++)
+            t->n_feasible += t->v[(size_t)r * MAX_COLS + c] == 1;
+}
+
+/* --resume: the rows a killed run of the same sweep left (none when it
+ * left no fingerprint); CLI_USAGE when DIR holds another sweep's. */
+static int resume_rows(const char *dir, json_t *fp, sweep_table *t, int total)
+{
+    char path[4200];
+    cli_path(path, sizeof path, dir, "sweep.resume");
+    json_error_t err;
+    json_t *old = json_load_file(path, 0, &err);
+    int same = old && json_equal(old, fp);
+    json_decref(old);
+    if (old && !same) {
+        cli_error("sweep: %s: written for another problem or sweep; refusing to "
+                  "resume (remove it or use another -o DIR)", path);
+        return CLI_USAGE;
+    }
+    if (same)
+        read_rows(dir, t, total);
+    cli_note("sweep: resuming with %d of %d points done", t->n_rows, total);
+    return CLI_OK;
 }
 
 static dva_status write_md(FILE *f, void *arg, dva_ctx *ctx)
@@ -365,28 +529,67 @@ static int check_optimize(const sweep_args *s, const dva_problem *p)
     return CLI_OK;
 }
 
-/* Every point into t; the problem of the last in p. */
+#define MAX_OVERRIDES (CLI_MAX_SET + MAX_AXES * DVA_SWEEP_MAX_KEYS)
+
+/* Every point after t's rows into t, each streamed onto DIR/sweep.csv as
+ * it finishes; the problem of the last in p. */
 static int run_grid(const sweep_args *s, int total, sweep_table *t,
-                    dva_problem *p, dva_analysis *a)
+                    dva_problem *p, dva_analysis *a, const char *dir)
 {
-    dva_override ov[CLI_MAX_SET + MAX_AXES * DVA_SWEEP_MAX_KEYS];
+    dva_override ov[MAX_OVERRIDES];
     char vals[MAX_AXES][40];
-    int rc = CLI_OK;
+    int rc = CLI_OK, first = t->n_rows;
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
     cli_meter meter;
     cli_meter_start(&meter, s->opt.quiet ? CLI_PROGRESS_NEVER : s->opt.progress);
-    for (int g = 0; g < total && !rc; g++) {
+    for (int g = first; g < total && !rc; g++) {
         double *row = t->v + (size_t)g * MAX_COLS;
         int n_ov = point_overrides(s, g, ov, vals, row);
-        if (g == 0 && s->optimize && !(rc = cli_load_with(s->opt.file, ov, n_ov, p)))
-            rc = check_optimize(s, p);
-        if (!rc)
-            rc = run_point(s, ov, n_ov, t, g, p, a);
+        rc = run_point(s, ov, n_ov, t, g, p, a);
         if (!rc)
             t->n_rows = g + 1;
+        if (!rc && stream_rows(dir, t, g, &ctx))
+            rc = cli_fail(&ctx);
         if (!rc)
-            cli_meter_report(&meter, "sweep", g + 1, total, g + 1, "points", "");
+            cli_meter_report(&meter, "sweep", g + 1, total, g + 1 - first,
+                             "points", "");
     }
     cli_progress_end();
+    return rc;
+}
+
+/* Point 0's problem into p (it names the output directory), DIR locked,
+ * and the streamed table begun: a fresh one, or with --resume the rows a
+ * killed run of the same sweep left (rewritten whole, so that a row the
+ * kill cut short goes). */
+static int begin(const sweep_args *s, int total, sweep_table *t, dva_problem *p,
+                 char *dir, size_t n)
+{
+    dva_override ov[MAX_OVERRIDES];
+    char vals[MAX_AXES][40];
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    int n_ov = point_overrides(s, 0, ov, vals, t->v);
+    int rc = cli_load_with(s->opt.file, ov, n_ov, p);
+    if (!rc && s->optimize)
+        rc = check_optimize(s, p);
+    if (!rc)
+        rc = cli_output_dir(p, s->opt.dir, dir, n);
+    json_t *fp = rc ? NULL : fingerprint(s, p, total);
+    if (!rc && !fp) {
+        cli_error("out of memory");
+        rc = CLI_FAIL;
+    }
+    dva_status st = rc ? DVA_OK : dva_manifest_begin(dir, "sweep", &ctx);
+    if (!rc && !st && s->opt.resume)
+        rc = resume_rows(dir, fp, t, total);
+    if (!rc && !st)
+        st = t->n_rows > 0 ? stream_rows(dir, t, 0, &ctx)
+                           : stream_start(dir, fp, &ctx);
+    if (!rc && st)
+        rc = cli_fail(&ctx);
+    json_decref(fp);
     return rc;
 }
 
@@ -411,16 +614,14 @@ int cmd_sweep(int argc, char **argv)
         rc = CLI_FAIL;
         goto done;
     }
-    if ((rc = run_grid(&s, (int)total, t, p, a))
-        || (rc = cli_output_dir(p, s.opt.dir, dir, sizeof dir)))
+    if ((rc = begin(&s, (int)total, t, p, dir, sizeof dir))
+        || (rc = run_grid(&s, (int)total, t, p, a, dir)))
         goto done;
     snprintf(t->title, sizeof t->title, "%s: %s over %s", p->name,
              s.optimize ? "optimum" : "analysis", t->names[0]);
     static const char *const set[] = {"sweep.csv", "sweep.md"};
     cli_path(path, sizeof path, dir, "sweep.csv");
-    dva_status st = dva_manifest_begin(dir, "sweep", &ctx);
-    if (!st)
-        st = dva_write_atomic(path, write_csv, t, &ctx);
+    dva_status st = dva_write_atomic(path, write_csv, t, &ctx);
     cli_path(path, sizeof path, dir, "sweep.md");
     if (!st)
         st = dva_write_atomic(path, write_md, t, &ctx);
