@@ -2478,6 +2478,43 @@ static void test_sweep_resume(void **state)
     free(e);
 }
 
+/* compare --resume (issue 12): configurations a killed run finished (a
+ * whole optimize set) are kept, the rest computed, and the tables are the
+ * uninterrupted run's; another problem's directory is refused. */
+static void test_compare_resume(void **state)
+{
+    (void)state;
+    char ref[512], dir[512], a[700], b[700];
+    subdir(ref, sizeof ref, "compare-res-ref");
+    subdir(dir, sizeof dir, "compare-res");
+    assert_status(run("cres-ref", "compare", DESIGN, "--set", "optimize.starts=4",
+                      "--quiet", "-o", ref, NULL), 0, "cres-ref");
+    assert_status(run("cres-1", "compare", DESIGN, "--set", "optimize.starts=4",
+                      "--quiet", "-o", dir, NULL), 0, "cres-1");
+    /* as if killed while optimising "all" */
+    path_in(a, sizeof a, dir, "all/optimize.manifest");
+    assert_int_equal(unlink(a), 0);
+    assert_status(run("cres-2", "compare", DESIGN, "--set", "optimize.starts=4",
+                      "--resume", "-o", dir, NULL), 0, "cres-2");
+    char *e = output("cres-2", "err");
+    tu_assert_contains(e, "absorber1 kept from the earlier run");
+    tu_assert_contains(e, "absorber2 kept from the earlier run");
+    tu_assert_contains(e, "optimising all");
+    assert_null(strstr(e, "optimising absorber"));
+    free(e);
+    static const char *const set[] = {"compare.csv", "compare.md"};
+    for (int k = 0; k < 2; k++) {
+        path_in(a, sizeof a, ref, set[k]);
+        path_in(b, sizeof b, dir, set[k]);
+        assert_same_file(a, b);
+    }
+    assert_status(run("cres-other", "compare", DESIGN, "--set", "optimize.starts=5",
+                      "--resume", "-o", dir, NULL), 2, "cres-other");
+    e = output("cres-other", "err");
+    tu_assert_contains(e, "written for another problem or compare; refusing to resume");
+    free(e);
+}
+
 static void test_kill_and_resume(void **state)
 {
     (void)state;
@@ -2492,6 +2529,9 @@ static void test_kill_and_resume(void **state)
          "sweep", 1, {"dva", "sweep", DESIGN, "-o", NULL, "--quiet", "--optimize",
                       "--set", "device.mass=0.03:0.07:5", "--set",
                       "optimize.starts=4", NULL}},
+        {"kill-compare", "compare.csv", {"compare.csv", "compare.md", NULL},
+         "compare", 1, {"dva", "compare", DESIGN, "-o", NULL, "--quiet", "--set",
+                        "optimize.starts=4", NULL}},
         {"kill-pareto", "pareto.json", {"pareto.csv", "pareto.md", "pareto.json"},
          "pareto", 1, {"dva", "pareto", DESIGN, "-o", NULL, "--quiet", PARETO_SET,
                        NULL}},
@@ -2530,6 +2570,7 @@ int main(void)
         cmocka_unit_test(test_output_dir_lock),
         cmocka_unit_test(test_bad_catalogue),
         cmocka_unit_test(test_sweep_resume),
+        cmocka_unit_test(test_compare_resume),
         cmocka_unit_test(test_kill_and_resume),
         cmocka_unit_test(test_compare_error),
         cmocka_unit_test(test_spectrum_tremor_window),

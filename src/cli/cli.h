@@ -4,6 +4,8 @@
 
 #include <stdio.h>
 
+#include <jansson.h>
+
 #include "dva/context.h"
 #include "dva/optimise.h"
 #include "dva/plot.h"
@@ -124,6 +126,18 @@ int cli_output_dir(const dva_problem *p, const char *dir, char *out, size_t n);
 /* The same lock and clearing for the directory of an output file (-o FILE
  * of frf and tune), which must exist. */
 int cli_output_file(const char *file);
+/* --resume of sweep and compare: DIR/CMD.resume holds the fingerprint of
+ * the run that writes DIR (JSON: the problem's name and
+ * dva_study_fingerprint, to which the command adds what else must match).
+ * cli_fingerprint makes the base (NULL when out of memory); cli_resume_write
+ * writes it atomically; cli_resume_check returns 1 when DIR holds fp, 0
+ * when it holds none, and -1 after an error when it holds another
+ * run's. */
+json_t *cli_fingerprint(const dva_problem *p);
+dva_status cli_resume_write(const char *dir, const char *cmd, json_t *fp,
+                            dva_ctx *ctx);
+int cli_resume_check(const char *dir, const char *cmd, json_t *fp);
+
 /* What one optimisation found, for compare (caller-owned). filled is 1
  * once the rest is set: an optimisation that failed leaves it 0. */
 typedef struct {

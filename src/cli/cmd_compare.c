@@ -1,17 +1,19 @@
 /* dva compare FILE [-o DIR]: single against dual absorbers. */
+#include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "cli.h"
 #include "dva/io.h"
+#include "dva/analysis.h"
 
 #define DEG (180.0 / M_PI)
 
 void help_compare(FILE *out)
 {
     fprintf(out,
-        "usage: dva compare FILE [-o DIR] [--threads N] [--quiet]\n"
+        "usage: dva compare FILE [-o DIR] [--resume] [--threads N] [--quiet]\n"
         "                   [--progress auto|always|never] [--set KEY=VALUE]...\n\n"
         "Optimises each absorber of FILE alone (the others removed, their\n"
         "variables dropped) and all of them together, under the same\n"
@@ -24,8 +26,13 @@ void help_compare(FILE *out)
         "still tabulated, marked infeasible); a configuration that fails to\n"
         "compute or write stops the comparison with that error's status.\n"
         "In compare.csv an absorber missing from a configuration is an empty\n"
-        "cell and an infinite factor \"inf\".\n\n"
+        "cell and an infinite factor \"inf\". The tables are rewritten as each\n"
+        "configuration finishes, beside the run's fingerprint (compare.resume).\n\n"
         "  -o DIR       output directory (default results/<problem name>)\n"
+        "  --resume     keep the configurations a killed run of the same\n"
+        "               comparison finished (a whole, feasible DIR/<config>/\n"
+        "               set), compute the rest (exit 2 when DIR holds another\n"
+        "               problem's)\n"
         "  --threads N  OpenMP threads for the starts (default: all cores)\n"
         "  --quiet      no progress line or notes (--progress never)\n"
         CLI_PROGRESS_HELP
@@ -158,16 +165,68 @@ static int run_config(const dva_problem *p, const int *mask, config_row *r,
     return rc;
 }
 
+/* compare.md and compare.csv with the rows so far, each replaced
+ * atomically: a killed comparison leaves the configurations it finished. */
+static dva_status write_tables(const char *dir, const table *t, dva_ctx *ctx)
+{
+    char path[4200];
+    cli_path(path, sizeof path, dir, "compare.md");
+    dva_status st = dva_write_atomic(path, write_md, (void *)t, ctx);
+    cli_path(path, sizeof path, dir, "compare.csv");
+    return st ? st : dva_write_atomic(path, write_csv, (void *)t, ctx);
+}
+
+/* A fresh comparison: no configuration of an older run passes for this
+ * one's (their optimize.manifest go), then this run's fingerprint. */
+static dva_status begin_fresh(const char *dir, const config_row *rows, int n,
+                              json_t *fp, dva_ctx *ctx)
+{
+    char path[8192];
+    for (int k = 0; k < n; k++) {
+        snprintf(path, sizeof path, "%s/%s/optimize.manifest", dir, rows[k].name);
+        if (remove(path) != 0 && errno != ENOENT)
+            return dva_fail(ctx, DVA_EIO, "%s: cannot remove (%s)", path,
+                            strerror(errno));
+    }
+    return cli_resume_write(dir, "compare", fp, ctx);
+}
+
+/* --resume: configuration r as a killed run of the same comparison left it
+ * in DIR/<r->name>/ (a whole optimize set with a feasible best.cfg, which is
+ * analysed again), or 0 when it must be computed. */
+static int kept(const char *dir, config_row *r)
+{
+    char sub[4096 + sizeof r->name + 8], path[sizeof sub + 16];
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    cli_path(sub, sizeof sub, dir, r->name);
+    if (dva_manifest_check(sub, "optimize", &ctx))
+        return 0;
+    cli_path(path, sizeof path, sub, "optimum.json");
+    json_error_t err;
+    json_t *doc = json_load_file(path, 0, &err);
+    int feasible = json_is_true(json_object_get(doc, "feasible"));
+    json_decref(doc);
+    cli_path(path, sizeof path, sub, "best.cfg");
+    if (!feasible || dva_problem_load(path, r->best, &ctx)
+        || dva_analysis_run(r->best, r->an, &ctx))
+        return 0;
+    r->feasible = 1;
+    cli_note("compare: %s kept from the earlier run", r->name);
+    return 1;
+}
+
 int cmd_compare(int argc, char **argv)
 {
     cli_opt_args a;
-    char dir[4096], path[4096];
+    char dir[4096];
     int rc = cli_optimize_args(argc, argv, &a, "compare"), worst = CLI_OK;
     if (rc)
         return rc;
     dva_problem *p = malloc(sizeof *p);
     config_row rows[DVA_MAX_ABSORBERS + 1] = {0};
     table t = {p, rows, 0};
+    json_t *fp = NULL;
     dva_ctx ctx;
     dva_ctx_init(&ctx);
     if (!p || (rc = cli_load_with(a.file, a.set, a.n_set, p)))
@@ -182,12 +241,29 @@ int cmd_compare(int argc, char **argv)
         goto done;
     /* each absorber alone, then all together (when there are several) */
     int n_conf = p->n_abs > 1 ? p->n_abs + 1 : 1;
+    for (int k = 0; k < n_conf; k++)
+        snprintf(rows[k].name, sizeof rows[k].name, "%s",
+                 k == p->n_abs ? "all" : p->abs[k].name);
+    fp = cli_fingerprint(p);
+    int resume = !fp ? 0 : a.resume ? cli_resume_check(dir, "compare", fp) : 0;
+    if (resume < 0) {
+        rc = CLI_USAGE;
+        goto done;
+    }
+    if (!fp) {
+        cli_error("out of memory");
+        rc = CLI_FAIL;
+        goto done;
+    }
+    if (!resume && begin_fresh(dir, rows, n_conf, fp, &ctx)) {
+        rc = cli_fail(&ctx);
+        goto done;
+    }
     for (int k = 0; k < n_conf; k++) {
         int mask[DVA_MAX_ABSORBERS];
         config_row *r = &rows[t.n++];
         for (int i = 0; i < p->n_abs; i++)
             mask[i] = k == p->n_abs || i == k;
-        snprintf(r->name, sizeof r->name, "%s", k == p->n_abs ? "all" : p->abs[k].name);
         r->best = malloc(sizeof *r->best);
         r->an = malloc(sizeof *r->an);
         if (!r->best || !r->an) {
@@ -195,26 +271,23 @@ int cmd_compare(int argc, char **argv)
             rc = CLI_FAIL;
             goto done;
         }
-        int filled;
-        rc = run_config(p, mask, r, &a, dir, &filled);
+        int filled = 1;
+        rc = resume && kept(dir, r) ? CLI_OK
+           : run_config(p, mask, r, &a, dir, &filled);
         if (rc && !filled)
             goto done; /* an error, not an outcome: nothing to tabulate */
         if (rc)
             worst = rc; /* infeasible: tabulated all the same */
-    }
-    cli_path(path, sizeof path, dir, "compare.md");
-    dva_status st = dva_write_atomic(path, write_md, &t, &ctx);
-    cli_path(path, sizeof path, dir, "compare.csv");
-    if (!st)
-        st = dva_write_atomic(path, write_csv, &t, &ctx);
-    if (st) {
-        rc = cli_fail(&ctx);
-        goto done;
+        if (write_tables(dir, &t, &ctx)) {
+            rc = cli_fail(&ctx);
+            goto done;
+        }
     }
     write_md(stdout, &t, &ctx);
     cli_note("compare: written: %s/compare.md, %s/compare.csv", dir, dir);
     rc = worst;
 done:
+    json_decref(fp);
     for (int k = 0; k < t.n; k++) {
         free(rows[k].best);
         free(rows[k].an);

@@ -12,6 +12,7 @@
 #include "dva/io.h"
 #include "dva/optimise.h"
 #include "dva/report.h"
+#include "dva/study.h"
 
 #define DEG (180.0 / M_PI)
 
@@ -84,7 +85,7 @@ int cli_optimize_args(int argc, char **argv, cli_opt_args *a, const char *cmd)
                 return CLI_USAGE;
         }
         else if (strcmp(argv[i], "--resume") == 0
-                 && (strcmp(cmd, "pareto") == 0 || strcmp(cmd, "sweep") == 0))
+                 && strcmp(cmd, "optimize") != 0)
             a->resume = 1;
         else if (strcmp(argv[i], "--max-rows") == 0 && strcmp(cmd, "pareto") == 0) {
             if (!(v = cli_optarg(argc, argv, &i)))
@@ -121,6 +122,46 @@ dva_opt_options cli_opt_options(const cli_opt_args *a)
         o.progress_arg = &meter;
     }
     return o;
+}
+
+json_t *cli_fingerprint(const dva_problem *p)
+{
+    int ok = 0;
+    char hash[32];
+    dva_study_fingerprint(p, hash, sizeof hash);
+    json_t *doc = json_object();
+    dva_json_set(&ok, doc, "name", json_string(p->name));
+    dva_json_set(&ok, doc, "problem_fnv1a", json_string(hash));
+    return dva_json_finish(doc, ok);
+}
+
+static dva_status write_json(FILE *f, void *arg, dva_ctx *ctx)
+{
+    return dva_report_dump_json(arg, f, ctx);
+}
+
+dva_status cli_resume_write(const char *dir, const char *cmd, json_t *fp,
+                            dva_ctx *ctx)
+{
+    char path[4200];
+    snprintf(path, sizeof path, "%s/%s.resume", dir, cmd);
+    return dva_write_atomic(path, write_json, fp, ctx);
+}
+
+int cli_resume_check(const char *dir, const char *cmd, json_t *fp)
+{
+    char path[4200];
+    snprintf(path, sizeof path, "%s/%s.resume", dir, cmd);
+    json_error_t err;
+    json_t *old = json_load_file(path, 0, &err);
+    int same = old && json_equal(old, fp);
+    json_decref(old);
+    if (old && !same) {
+        cli_error("%s: %s: written for another problem or %s; refusing to "
+                  "resume (remove it or use another -o DIR)", cmd, path, cmd);
+        return -1;
+    }
+    return same;
 }
 
 /* The output directories this process holds (compare holds one per

@@ -267,11 +267,7 @@ static dva_status write_csv(FILE *f, void *arg, dva_ctx *ctx)
 static json_t *fingerprint(const sweep_args *s, const dva_problem *p0, int total)
 {
     int ok = 0, *bad = &ok;
-    char hash[32];
-    dva_study_fingerprint(p0, hash, sizeof hash);
-    json_t *doc = json_object(), *axes = json_array();
-    dva_json_set(bad, doc, "name", json_string(p0->name));
-    dva_json_set(bad, doc, "problem_fnv1a", json_string(hash));
+    json_t *doc = cli_fingerprint(p0), *axes = json_array();
     for (int k = 0; k < s->n_axes; k++) {
         const dva_sweep_axis *ax = &s->axes[k];
         json_t *a = json_object(), *keys = json_array();
@@ -290,11 +286,6 @@ static json_t *fingerprint(const sweep_args *s, const dva_problem *p0, int total
     return dva_json_finish(doc, ok);
 }
 
-static dva_status write_json(FILE *f, void *arg, dva_ctx *ctx)
-{
-    return dva_report_dump_json(arg, f, ctx);
-}
-
 /* A fresh run: no sweep.csv of another run left beside this run's
  * fingerprint, then the fingerprint. */
 static dva_status stream_start(const char *dir, json_t *fp, dva_ctx *ctx)
@@ -304,8 +295,7 @@ static dva_status stream_start(const char *dir, json_t *fp, dva_ctx *ctx)
     if (unlink(path) != 0 && errno != ENOENT)
         return dva_fail(ctx, DVA_EIO, "%s: cannot remove (%s)", path,
                         strerror(errno));
-    cli_path(path, sizeof path, dir, "sweep.resume");
-    return dva_write_atomic(path, write_json, fp, ctx);
+    return cli_resume_write(dir, "sweep", fp, ctx);
 }
 
 /* Rows from..n_rows-1 of t onto DIR/sweep.csv: the whole table (header
@@ -389,17 +379,9 @@ static void read_rows(const char *dir, sweep_table *t, int total)
  * left no fingerprint); CLI_USAGE when DIR holds another sweep's. */
 static int resume_rows(const char *dir, json_t *fp, sweep_table *t, int total)
 {
-    char path[4200];
-    cli_path(path, sizeof path, dir, "sweep.resume");
-    json_error_t err;
-    json_t *old = json_load_file(path, 0, &err);
-    int same = old && json_equal(old, fp);
-    json_decref(old);
-    if (old && !same) {
-        cli_error("sweep: %s: written for another problem or sweep; refusing to "
-                  "resume (remove it or use another -o DIR)", path);
+    int same = cli_resume_check(dir, "sweep", fp);
+    if (same < 0)
         return CLI_USAGE;
-    }
     if (same)
         read_rows(dir, t, total);
     cli_note("sweep: resuming with %d of %d points done", t->n_rows, total);
