@@ -634,8 +634,22 @@ static dva_status make_starts(const dva_problem *p, const dva_opt_options *o,
         : dva_fail(ctx, DVA_ECOMPUTE, "Sobol start points: %s", gsl_strerror(gs));
 }
 
-/* Feasible finals whose objectives agree (SAME_OPTIMUM) are one optimum. */
-static void cluster(dva_opt_result *out, int *order)
+int dva_optimise_same_optimum(const dva_problem *p, const double *x, double fx,
+                              const double *y, double fy)
+{
+    if (fabs(fx - fy) <= SAME_OPTIMUM * fmax(1.0, fabs(fx)))
+        return 1;
+    for (int i = 0; i < p->opt.n_var; i++) {
+        const dva_variable *v = &p->opt.var[i];
+        if (fabs(x[i] - y[i]) > DVA_OPTIMA_TOL * (v->max - v->min))
+            return 0;
+    }
+    return 1;
+}
+
+/* Feasible finals that are one optimum (dva_optimise_same_optimum) are
+ * counted together under the best of them. */
+static void cluster(const dva_problem *p, dva_opt_result *out, int *order)
 {
     int m = 0;
     for (int s = 0; s < out->n_starts; s++)
@@ -649,17 +663,19 @@ static void cluster(dva_opt_result *out, int *order)
             order[b] = order[b - 1];
             order[b - 1] = t;
         }
-    out->n_optima = 0;
+    out->n_optima = out->n_optima_dropped = 0;
     for (int a = 0; a < m; a++) {
         const dva_start_result *s = &out->starts[order[a]];
         int found = -1;
         for (int k = 0; k < out->n_optima && found < 0; k++)
-            if (fabs(s->objective - out->optima[k].objective)
-                <= SAME_OPTIMUM * fmax(1.0, fabs(s->objective)))
+            if (dva_optimise_same_optimum(p, s->x, s->objective, out->optima[k].x,
+                                          out->optima[k].objective))
                 found = k;
         if (found >= 0) {
             out->optima[found].count++;
-        } else if (out->n_optima < DVA_MAX_OPTIMA) {
+        } else if (out->n_optima == DVA_MAX_OPTIMA) {
+            out->n_optima_dropped++;
+        } else {
             dva_local_optimum *o = &out->optima[out->n_optima++];
             memcpy(o->x, s->x, sizeof o->x);
             o->objective = s->objective;
@@ -811,7 +827,7 @@ dva_status dva_optimise_run(const dva_problem *p, const dva_opt_options *o,
     if (!st) {
         int *order = malloc(sizeof(int) * total);
         if (order)
-            cluster(out, order);
+            cluster(p, out, order);
         else
             st = dva_fail(ctx, DVA_ENOMEM, "out of memory");
         free(order);

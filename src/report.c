@@ -530,6 +530,8 @@ json_t *dva_report_optimum_json(const dva_problem *p, const dva_opt_result *r,
         dva_json_append(bad, opt, o);
     }
     dva_json_set(bad, doc, "local_optima", opt);
+    dva_json_set(bad, doc, "local_optima_tolerance", json_real(DVA_OPTIMA_TOL));
+    dva_json_set(bad, doc, "local_optima_not_kept", json_integer(r->n_optima_dropped));
     dva_json_set(bad, doc, "starts", json_integer(r->n_starts));
     dva_json_set(bad, doc, "evaluations", json_integer(r->evaluations));
     dva_json_set(bad, doc, "seconds", json_real(r->seconds));

@@ -215,6 +215,45 @@ static void test_matches_fine_grid(void **state)
 
 /* ---- 2. the reported optimum is feasible when re-analysed -------------- */
 
+/* Issue 12: local optima are told apart in unit-scaled design space. Two
+ * designs within DVA_OPTIMA_TOL of every variable's bound range are one
+ * optimum whatever their objectives (the 8th digit); twice that apart in
+ * one variable they are two, unless their objectives agree to 1e-7. After
+ * a run, no two listed optima are one, and every feasible start is counted
+ * in exactly one. */
+static void test_optima_clustered(void **state)
+{
+    (void)state;
+    dva_problem *p = tu_load_problem(DESIGN);
+    int n = p->opt.n_var;
+    double x[DVA_MAX_VARIABLES], y[DVA_MAX_VARIABLES];
+    for (int i = 0; i < n; i++)
+        x[i] = y[i] = 0.5 * (p->opt.var[i].min + p->opt.var[i].max);
+    double range = p->opt.var[n - 1].max - p->opt.var[n - 1].min;
+    y[n - 1] += 0.5 * DVA_OPTIMA_TOL * range;
+    assert_true(dva_optimise_same_optimum(p, x, 60.0, y, 60.000001));
+    y[n - 1] = x[n - 1] + 2 * DVA_OPTIMA_TOL * range;
+    assert_false(dva_optimise_same_optimum(p, x, 60.0, y, 60.001));
+    assert_true(dva_optimise_same_optimum(p, x, 60.0, y, 60.0 * (1 + 1e-9)));
+
+    p->opt.starts = 16;
+    dva_opt_result *r = run(p, 0);
+    int feasible = 0, counted = r->n_optima_dropped;
+    for (int s = 0; s < r->n_starts; s++)
+        feasible += r->starts[s].feasible;
+    for (int k = 0; k < r->n_optima; k++) {
+        counted += r->optima[k].count;
+        for (int l = 0; l < k; l++)
+            assert_false(dva_optimise_same_optimum(p, r->optima[k].x,
+                r->optima[k].objective, r->optima[l].x, r->optima[l].objective));
+        if (k > 0)
+            assert_true(r->optima[k].objective <= r->optima[k - 1].objective);
+    }
+    assert_int_equal(counted, feasible);
+    result_free(r);
+    free(p);
+}
+
 static void test_best_feasible_reanalysed(void **state)
 {
     (void)state;
@@ -1082,6 +1121,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_matches_fine_grid),
         cmocka_unit_test(test_best_feasible_reanalysed),
+        cmocka_unit_test(test_optima_clustered),
         cmocka_unit_test(test_threads_deterministic),
         cmocka_unit_test(test_infeasible_yield),
         cmocka_unit_test(test_infeasible_mass),

@@ -28,9 +28,12 @@ typedef struct {
                                     design it could not evaluate */
 } dva_start_result;
 
-/* A distinct local optimum: feasible finals whose objectives agree to 1e-7
- * (relative) are one optimum, reached `count` times (flat directions leave
- * many equally good designs). */
+/* Two feasible finals are one local optimum when their designs agree to
+ * DVA_OPTIMA_TOL in unit-scaled design space (each variable divided by its
+ * bound range max - min; the largest difference counts), or when their
+ * objectives agree to 1e-7 (relative: flat directions leave many equally
+ * good designs). An optimum is reached `count` times. */
+#define DVA_OPTIMA_TOL 1e-3
 typedef struct {
     double x[DVA_MAX_VARIABLES];
     double objective;
@@ -45,6 +48,8 @@ typedef struct dva_opt_result {
     int feasible;
     int n_optima;
     dva_local_optimum optima[DVA_MAX_OPTIMA]; /* best first */
+    int n_optima_dropped; /* distinct past DVA_MAX_OPTIMA, not kept (at most:
+                             they are not compared with one another) */
     long evaluations;
     double seconds;
     int n_con;
@@ -89,6 +94,11 @@ void dva_opt_result_destroy(dva_opt_result *r);
 dva_status dva_optimise_best(const dva_problem *p, const dva_opt_result *r,
                              dva_problem *bp, dva_analysis *a, double *c,
                              dva_ctx *ctx);
+
+/* 1 when designs x and y of p (objectives fx, fy) are one local optimum
+ * (DVA_OPTIMA_TOL above), else 0. Cannot fail. */
+int dva_optimise_same_optimum(const dva_problem *p, const double *x, double fx,
+                              const double *y, double fy);
 
 /* Copy p into out with the design variables set to x. */
 void dva_optimise_apply(const dva_problem *p, const double *x, dva_problem *out);

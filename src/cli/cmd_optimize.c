@@ -28,7 +28,10 @@ void help_optimize(FILE *out)
         "host), with NLopt from many starts (auto:\n"
         "Sobol starts, each polished by LD_SLSQP with central-difference\n"
         "gradients; starts run in parallel, results identical for any thread\n"
-        "count). Prints the best design, the distinct local optima, the\n"
+        "count). Prints the best design, the distinct local optima (finals\n"
+        "within 0.1 %% of every variable's bound range, or whose objectives\n"
+        "agree to 1e-7, are one; the best ten shown, every one kept in\n"
+        "optimum.json), the\n"
         "evaluations, time and NLopt's stop reasons, and writes\n"
         "DIR/best.cfg (the optimum as a problem file), DIR/optimum.json and\n"
         "DIR/starts.csv (one row per start). Exit status 1 when no design meets\n"
@@ -163,6 +166,9 @@ int cli_resume_check(const char *dir, const char *cmd, json_t *fp)
     }
     return same;
 }
+
+/* Distinct local optima the report lists (optimum.json has every one). */
+#define CLI_OPTIMA_SHOWN 10
 
 /* The output directories this process holds (compare holds one per
  * configuration): released at exit, by the kernel if dva is killed. */
@@ -310,11 +316,18 @@ static void print_report(const dva_problem *p, const dva_opt_result *r,
             printf("%s %s", any ? "," : "", r->con_name[k]);
             any = 1;
         }
-    printf("%s\n\n%d distinct local optima:\n", any ? "" : " none", r->n_optima);
-    for (int k = 0; k < r->n_optima && k < 10; k++)
+    printf("%s\n\n%d distinct local optima (designs more than %g of a bound "
+           "range apart):\n", any ? "" : " none", r->n_optima, DVA_OPTIMA_TOL);
+    for (int k = 0; k < r->n_optima && k < CLI_OPTIMA_SHOWN; k++)
         printf("  %.6f %%  (reached by %d start%s, first %d)\n",
                r->optima[k].objective, r->optima[k].count,
                r->optima[k].count > 1 ? "s" : "", r->optima[k].start);
+    if (r->n_optima > CLI_OPTIMA_SHOWN)
+        printf("  ... %d more not shown (optimum.json lists them)\n",
+               r->n_optima - CLI_OPTIMA_SHOWN);
+    if (r->n_optima_dropped)
+        printf("  ... and up to %d more beyond the %d kept\n",
+               r->n_optima_dropped, DVA_MAX_OPTIMA);
     printf("\n%d starts, %ld evaluations, %.3f s; stop reasons:", r->n_starts,
            r->evaluations, r->seconds);
     const char *why;
