@@ -265,8 +265,9 @@ static int file_digest(const char *path, long *size, unsigned long long *h)
     *size = 0;
     for (int c; (c = getc(f)) != EOF; ++*size)
         *h = (*h ^ (unsigned char)c) * 1099511628211ULL;
-    int bad = ferror(f);
+    int bad = ferror(f), err = errno;
     fclose(f);
+    errno = bad ? err : 0;
     return bad ? -1 : 0;
 }
 
@@ -298,7 +299,7 @@ static dva_status write_manifest(FILE *f, void *arg, dva_ctx *ctx)
         snprintf(path, sizeof path, "%s/%s", j->dir, j->files[i]);
         if (file_digest(path, &size, &h) != 0)
             return dva_fail(ctx, DVA_EIO, "%s: cannot read back for the "
-                            "manifest", path);
+                            "manifest (%s)", path, strerror(errno));
         fprintf(f, "%s %ld %016llx\n", j->files[i], size, h);
     }
     return DVA_OK;

@@ -1910,11 +1910,18 @@ static dva_status syntax_error(const config_t *cfg, const char *text,
                         strcmp(what, "syntax error") ? ": " : "",
                         strcmp(what, "syntax error") ? what : "", path);
     if (strcmp(what, "cannot open include file") == 0) {
-        char inc[DVA_PATH_MAX];
+        char inc[DVA_PATH_MAX], full[2 * DVA_PATH_MAX];
         include_on_line(text, line, inc, sizeof inc);
+        /* libconfig keeps the reason to itself: ask the file system */
+        snprintf(full, sizeof full, "%s%s%s", inc[0] != '/' && dir ? dir : "",
+                 inc[0] != '/' && dir ? "/" : "", inc);
+        FILE *f = fopen(full, "r");
+        const char *why = f ? "unreadable" : strerror(errno);
+        if (f)
+            fclose(f);
         return dva_fail(ctx, DVA_EINPUT, "%s:%d: @include \"%s\": cannot open "
-                        "the file (a path is taken relative to the including "
-                        "file's directory)", path, line, inc);
+                        "the file (%s; a path is taken relative to the "
+                        "including file's directory)", path, line, inc, why);
     }
     scanner S;
     scan_text(&S, text);

@@ -14,6 +14,7 @@
 #include <setjmp.h>
 #include <cmocka.h>
 
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -1489,6 +1490,8 @@ static void test_include_errors(void **state)
     snprintf(want, sizeof want, "%s:2: @include \"missing.cfg\": cannot open", top);
     if (strncmp(dva_ctx_message(&ctx), want, strlen(want)) != 0)
         fail_msg("message: %s\nwant prefix: %s", dva_ctx_message(&ctx), want);
+    /* issue 12: with the reason (the file system's, for the same path) */
+    tu_assert_contains(dva_ctx_message(&ctx), strerror(ENOENT));
     unlink(top);
     unlink(inc);
     rmdir(dir);
