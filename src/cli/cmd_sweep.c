@@ -315,6 +315,7 @@ static dva_status stream_rows(const char *dir, const sweep_table *t, int from,
     for (int r = from; r < t->n_rows; r++)
         csv_row(m, t, r);
     int bad = fclose(m) != 0;
+    errno = 0;
     int fd = bad ? -1 : open(path, O_WRONLY | O_APPEND);
     ssize_t w = fd < 0 ? -1 : write(fd, text, len);
     dva_status st = fd < 0 || w != (ssize_t)len || close(fd) != 0
