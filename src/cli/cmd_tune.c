@@ -192,11 +192,12 @@ static int print_factors(const dva_problem *p)
             continue;
         printf("# %s: fatigue SF %.3f (%s), yield SF %.3f\n", p->abs[i].name,
                r->fatigue_sf, p->fatigue_method, r->yield_sf);
-        if (r->fatigue_sf < 1 || r->yield_sf < 1)
-            cli_warn("tune: %s of the tuned design has a %s factor of %.3f "
-                     "(below 1)", p->abs[i].name,
-                     r->fatigue_sf < 1 ? "fatigue" : "yield",
-                     r->fatigue_sf < 1 ? r->fatigue_sf : r->yield_sf);
+        static const char *const kind[] = {"fatigue", "yield"};
+        const double sf[] = {r->fatigue_sf, r->yield_sf};
+        for (int k = 0; k < 2; k++)
+            if (sf[k] < 1)
+                cli_warn("tune: %s of the tuned design has a %s factor of %.3f "
+                         "(below 1)", p->abs[i].name, kind[k], sf[k]);
     }
     dva_analysis_destroy(an);
     return rc;
