@@ -194,6 +194,14 @@ static const dva_key keys[] = {
     {"device", "mass", DVA_KEY_REAL, "kg", NULL, REQ | POS, 0, INF, "", NULL,
      NULL, "its mass"},
 
+    /* limits */
+    {"", "limits", DVA_KEY_GROUP, "", NULL, 0, 0, 0, "", NULL, NULL,
+     "where the model's assumptions stop: analysis warns beyond them"},
+    {"limits", "small_angle_deg", DVA_KEY_REAL, "deg", "10",
+     DVA_KEY_RANGED | DVA_KEY_OPEN_LO, 0, 90, "", NULL, NULL,
+     "the swing beyond which analysis warns that sin theta ~ theta no longer "
+     "holds"},
+
     /* gravity */
     {"", "gravity", DVA_KEY_GROUP, "", NULL, 0, 0, 0, "", NULL, NULL,
      "the model's plane vertical, with gravity in it (absent: the paper's "

@@ -546,10 +546,7 @@ static json_t *row_json(const dva_problem *p, const dva_pareto_row *r,
     return o;
 }
 
-/* FNV-1a of the problem as dva_problem_write spells it (after its first
- * line, which names the file): a resumed sweep must be of the same problem,
- * --set overrides included. "" when it cannot be written. */
-static void problem_hash(const dva_problem *p, char *hex, size_t n)
+void dva_study_fingerprint(const dva_problem *p, char *hex, size_t n)
 {
     char *text = NULL;
     size_t len = 0;
@@ -573,7 +570,7 @@ static json_t *sweep_json(const dva_problem *p, int *bad)
 {
     json_t *o = json_object();
     char hash[32];
-    problem_hash(p, hash, sizeof hash);
+    dva_study_fingerprint(p, hash, sizeof hash);
     dva_json_set(bad, o, "problem_fnv1a", json_string(hash));
     dva_json_set(bad, o, "constraint", json_string(p->pareto.constraint));
     dva_json_set(bad, o, "from", json_real(p->pareto.from));
@@ -605,9 +602,12 @@ dva_status dva_pareto_write_json(FILE *f, const dva_problem *p,
     return st;
 }
 
-/* A JSON number or null (non-finite) back into a double. */
+/* A JSON number, "infinite" or null (dva_report_real) back into a double. */
 static double real_of(const json_t *v, double if_null)
 {
+    const char *s = json_string_value(v);
+    if (s && (strcmp(s, "infinite") == 0 || strcmp(s, "-infinite") == 0))
+        return s[0] == '-' ? -INFINITY : INFINITY;
     return json_is_number(v) ? json_number_value(v) : if_null;
 }
 

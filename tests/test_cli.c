@@ -392,7 +392,8 @@ static void test_usage(void **state)
     } says[] = {
         {{"analyse", DUAL}, "unknown command \"analyse\"; did you mean \"analyze\"?"},
         {{"analyze", DESIGN, "--set", "optimize.starts=20000.0"},
-         "optimize.starts: expected an integer in [1, 100000], found 20000.0"},
+         "--set optimize.starts=20000.0: expected an integer in [1, 100000], "
+         "found 20000.0"},
         {{"analyze", DVA_SOURCE_ROOT "/problems"},
          "problems: cannot read the file (Is a directory)"},
     };
@@ -500,11 +501,15 @@ static void check_absorber(json_t *a, int beam)
             if (!json_is_null(v))
                 fail_msg("pendulum absorber: %s is not null", BEAM_KEYS[i]);
         } else if (life) {
-            /* finite life exactly when the fatigue factor is below 1 */
-            if (num(a, "fatigue_sf") < 1.0 ? !json_is_number(v) : !json_is_null(v))
+            /* finite life exactly when the fatigue factor is below 1, and
+             * an infinite one is the string "infinite", never null (null
+             * is "not applicable", issue 12) */
+            const char *sv = json_string_value(v);
+            int infinite = sv && strcmp(sv, "infinite") == 0;
+            if (num(a, "fatigue_sf") < 1.0 ? !json_is_number(v) : !infinite)
                 fail_msg("%s: %s is %s with fatigue_sf %g", json_string_value(
-                         get(a, "name")), BEAM_KEYS[i],
-                         json_is_null(v) ? "null" : "a number", num(a, "fatigue_sf"));
+                         get(a, "name")), BEAM_KEYS[i], json_is_null(v) ? "null"
+                         : sv ? sv : "a number", num(a, "fatigue_sf"));
         } else if (!json_is_number(v))
             fail_msg("beam absorber: %s is not a number", BEAM_KEYS[i]);
     }
@@ -633,6 +638,28 @@ static void test_analyze_text(void **state)
 static void test_analyze_set(void **state)
 {
     (void)state;
+    /* issue 12: a unit slip warns in the JSON's warnings, the report and on
+     * stderr; the plausible problem has no such warning */
+    assert_status(run("an-slip", "analyze", DUAL, "--json", "--set",
+                      "arm.segments.forearm.length=450", NULL), 0, "an-slip");
+    json_t *slip = json_output("an-slip");
+    json_t *w = get(slip, "warnings");
+    assert_int_equal(json_array_size(w), 1);
+    tu_assert_contains(json_string_value(json_array_get(w, 0)),
+                       "arm.segments.forearm.length = 450 m is outside");
+    json_decref(slip);
+    char *e = output("an-slip", "err");
+    tu_assert_contains(e, "forearm.length = 450 m is outside");
+    free(e);
+    assert_status(run("an-slip-t", "analyze", DUAL, "--set",
+                      "arm.segments.forearm.length=450", NULL), 0, "an-slip-t");
+    char *o = output("an-slip-t", "out");
+    tu_assert_contains(o, "warning: arm.segments.forearm.length = 450 m");
+    free(o);
+    assert_status(run("an-plain", "analyze", DUAL, "--json", NULL), 0, "an-plain");
+    slip = json_output("an-plain");
+    assert_int_equal(json_array_size(get(slip, "warnings")), 0);
+    json_decref(slip);
     assert_status(run("an-set", "analyze", DUAL, "--json", "--set",
                       "arm.muscles.elbow.stiffness=80", NULL), 0, "an-set");
     json_t *doc = json_output("an-set");
@@ -1083,6 +1110,27 @@ static void test_tune(void **state)
                       "--target", "mode9", NULL), 2, "tune-bad");
 }
 
+/* tune -o keeps the file: the written text has the input's lines, each
+ * byte of them, but for n lines that hold the rewritten values (issue 12). */
+static void assert_same_but_lines(const char *in, const char *out, int n)
+{
+    char *a = tu_read_file(in, NULL), *b = tu_read_file(out, NULL);
+    assert_true(a && b);
+    int differ = 0, lines_a = 0, lines_b = 0;
+    char *sa, *sb, *la = strtok_r(a, "\n", &sa), *lb = strtok_r(b, "\n", &sb);
+    for (; la && lb; la = strtok_r(NULL, "\n", &sa), lb = strtok_r(NULL, "\n", &sb)) {
+        differ += strcmp(la, lb) != 0;
+        lines_a++;
+        lines_b++;
+    }
+    assert_null(la);
+    assert_null(lb);
+    assert_int_equal(lines_a, lines_b);
+    assert_int_equal(differ, n);
+    free(a);
+    free(b);
+}
+
 /* The value `dva tune` prints: "NAME KEY = VALUE m". */
 static double tuned_value(const char *name, const char *absorber, const char *key)
 {
@@ -1100,12 +1148,20 @@ static double tuned_value(const char *name, const char *absorber, const char *ke
 static void test_tune_success(void **state)
 {
     (void)state;
-    char out1[600], out2[600];
+    char out1[600], out2[600], in1[600], in2[600];
     path_in(out1, sizeof out1, scratch, "tuned1.cfg");
     path_in(out2, sizeof out2, scratch, "tuned2.cfg");
+    /* the physical dual with absorber1's model written out (the bundled file
+     * leaves it to the default), so that --set rewrites it in place */
+    path_in(in1, sizeof in1, scratch, "tune-in1.cfg");
+    copy_replacing(PHYS, in1, "mass_position = 0.0776; beta = 0.0002; }",
+                   "mass_position = 0.0776; beta = 0.0002; stiffness_model = \"fe\"; }");
+    path_in(in2, sizeof in2, scratch, "tune-in2.cfg");
+    copy_replacing(PHYS, in2, "mass_position = 0.0531; beta = 0.0002; }",
+                   "mass_position = 0.0531; beta = 0.0002; stiffness_model = \"fe\"; }");
 
     /* mass_position (the default) on Dunkerley's frequency, paper stiffness */
-    assert_status(run("tune-dk", "tune", PHYS, "--absorber", "absorber1",
+    assert_status(run("tune-dk", "tune", in1, "--absorber", "absorber1",
                       "--frequency", "dunkerley", "--set",
                       "absorbers.absorber1.stiffness_model=gebai2016", "-o", out1,
                       NULL), 0, "tune-dk");
@@ -1143,13 +1199,19 @@ static void test_tune_success(void **state)
     tu_assert_rel(num(j1, "arm_m"), a1, 1e-15, "written mass_position");
     tu_assert_rel(num(j1, "dunkerley_frequency_hz"), f1, 1e-9,
                   "tuned Dunkerley frequency = arm mode 1");
+    /* the printed factors are the written design's (issue 12) */
+    char *o = output("tune-dk", "out"), want[160];
+    snprintf(want, sizeof want, "# absorber1: fatigue SF %.3f", num(j1, "fatigue_sf"));
+    tu_assert_contains(o, want);
+    free(o);
     json_decref(doc);
+    assert_same_but_lines(in1, out1, 1);
 
     /* beam.width on the pendulum frequency (the default), Euler-Bernoulli:
      * k_a = k_x a^2 = 3 E I / a with I = w t^3 / 12 equals m a^2 omega^2 at
      * the target, so w = 4 m a^3 omega^2 / (E t^3); absorber2 (6.75 Hz)
      * goes to the nearest arm mode, mode 2 */
-    assert_status(run("tune-w", "tune", PHYS, "--absorber", "absorber2", "--vary",
+    assert_status(run("tune-w", "tune", in2, "--absorber", "absorber2", "--vary",
                       "beam.width", "--set",
                       "absorbers.absorber2.stiffness_model=euler-bernoulli", "-o",
                       out2, NULL), 0, "tune-w");
@@ -1174,7 +1236,17 @@ static void test_tune_success(void **state)
     json_t *j2 = json_array_get(get(doc, "absorbers"), 1);
     assert_string_equal(json_string_value(get(j2, "name")), "absorber2");
     tu_assert_rel(num(j2, "frequency_hz"), f2, 1e-9, "tuned frequency = arm mode 2");
+    /* the narrower beam's yield factor falls below 1: a warning names it */
+    if (num(j2, "yield_sf") < 1) {
+        char *e = output("tune-w", "err");
+        tu_assert_contains(e, "absorber2 of the tuned design has a");
+        tu_assert_contains(e, "(below 1)");
+        free(e);
+    } else
+        fail_msg("expected absorber2's tuned yield factor below 1, found %g",
+                 num(j2, "yield_sf"));
     json_decref(doc);
+    assert_same_but_lines(in2, out2, 2);
 }
 
 /* ---- 5. nothing half-written -------------------------------------------- */
@@ -1462,6 +1534,28 @@ static void test_pareto_resume(void **state)
         assert_true(csv_num(c, k, kn) == 0 || csv_num(c, k, nd) == 1);
     }
     assert_true(knees <= 1);
+    /* issue 12: each level's design as a problem file; analysing it gives
+     * the row's reductions and the achieved fatigue factor (the design and
+     * its limit went through the writer and the parser) */
+    int wr = csv_col(c, "wrist_reduction_pct");
+    for (int k = 0; k < 9; k += 4) {
+        char cfg[700], name[32], level[32];
+        snprintf(level, sizeof level, "levels/%s.cfg", csv_str(c, k, lv));
+        path_in(cfg, sizeof cfg, t1, level);
+        snprintf(name, sizeof name, "p1-level%d", k);
+        assert_status(run(name, "analyze", cfg, "--json", NULL), 0, name);
+        json_t *doc = json_output(name);
+        json_t *j = json_array_get(get(doc, "joints"), 2);
+        assert_string_equal(json_string_value(get(j, "name")), "wrist");
+        tu_assert_rel(num(j, "reduction_pct"), csv_num(c, k, wr), 1e-9,
+                      "level file's wrist reduction = the table's");
+        json_t *a = get(doc, "absorbers");
+        double sf = INFINITY;
+        for (size_t i = 0; i < json_array_size(a); i++)
+            sf = fmin(sf, num(json_array_get(a, i), "fatigue_sf"));
+        tu_assert_rel(sf, csv_num(c, k, fs), 1e-9, "level file's fatigue_sf");
+        json_decref(doc);
+    }
     check_pareto_rows(c);
     csv_free(c);
     path_in(path, sizeof path, t1, "pareto.json");
@@ -1698,6 +1792,47 @@ static void test_pareto_none_optimal(void **state)
 }
 
 /* ---- 8. sweep ------------------------------------------------------------ */
+
+/* Issue 12: --progress on a long command when stderr is not a terminal
+ * (here a file): always and auto print a line at the first item and at the
+ * last, with done/total, the elapsed time and (before the last) an estimate
+ * of the rest; never and --quiet print none; a bad mode is bad usage. */
+static void test_progress_lines(void **state)
+{
+    (void)state;
+    char dir[512];
+    subdir(dir, sizeof dir, "progress");
+    static const char *const modes[] = {"always", "auto", "never", "quiet"};
+    for (int k = 0; k < 4; k++) {
+        char name[32];
+        snprintf(name, sizeof name, "progress-%s", modes[k]);
+        int quiet = k == 3;
+        assert_status(run(name, "sweep", DUAL, "--set",
+                          "absorbers.absorber1.pendulum.beta=0.0002:0.002:4",
+                          "-o", dir, quiet ? "--quiet" : "--progress",
+                          quiet ? NULL : modes[k], NULL), 0, name);
+        char *e = output(name, "err");
+        const char *first = strstr(e, "dva: sweep: 1/4 points, ");
+        const char *last = strstr(e, "dva: sweep: 4/4 points, ");
+        if (k < 2) {
+            assert_non_null(first);
+            assert_non_null(last);
+            assert_true(first < last);
+            const char *nl = strchr(first, '\n');
+            assert_non_null(nl);
+            assert_true(strstr(first, " elapsed, about ") < nl);
+            assert_true(strstr(first, " left") < nl);
+            assert_null(strstr(last, "left"));
+        } else
+            assert_null(strstr(e, "points, "));
+        free(e);
+    }
+    assert_status(run("progress-bad", "optimize", DESIGN, "--progress", "often",
+                      "-o", dir, NULL), 2, "progress-bad");
+    char *e = output("progress-bad", "err");
+    tu_assert_contains(e, "--progress: expected auto, always or never, found \"often\"");
+    free(e);
+}
 
 static void test_sweep(void **state)
 {
@@ -2389,6 +2524,133 @@ static void kill_loop(kill_case *k, double budget)
     assert_true(runs >= 3);
 }
 
+/* Write text to path (a test's fixture). */
+static void put_file(const char *path, const char *text)
+{
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fputs(text, f);
+    assert_int_equal(fclose(f), 0);
+}
+
+/* sweep --resume (issue 12): from what a killed run leaves (its
+ * fingerprint, the header and whole rows, then a row cut short), only the
+ * missing points are computed: a kept row is not recomputed (one cell of it
+ * changed here survives) and the cut row is; with the kept row as written,
+ * the outputs are the uninterrupted run's. Another sweep's directory is
+ * refused. */
+static void test_sweep_resume(void **state)
+{
+    (void)state;
+    char ref[512], dir[512], a[700], b[700];
+    subdir(ref, sizeof ref, "sweep-res-ref");
+    subdir(dir, sizeof dir, "sweep-res");
+    assert_status(run("sres-ref", "sweep", DESIGN, "--optimize", "--set",
+                      "device.mass=0.03:0.07:4", "--set", "optimize.starts=4",
+                      "--quiet", "-o", ref, NULL), 0, "sres-ref");
+    path_in(a, sizeof a, ref, "sweep.csv");
+    char *text = tu_read_file(a, NULL);
+    /* header, two rows, and half of the third */
+    char *end = text;
+    for (int k = 0; k < 3; k++)
+        end = strchr(end, '\n') + 1;
+    char *third = strchr(end, '\n');
+    assert_non_null(third);
+    size_t keep = (size_t)(end - text) + (size_t)(third - end) / 2;
+    for (int variant = 0; variant < 2; variant++) {
+        char *partial = malloc(keep + 1);
+        assert_non_null(partial);
+        memcpy(partial, text, keep);
+        partial[keep] = '\0';
+        /* variant 0 marks row 2's first figure after the axis: 1234.5 */
+        char *row2 = strchr(strchr(partial, '\n') + 1, '\n') + 1;
+        char *cell = strchr(row2, ',') + 1, *next = strchr(cell, ',');
+        char *marked = NULL;
+        if (variant == 0) {
+            size_t n = strlen(partial) + 16;
+            marked = malloc(n);
+            assert_non_null(marked);
+            snprintf(marked, n, "%.*s1234.5%s", (int)(cell - partial), partial, next);
+        }
+        tu_remove_tree(dir);
+        subdir(dir, sizeof dir, "sweep-res");
+        path_in(b, sizeof b, dir, "sweep.csv");
+        put_file(b, marked ? marked : partial);
+        path_in(a, sizeof a, ref, "sweep.resume");
+        char *fp = tu_read_file(a, NULL);
+        path_in(b, sizeof b, dir, "sweep.resume");
+        put_file(b, fp);
+        free(fp);
+        assert_status(run("sres", "sweep", DESIGN, "--optimize", "--set",
+                          "device.mass=0.03:0.07:4", "--set", "optimize.starts=4",
+                          "--resume", "-o", dir, NULL), 0, "sres");
+        char *e = output("sres", "err");
+        tu_assert_contains(e, "resuming with 2 of 4 points done");
+        free(e);
+        path_in(b, sizeof b, dir, "sweep.csv");
+        if (variant == 0) {
+            csv *c = csv_read(b);
+            assert_int_equal(c->n_rows, 4);
+            tu_assert_close(csv_num(c, 1, 1), 1234.5, 0, "kept row not recomputed");
+            csv_free(c);
+        } else {
+            static const char *const set[] = {"sweep.csv", "sweep.md"};
+            for (int k = 0; k < 2; k++) {
+                path_in(a, sizeof a, ref, set[k]);
+                path_in(b, sizeof b, dir, set[k]);
+                assert_same_file(a, b);
+            }
+        }
+        free(marked);
+        free(partial);
+    }
+    free(text);
+    /* another sweep (5 points) into the same directory: refused */
+    assert_status(run("sres-other", "sweep", DESIGN, "--optimize", "--set",
+                      "device.mass=0.03:0.07:5", "--set", "optimize.starts=4",
+                      "--resume", "-o", dir, NULL), 2, "sres-other");
+    char *e = output("sres-other", "err");
+    tu_assert_contains(e, "written for another problem or sweep; refusing to resume");
+    free(e);
+}
+
+/* compare --resume (issue 12): configurations a killed run finished (a
+ * whole optimize set) are kept, the rest computed, and the tables are the
+ * uninterrupted run's; another problem's directory is refused. */
+static void test_compare_resume(void **state)
+{
+    (void)state;
+    char ref[512], dir[512], a[700], b[700];
+    subdir(ref, sizeof ref, "compare-res-ref");
+    subdir(dir, sizeof dir, "compare-res");
+    assert_status(run("cres-ref", "compare", DESIGN, "--set", "optimize.starts=4",
+                      "--quiet", "-o", ref, NULL), 0, "cres-ref");
+    assert_status(run("cres-1", "compare", DESIGN, "--set", "optimize.starts=4",
+                      "--quiet", "-o", dir, NULL), 0, "cres-1");
+    /* as if killed while optimising "all" */
+    path_in(a, sizeof a, dir, "all/optimize.manifest");
+    assert_int_equal(unlink(a), 0);
+    assert_status(run("cres-2", "compare", DESIGN, "--set", "optimize.starts=4",
+                      "--resume", "-o", dir, NULL), 0, "cres-2");
+    char *e = output("cres-2", "err");
+    tu_assert_contains(e, "absorber1 kept from the earlier run");
+    tu_assert_contains(e, "absorber2 kept from the earlier run");
+    tu_assert_contains(e, "optimising all");
+    assert_null(strstr(e, "optimising absorber"));
+    free(e);
+    static const char *const set[] = {"compare.csv", "compare.md"};
+    for (int k = 0; k < 2; k++) {
+        path_in(a, sizeof a, ref, set[k]);
+        path_in(b, sizeof b, dir, set[k]);
+        assert_same_file(a, b);
+    }
+    assert_status(run("cres-other", "compare", DESIGN, "--set", "optimize.starts=5",
+                      "--resume", "-o", dir, NULL), 2, "cres-other");
+    e = output("cres-other", "err");
+    tu_assert_contains(e, "written for another problem or compare; refusing to resume");
+    free(e);
+}
+
 static void test_kill_and_resume(void **state)
 {
     (void)state;
@@ -2399,6 +2661,13 @@ static void test_kill_and_resume(void **state)
         {"kill-sweep", "sweep.csv", {"sweep.csv", "sweep.md", NULL}, "sweep", 0,
          {"dva", "sweep", DUAL, "-o", NULL, "--quiet", "--set",
           "absorbers.absorber1.pendulum.beta=0.0002:0.02:9:log", NULL}},
+        {"kill-sweep-optimize", "sweep.csv", {"sweep.csv", "sweep.md", NULL},
+         "sweep", 1, {"dva", "sweep", DESIGN, "-o", NULL, "--quiet", "--optimize",
+                      "--set", "device.mass=0.03:0.07:5", "--set",
+                      "optimize.starts=4", NULL}},
+        {"kill-compare", "compare.csv", {"compare.csv", "compare.md", NULL},
+         "compare", 1, {"dva", "compare", DESIGN, "-o", NULL, "--quiet", "--set",
+                        "optimize.starts=4", NULL}},
         {"kill-pareto", "pareto.json", {"pareto.csv", "pareto.md", "pareto.json"},
          "pareto", 1, {"dva", "pareto", DESIGN, "-o", NULL, "--quiet", PARETO_SET,
                        NULL}},
@@ -2432,11 +2701,14 @@ int main(void)
         cmocka_unit_test(test_pareto_max_rows_threads),
         cmocka_unit_test(test_pareto_resume_other_sweep),
         cmocka_unit_test(test_pareto_none_optimal),
+        cmocka_unit_test(test_progress_lines),
         cmocka_unit_test(test_sweep),
         cmocka_unit_test(test_sweep_optimize),
         cmocka_unit_test(test_compare),
         cmocka_unit_test(test_output_dir_lock),
         cmocka_unit_test(test_bad_catalogue),
+        cmocka_unit_test(test_sweep_resume),
+        cmocka_unit_test(test_compare_resume),
         cmocka_unit_test(test_kill_and_resume),
         cmocka_unit_test(test_compare_error),
         cmocka_unit_test(test_spectrum_tremor_window),

@@ -200,11 +200,9 @@ static void test_misspelt_keys(void **state)
                      *s->set_group ? "." : "", typos[t]);
             if (load_set(full[s->file], key, "1", p, msg, sizeof msg) == DVA_OK)
                 fail_msg("--set %s=1 accepted", key);
-            char want[400];
-            const char *dot = strrchr(s->where, '.');
-            snprintf(want, sizeof want, "%.*s%s%s: unknown key",
-                     dot ? (int)(dot - s->where) : 0, s->where, dot ? "." : "",
-                     typos[t]);
+            /* a --set error names the argument (issue 12) */
+            char want[440];
+            snprintf(want, sizeof want, "--set %s=1: unknown key", key);
             tu_assert_contains(msg, want);
             tried++;
         }
@@ -304,7 +302,9 @@ static void test_ranges(void **state)
             if (!load_set(full[s->file], key, v[j], p, msg, sizeof msg))
                 fail_msg("--set %s=%s accepted (documented: %s)", key, v[j],
                          path);
-            tu_assert_contains(msg, s->where);
+            char want[1024];
+            snprintf(want, sizeof want, "--set %s=%s: expected", key, v[j]);
+            tu_assert_contains(msg, want);
             tried++;
         }
         /* and a closed end is inside */

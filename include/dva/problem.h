@@ -24,6 +24,11 @@
  * 3.4 years (20,000 h), the service life asked of a worn orthosis, with
  * tremor assumed present whenever it is worn. */
 #define DVA_DEFAULT_DESIGN_LIFE_HOURS 20000.0
+
+/* limits.small_angle_deg when absent: the swing beyond which analysis
+ * warns that the linear model (sin theta ~ theta, cos theta ~ 1) no longer
+ * holds; at 10 deg sin theta is 0.5 % below theta. */
+#define DVA_DEFAULT_SMALL_ANGLE_DEG 10.0
 #define DVA_PATH_MAX 1024
 /* stiffness_model of a beam-form absorber when absent: the FE beam and
  * block as built (beam.h); "euler-bernoulli" and "gebai2016" are the
@@ -145,6 +150,7 @@ typedef struct {
     char fatigue_method[DVA_NAME_MAX];
     double design_life_hours; /* fatigue.design_life_hours (random) */
     double fatigue_duration_s; /* fatigue.duration_s: rainflow history */
+    double small_angle; /* rad: limits.small_angle_deg, the model's range */
     dva_optimize_spec opt;
     dva_pareto_spec pareto;
 } dva_problem;
@@ -195,6 +201,15 @@ void dva_problem_unit_inputs(const dva_problem *p, double complex *F);
 /* Natural frequencies of the arm alone, Hz ascending (n_segments values). */
 dva_status dva_problem_arm_frequencies(const dva_problem *p, double *freq_hz,
                                        dva_ctx *ctx);
+
+/* The text of the problem file at path with the values of ov's keys (as
+ * --set names them) replaced in place, every other byte (comments, layout)
+ * kept: *out is a new string for the caller to free (NULL on failure). A
+ * string value keeps its quotes. DVA_EINPUT when the file cannot be read or
+ * a key is not a scalar written in the file itself (missing, a group, or in
+ * an @include file). */
+dva_status dva_problem_edit(const char *path, const dva_override *ov,
+                            int n_ov, char **out, dva_ctx *ctx);
 
 /* Write p as a problem file that loads back to the same numbers. */
 dva_status dva_problem_write(const dva_problem *p, FILE *f, dva_ctx *ctx);

@@ -31,7 +31,10 @@ void help_analyze(FILE *out)
         "damage per hour, and fatigue SF the factor on the stress for the\n"
         "design life. Slow (seconds under bands); --angles judges a given\n"
         "swing fully reversed.\n\n"
-        "  --json            print one JSON document on stdout instead of the report\n"
+        "  --json            print one JSON document on stdout instead of the report;\n"
+        "                    an infinite figure (life at or below the endurance\n"
+        "                    limit) is the string \"infinite\", null means not\n"
+        "                    applicable (no beam, no S-N line)\n"
         "  --set KEY=VALUE   override a key of FILE (dotted path, list entries by\n"
         "                    index or name:\n"
         "                    absorbers.absorber1.pendulum.beta=0.002)\n"
@@ -136,6 +139,8 @@ int cmd_analyze(int argc, char **argv)
     }
     if ((rc = apply_angles(p, a, ang, n_ang)))
         goto done;
+    for (int k = 0; k < a->n_warn; k++)
+        cli_warn("%s", a->warn[k]);
     for (int i = 0; i < a->sys.n_abs; i++)
         for (int k = 0; k < a->abs[i].n_warn; k++)
             cli_warn("%s: %s", p->abs[i].name, a->abs[i].warn[k]);

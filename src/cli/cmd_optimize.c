@@ -12,6 +12,7 @@
 #include "dva/io.h"
 #include "dva/optimise.h"
 #include "dva/report.h"
+#include "dva/study.h"
 
 #define DEG (180.0 / M_PI)
 
@@ -19,7 +20,7 @@ void help_optimize(FILE *out)
 {
     fprintf(out,
         "usage: dva optimize FILE [-o DIR] [--json] [--threads N] [--quiet]\n"
-        "                    [--set KEY=VALUE]...\n\n"
+        "                    [--progress auto|always|never] [--set KEY=VALUE]...\n\n"
         "Maximises the reduction at the objective joint (optimize.objective)\n"
         "over the design variables of FILE's optimize block, under its\n"
         "safety-factor, angle, mass, beam-mode and linearity limits, each\n"
@@ -27,7 +28,10 @@ void help_optimize(FILE *out)
         "host), with NLopt from many starts (auto:\n"
         "Sobol starts, each polished by LD_SLSQP with central-difference\n"
         "gradients; starts run in parallel, results identical for any thread\n"
-        "count). Prints the best design, the distinct local optima, the\n"
+        "count). Prints the best design, the distinct local optima (finals\n"
+        "within 0.1 %% of every variable's bound range, or whose objectives\n"
+        "agree to 1e-7, are one; the best ten shown, every one kept in\n"
+        "optimum.json), the\n"
         "evaluations, time and NLopt's stop reasons, and writes\n"
         "DIR/best.cfg (the optimum as a problem file), DIR/optimum.json and\n"
         "DIR/starts.csv (one row per start). Exit status 1 when no design meets\n"
@@ -36,21 +40,19 @@ void help_optimize(FILE *out)
         "  -o DIR         output directory (default results/<problem name>)\n"
         "  --json         print optimum.json on stdout instead of the report\n"
         "  --threads N    OpenMP threads (default: all cores)\n"
-        "  --quiet        no progress line or notes\n"
+        "  --quiet        no progress line or notes (--progress never)\n"
+        CLI_PROGRESS_HELP
         "  --set K=V      override a key of FILE (see dva analyze --help)\n");
 }
 
 static void progress(int done, int total, double best, void *arg)
 {
-    (void)arg;
+    char extra[64];
     if (isfinite(best))
-        cli_progress("optimize: %d/%d starts, best %.4f %%   ", done, total,
-                     best);
+        snprintf(extra, sizeof extra, ", best %.4f %%", best);
     else
-        cli_progress("optimize: %d/%d starts, none feasible yet   ", done,
-                     total);
-    if (done == total)
-        cli_progress_end();
+        snprintf(extra, sizeof extra, ", none feasible yet");
+    cli_meter_report(arg, "optimize", done, total, done, "starts", extra);
 }
 
 int cli_optimize_args(int argc, char **argv, cli_opt_args *a, const char *cmd)
@@ -80,7 +82,13 @@ int cli_optimize_args(int argc, char **argv, cli_opt_args *a, const char *cmd)
             a->json = 1;
         else if (strcmp(argv[i], "--quiet") == 0)
             a->quiet = cli_quiet = 1;
-        else if (strcmp(argv[i], "--resume") == 0 && strcmp(cmd, "pareto") == 0)
+        else if (strcmp(argv[i], "--progress") == 0) {
+            if (!(v = cli_optarg(argc, argv, &i))
+                || (a->progress = cli_progress_mode(cmd, v)) < 0)
+                return CLI_USAGE;
+        }
+        else if (strcmp(argv[i], "--resume") == 0
+                 && strcmp(cmd, "optimize") != 0)
             a->resume = 1;
         else if (strcmp(argv[i], "--max-rows") == 0 && strcmp(cmd, "pareto") == 0) {
             if (!(v = cli_optarg(argc, argv, &i)))
@@ -108,12 +116,59 @@ int cli_optimize_args(int argc, char **argv, cli_opt_args *a, const char *cmd)
 
 dva_opt_options cli_opt_options(const cli_opt_args *a)
 {
+    static cli_meter meter; /* one optimisation at a time */
     dva_opt_options o = {0};
     o.threads = a->threads;
-    if (!a->quiet && !cli_quiet && isatty(STDERR_FILENO))
+    cli_meter_start(&meter, a->quiet ? CLI_PROGRESS_NEVER : a->progress);
+    if (meter.mode != CLI_PROGRESS_NEVER) {
         o.progress = progress;
+        o.progress_arg = &meter;
+    }
     return o;
 }
+
+json_t *cli_fingerprint(const dva_problem *p)
+{
+    int ok = 0;
+    char hash[32];
+    dva_study_fingerprint(p, hash, sizeof hash);
+    json_t *doc = json_object();
+    dva_json_set(&ok, doc, "name", json_string(p->name));
+    dva_json_set(&ok, doc, "problem_fnv1a", json_string(hash));
+    return dva_json_finish(doc, ok);
+}
+
+static dva_status write_json(FILE *f, void *arg, dva_ctx *ctx)
+{
+    return dva_report_dump_json(arg, f, ctx);
+}
+
+dva_status cli_resume_write(const char *dir, const char *cmd, json_t *fp,
+                            dva_ctx *ctx)
+{
+    char path[4200];
+    snprintf(path, sizeof path, "%s/%s.resume", dir, cmd);
+    return dva_write_atomic(path, write_json, fp, ctx);
+}
+
+int cli_resume_check(const char *dir, const char *cmd, json_t *fp)
+{
+    char path[4200];
+    snprintf(path, sizeof path, "%s/%s.resume", dir, cmd);
+    json_error_t err;
+    json_t *old = json_load_file(path, 0, &err);
+    int same = old && json_equal(old, fp);
+    json_decref(old);
+    if (old && !same) {
+        cli_error("%s: %s: written for another problem or %s; refusing to "
+                  "resume (remove it or use another -o DIR)", cmd, path, cmd);
+        return -1;
+    }
+    return same;
+}
+
+/* Distinct local optima the report lists (optimum.json has every one). */
+#define CLI_OPTIMA_SHOWN 10
 
 /* The output directories this process holds (compare holds one per
  * configuration): released at exit, by the kernel if dva is killed. */
@@ -261,11 +316,18 @@ static void print_report(const dva_problem *p, const dva_opt_result *r,
             printf("%s %s", any ? "," : "", r->con_name[k]);
             any = 1;
         }
-    printf("%s\n\n%d distinct local optima:\n", any ? "" : " none", r->n_optima);
-    for (int k = 0; k < r->n_optima && k < 10; k++)
+    printf("%s\n\n%d distinct local optima (designs more than %g of a bound "
+           "range apart):\n", any ? "" : " none", r->n_optima, DVA_OPTIMA_TOL);
+    for (int k = 0; k < r->n_optima && k < CLI_OPTIMA_SHOWN; k++)
         printf("  %.6f %%  (reached by %d start%s, first %d)\n",
                r->optima[k].objective, r->optima[k].count,
                r->optima[k].count > 1 ? "s" : "", r->optima[k].start);
+    if (r->n_optima > CLI_OPTIMA_SHOWN)
+        printf("  ... %d more not shown (optimum.json lists them)\n",
+               r->n_optima - CLI_OPTIMA_SHOWN);
+    if (r->n_optima_dropped)
+        printf("  ... and up to %d more beyond the %d kept\n",
+               r->n_optima_dropped, DVA_MAX_OPTIMA);
     printf("\n%d starts, %ld evaluations, %.3f s; stop reasons:", r->n_starts,
            r->evaluations, r->seconds);
     const char *why;
