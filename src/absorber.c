@@ -221,7 +221,8 @@ void dva_absorber_beam_modes(const dva_absorber *abs, const dva_material *mats,
                                  abs->beam_length, &wb);
     dva_strength_dunkerley(wb, 2 * M_PI * pend_hz, &w);
     *beam_hz = wb / (2 * M_PI);
-    *dunkerley_hz = w / (2 * M_PI);
+    /* the FE first mode is what eq. (21) estimates (see above) */
+    *dunkerley_hz = dva_absorber_is_fe(abs) ? pend_hz : w / (2 * M_PI);
 }
 
 void dva_absorber_geometry(const dva_absorber *abs, double host_length,
@@ -241,7 +242,9 @@ double dva_absorber_frequency_hz(const dva_absorber *abs,
     double beam_hz, dunkerley_hz;
     dva_absorber_pendulum(abs, mats, &p);
     double f = dva_pendulum_frequency_hz(&p);
-    if (kind == DVA_TUNE_PENDULUM)
+    /* under "fe" the first mode already holds the beam's own mass, which
+     * Dunkerley's eq. (21) only approximates: both kinds are that mode */
+    if (kind == DVA_TUNE_PENDULUM || dva_absorber_is_fe(abs))
         return f;
     dva_absorber_beam_modes(abs, mats, f, &beam_hz, &dunkerley_hz);
     return dunkerley_hz;

@@ -645,6 +645,33 @@ static void test_fe_pendulum(void **state)
     free(p);
 }
 
+/* Under "fe" Dunkerley's estimate (eq. 21) would count the beam's mass
+ * twice: both tuning kinds are FE mode 1, and tuning to either lands the
+ * FE mode 1 (a second method: the beam module's own solve) on the target. */
+static void test_fe_dunkerley_is_mode_1(void **state)
+{
+    (void)state;
+    dva_problem *p = tu_load_problem_eb(PHYSICAL);
+    dva_absorber *a = &p->abs[0];
+    use_model(a, "fe");
+    double f = dva_absorber_frequency_hz(a, p->mat, DVA_TUNE_PENDULUM);
+    assert_true(dva_absorber_frequency_hz(a, p->mat, DVA_TUNE_DUNKERLEY) == f);
+    double beam_hz, dk_hz;
+    dva_absorber_beam_modes(a, p->mat, f, &beam_hz, &dk_hz);
+    assert_true(dk_hz == f);
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    double half = a->tip_length / 2;
+    if (dva_absorber_tune(a, p->mat, "mass_position", half + 1e-3,
+                          a->beam_length - half, 4.2, DVA_TUNE_DUNKERLEY, &ctx))
+        fail_msg("%s", dva_ctx_message(&ctx));
+    dva_beam_spec sp;
+    dva_absorber_beam_spec(a, p->mat, &sp);
+    dva_beam_modes m = fe_modes(&sp);
+    tu_assert_rel(m.freq_hz[0], 4.2, 1e-9, "FE mode 1 at the target");
+    free(p);
+}
+
 /* tip.mount = "face" puts the block's centroid (h + t)/2 off the axis:
  * 3.80 Hz for absorber 1 (docs/MODEL.md, within 1 %); a mount that is
  * neither is refused, naming both. */
@@ -747,6 +774,7 @@ int main(void)
         cmocka_unit_test(test_field_beam),
         cmocka_unit_test(test_fe_pendulum),
         cmocka_unit_test(test_fe_mount),
+        cmocka_unit_test(test_fe_dunkerley_is_mode_1),
         cmocka_unit_test(test_fe_outside_geometry),
         cmocka_unit_test(test_large_deflection),
         cmocka_unit_test(test_field_pendulum),

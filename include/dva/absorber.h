@@ -122,7 +122,9 @@ const char *dva_absorber_field_names(dva_absorber_form form);
 double dva_absorber_beam_mass(const dva_absorber *abs, const dva_material *mats);
 
 /* The beam's own first bending mode (eq. 22) and its Dunkerley combination
- * with the pendulum's own frequency pend_hz (eq. 21), Hz. */
+ * with the pendulum's own frequency pend_hz (eq. 21), Hz. Under "fe" the
+ * Dunkerley figure is pend_hz itself: the FE first mode already holds the
+ * beam's mass, which eq. (21) approximates. */
 void dva_absorber_beam_modes(const dva_absorber *abs, const dva_material *mats,
                              double pend_hz, double *beam_hz,
                              double *dunkerley_hz);
