@@ -436,7 +436,8 @@ dva_status dva_pareto_write_csv(FILE *f, const dva_problem *p,
 {
     fprintf(f, "level,status,objective");
     for (int j = 0; j < p->arm.n_segments; j++)
-        fprintf(f, ",%s_reduction_pct", p->arm.seg[j].joint);
+        fprintf(f, ",%s_%sreduction_pct", p->arm.seg[j].joint,
+                p->opt.measure == DVA_MEASURE_RMS ? "rms_" : "");
     fprintf(f, ",fatigue_sf,yield_sf,max_angle_deg,added_mass_kg");
     for (int i = 0; i < p->opt.n_var; i++)
         fprintf(f, ",%s.%s", p->abs[p->opt.var[i].absorber].name, p->opt.var[i].key);
@@ -483,7 +484,8 @@ dva_status dva_pareto_write_md(FILE *f, const dva_problem *p,
             "stands for it.\n\n", p->pareto.constraint, DVA_PARETO_SAME_REL);
     fprintf(f, "| level | status | objective %% |");
     for (int j = 0; j < p->arm.n_segments; j++)
-        fprintf(f, " %s %% |", p->arm.seg[j].joint);
+        fprintf(f, " %s %sreduction %% |", p->arm.seg[j].joint,
+                dva_measure_label(p->opt.measure));
     fprintf(f, " fatigue SF | yield SF | max angle deg | added mass kg |");
     for (int i = 0; i < p->opt.n_var; i++)
         fprintf(f, " %s.%s |", p->abs[p->opt.var[i].absorber].name, p->opt.var[i].key);

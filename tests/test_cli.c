@@ -1873,6 +1873,27 @@ static void test_sweep(void **state)
     assert_true(exists(path));
     tu_assert_no_temporaries(dir);
 
+    /* under measure = "rms" the column says so and holds the rms reduction,
+     * 100 (1 - rms / rms0) of analyze's own rms figures (issue 12) */
+    static const char *random = DVA_SOURCE_ROOT "/problems/gebai2016-random.cfg";
+    subdir(dir, sizeof dir, "sweep-rms");
+    assert_status(run("sweep-rms", "sweep", random, "--set",
+                      "absorbers.absorber1.beta=0.0002:0.0004:2", "-o", dir,
+                      "--quiet", NULL), 0, "sweep-rms");
+    path_in(path, sizeof path, dir, "sweep.csv");
+    c = csv_read(path);
+    int wr = csv_col(c, "wrist_rms_reduction_pct");
+    assert_true(wr > 0);
+    assert_status(run("sweep-rms-an", "analyze", random, "--json", NULL), 0,
+                  "sweep-rms-an");
+    doc = json_output("sweep-rms-an");
+    json_t *wj = json_array_get(get(doc, "joints"), 2);
+    double rms_red = 100 * (1 - num(wj, "controlled_rms_deg")
+                                / num(wj, "uncontrolled_rms_deg"));
+    json_decref(doc);
+    tu_assert_rel(csv_num(c, 0, wr), rms_red, 1e-9, "rms reduction column");
+    csv_free(c);
+
     /* a malformed range and no range at all are usage errors */
     assert_status(run("sweep-bad", "sweep", DUAL, "--set",
                       "absorbers.absorber1.pendulum.beta=0.1:0.2:1", "-o", dir, NULL),

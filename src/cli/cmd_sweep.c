@@ -137,7 +137,9 @@ static void make_columns(sweep_table *t, const sweep_args *s, const dva_problem 
     }
     for (int j = 0; j < p->arm.n_segments; j++) {
         const char *jn = p->arm.seg[j].joint;
-        col(t, "%s_%s", jn, "reduction_pct");
+        /* named by the problem's measure (issue 12: rms is not the peak) */
+        col(t, "%s_%s", jn, p->opt.measure == DVA_MEASURE_RMS
+                ? "rms_reduction_pct" : "reduction_pct");
         col(t, "%s_%s", jn, "uncontrolled_peak_deg");
         col(t, "%s_%s", jn, "controlled_peak_deg");
         col(t, "%s_%s", jn, "controlled_rms_deg");
@@ -168,7 +170,7 @@ static void fill_row(double *v, const sweep_args *s, const dva_problem *p,
     const dva_response *r = &a->resp;
     int c = s->n_axes;
     for (int j = 0; j < p->arm.n_segments; j++) {
-        v[c++] = r->reduction[j];
+        v[c++] = dva_analysis_reduction(r, p->opt.measure, j);
         v[c++] = r->peak0[j] * DEG;
         v[c++] = r->peak[j] * DEG;
         v[c++] = r->rms[j] * DEG;
@@ -427,7 +429,8 @@ static void plot_sweep(const sweep_table *t, const sweep_args *s,
     dva_plot_sweep_spec spec = {s->n_axes, {t->names[0], t->names[1]},
                                 {labels[0], labels[1]},
                                 {s->axes[0].log, s->n_axes > 1 && s->axes[1].log},
-                                title, NULL};
+                                title, p->opt.measure == DVA_MEASURE_RMS
+                                ? "rms tremor reduction (%)" : NULL};
     for (int k = 0; k < s->n_axes; k++)
         dva_plot_key_label(t->names[k], labels[k], sizeof labels[k]);
     if (s->n_axes == 1)
