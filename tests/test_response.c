@@ -779,6 +779,187 @@ static void test_eval_create_rejects_bad_systems(void **state)
     free(s);
 }
 
+/* ---- 9: the reduced (Schur complement) solve against the full system ---- */
+
+/* Four rigid-body segments at a general posture, absorbers with rotary
+ * inertia on the first, third and fourth segments and a device on the
+ * second: GSL's complex LU of the full assembled system (dva_model_assemble,
+ * the dense reference) at frequencies through every resonance. */
+static void rigid4_system(dva_system *s)
+{
+    static const double len[4] = {0.34, 0.31, 0.17, 0.05},
+        mass[4] = {2.0, 1.2, 0.5, 0.1}, inertia[4] = {0.02, 0.008, 0.0012, 2e-4},
+        posture_deg[4] = {10.0, 70.0, -20.0, 15.0}, k[4] = {180, 70, 10, 3};
+    memset(s, 0, sizeof *s);
+    dva_arm *a = &s->arm;
+    a->form = &dva_formulation_rigid_body;
+    a->n_segments = 4;
+    for (int i = 0; i < 4; i++) {
+        a->seg[i] = (dva_segment){.mass = mass[i], .inertia = inertia[i],
+                                  .length = len[i], .com = 0.45 * len[i]};
+        a->posture[i] = posture_deg[i] * PI / 180;
+        a->mus[i] = (dva_muscle){.first = i, .count = 1, .stiffness = k[i],
+                                 .damping = 0.002 * k[i]};
+    }
+    a->mus[4] = (dva_muscle){.first = 0, .count = 2, .stiffness = 40,
+                             .damping = 0.08};
+    a->n_muscles = 5;
+    s->device = (dva_device){1, 1, 0.2, 0.05};
+    s->n_abs = 3;
+    s->pend[0] = (dva_pendulum){0, 0.2, 0.1, 0.07, 2e-5, 0.5, 0.002};
+    s->pend[1] = (dva_pendulum){2, 0.1, 0.08, 0.05, 1e-5, 0.3, 0.001};
+    s->pend[2] = (dva_pendulum){3, 0.03, 0.02, 0.03, 1e-6, 0.05, 5e-4};
+    s->exc.n_freq = 1;
+    s->exc.omega[0] = 2 * PI * 3.0;
+    s->exc.force[0][0] = 1.0 - 0.5 * I;
+    s->exc.force[0][1] = 0.25 + 2.0 * I;
+    s->exc.force[0][3] = -0.75;
+}
+
+/* x = A^-1 F by GSL's complex LU, A = K - w^2 M + j w C of size n. */
+static void gsl_full_solve(const dva_system *s, double w, double complex *x)
+{
+    int n = s->arm.n_segments + s->n_abs;
+    double M[DVA_MAX_DOF * DVA_MAX_DOF], K[DVA_MAX_DOF * DVA_MAX_DOF],
+        C[DVA_MAX_DOF * DVA_MAX_DOF];
+    dva_model_assemble(&s->arm, &s->device, s->pend, s->n_abs, M, K, C);
+    gsl_matrix_complex *A = gsl_matrix_complex_alloc(n, n);
+    gsl_vector_complex *b = gsl_vector_complex_alloc(n), *g = gsl_vector_complex_alloc(n);
+    gsl_permutation *perm = gsl_permutation_alloc(n);
+    int sig;
+    for (int r = 0; r < n; r++) {
+        for (int c = 0; c < n; c++)
+            gsl_matrix_complex_set(A, r, c, gsl_complex_rect(
+                K[r * n + c] - w * w * M[r * n + c], w * C[r * n + c]));
+        double complex f = r < s->arm.n_segments ? s->exc.force[0][r] : 0;
+        gsl_vector_complex_set(b, r, gsl_complex_rect(creal(f), cimag(f)));
+    }
+    assert_int_equal(gsl_linalg_complex_LU_decomp(A, perm, &sig), GSL_SUCCESS);
+    assert_int_equal(gsl_linalg_complex_LU_solve(A, perm, b, g), GSL_SUCCESS);
+    for (int r = 0; r < n; r++) {
+        gsl_complex z = gsl_vector_complex_get(g, r);
+        x[r] = GSL_REAL(z) + I * GSL_IMAG(z);
+    }
+    gsl_permutation_free(perm);
+    gsl_vector_complex_free(g);
+    gsl_vector_complex_free(b);
+    gsl_matrix_complex_free(A);
+}
+
+/* Regression (the first reduced solver applied its row swaps interleaved
+ * with the forward substitution, wrong whenever a later step pivoted):
+ * 200 frequencies from 0.2 to 40 Hz make the LU pivot. */
+static void test_reduced_matches_full_rigid_body(void **state)
+{
+    (void)state;
+    dva_system *s = malloc(sizeof *s);
+    rigid4_system(s);
+    dva_eval *ev = tu_make_eval(s);
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    for (int m = 0; m < 200; m++) {
+        double w = 2 * PI * 0.2 * pow(200.0, m / 199.0);
+        double complex x[DVA_MAX_DOF], g[DVA_MAX_DOF];
+        assert_int_equal(dva_eval_solve(ev, w, s->exc.force[0], NULL, x, &ctx),
+                         DVA_OK);
+        gsl_full_solve(s, w, g);
+        for (int r = 0; r < 7; r++)
+            assert_true(cabs(x[r] - g[r]) <= 1e-12 * cabs(g[r]) + 1e-300);
+    }
+    dva_eval_destroy(ev);
+    free(s);
+}
+
+/* An undamped absorber tuned exactly to the tone (k = w^2 (m a^2 + I)):
+ * its 1x1 block vanishes, so the reduced solve cannot eliminate it, yet
+ * the whole system is regular and the dense factors answer (against GSL's
+ * LU of the assembled system). An undamped arm and absorber driven at a
+ * natural frequency of the whole system, from the eigenvalues of
+ * K - w^2 M in closed form (2x2), are refused as singular. */
+static void test_reduced_tuned_and_singular(void **state)
+{
+    (void)state;
+    dva_system *s = malloc(sizeof *s);
+    rigid4_system(s);
+    dva_pendulum *q = &s->pend[1];
+    q->damping = 0.0;
+    s->exc.omega[0] = sqrt(q->stiffness / (q->mass * q->arm * q->arm + q->inertia));
+    dva_eval *ev = tu_make_eval(s);
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    double complex x[DVA_MAX_DOF], g[DVA_MAX_DOF];
+    assert_int_equal(dva_eval_solve(ev, s->exc.omega[0], s->exc.force[0], NULL,
+                                    x, &ctx), DVA_OK);
+    gsl_full_solve(s, s->exc.omega[0], g);
+    for (int r = 0; r < 7; r++)
+        assert_true(cabs(x[r] - g[r]) <= 1e-9 * cabs(g[r]) + 1e-300);
+    dva_eval_destroy(ev);
+
+    one_segment_system(s);
+    s->arm.mus[0].damping = 0.0;
+    s->pend[0].damping = 0.0;
+    double M[4], K[4], C[4];
+    dva_model_assemble(&s->arm, &s->device, s->pend, 1, M, K, C);
+    /* det(K - l M) = 0: a l^2 + b l + c with these coefficients */
+    double a = M[0] * M[3] - M[1] * M[2];
+    double b = -(K[0] * M[3] + K[3] * M[0] - K[1] * M[2] - K[2] * M[1]);
+    double c = K[0] * K[3] - K[1] * K[2];
+    double lam = (-b + sqrt(b * b - 4 * a * c)) / (2 * a); /* no cancellation */
+    s->exc.omega[0] = sqrt(lam);
+    ev = tu_make_eval(s); /* the arm alone is regular there */
+    dva_response *r = malloc(sizeof *r);
+    assert_int_equal(dva_eval_run(ev, r, &ctx), DVA_ECOMPUTE);
+    assert_non_null(strstr(dva_ctx_message(&ctx), "with the absorbers"));
+    assert_non_null(strstr(dva_ctx_message(&ctx), "nearly so"));
+    dva_eval_destroy(ev);
+    free(r);
+    free(s);
+}
+
+/* dva_eval_derivative against central differences of the full dense
+ * solve in each pendulum parameter of each absorber. */
+static void test_derivative_matches_differences(void **state)
+{
+    (void)state;
+    dva_system *s = malloc(sizeof *s), *t = malloc(sizeof *t);
+    rigid4_system(s);
+    dva_eval *ev = tu_make_eval(s);
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    dva_response *r = malloc(sizeof *r);
+    assert_int_equal(dva_eval_run(ev, r, &ctx), DVA_OK);
+    for (int i = 0; i < 3; i++)
+        for (int q = 0; q < 6; q++) {
+            dva_pendulum dp = {0};
+            double *f[6] = {&dp.position, &dp.mass, &dp.arm, &dp.inertia,
+                            &dp.stiffness, &dp.damping};
+            *f[q] = 1.0;
+            double complex dX[DVA_MAX_FREQ][DVA_MAX_DOF], xp[DVA_MAX_DOF],
+                xm[DVA_MAX_DOF];
+            assert_int_equal(dva_eval_derivative(ev, i, &dp, r, dX), DVA_OK);
+            double *g[6];
+            *t = *s;
+            dva_pendulum *pt = &t->pend[i];
+            g[0] = &pt->position; g[1] = &pt->mass; g[2] = &pt->arm;
+            g[3] = &pt->inertia; g[4] = &pt->stiffness; g[5] = &pt->damping;
+            double h = 1e-5 * *g[q];
+            *g[q] += h;
+            gsl_full_solve(t, s->exc.omega[0], xp);
+            *g[q] -= 2 * h;
+            gsl_full_solve(t, s->exc.omega[0], xm);
+            double scale = 0.0;
+            for (int j = 0; j < 7; j++)
+                scale = fmax(scale, cabs(xp[j] - xm[j]) / (2 * h));
+            for (int j = 0; j < 7; j++)
+                assert_true(cabs(dX[0][j] - (xp[j] - xm[j]) / (2 * h))
+                            <= 1e-6 * scale);
+        }
+    free(r);
+    dva_eval_destroy(ev);
+    free(t);
+    free(s);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off();
@@ -798,6 +979,9 @@ int main(void)
         cmocka_unit_test(test_solver_matches_gsl_lu),
         cmocka_unit_test(test_phase_rotates_only),
         cmocka_unit_test(test_eval_create_rejects_bad_systems),
+        cmocka_unit_test(test_reduced_matches_full_rigid_body),
+        cmocka_unit_test(test_derivative_matches_differences),
+        cmocka_unit_test(test_reduced_tuned_and_singular),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

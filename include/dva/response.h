@@ -1,8 +1,11 @@
 /* Steady-state harmonic response of the arm with and without absorbers.
  *
  * Solves (K - w^2 M + j w C) X = F (Gebai 2016 eq. 26) at every excitation
- * frequency by complex Gaussian elimination with partial pivoting (GSL 2.7's
- * complex LU allocates on every call; the tests check ours against it).
+ * frequency. Each absorber's coordinate couples to the arm only, so its 1x1
+ * block is eliminated (Schur complement): an n_arm x n_arm complex LU with
+ * partial pivoting plus scalar absorber terms, for any number of segments
+ * and absorbers (GSL 2.7's complex LU allocates on every call; the tests
+ * check ours against it on the full assembled system).
  * The evaluator is a workspace made once and reused: dva_eval_run touches
  * no allocator, so an optimiser may call it millions of times. */
 #ifndef DVA_RESPONSE_H
@@ -119,6 +122,16 @@ dva_status dva_eval_solve(dva_eval *ev, double omega, const double complex *F,
 dva_status dva_eval_solve_last(dva_eval *ev, double omega,
                                const double complex *F, double complex *x,
                                dva_ctx *ctx);
+
+/* Derivative of the last dva_eval_run's response r with respect to one
+ * parameter of absorber i: dp holds d(mass, arm, inertia, stiffness,
+ * damping, position) along it (segment ignored). Fills dX[k][0..n_dof-1]
+ * for every excitation frequency: dX = -A^-1 (dA) X, reusing the run's
+ * factorisation (tone responses; r->X, not the random moments). No
+ * allocation; cannot fail after a successful run. */
+dva_status dva_eval_derivative(dva_eval *ev, int i, const dva_pendulum *dp,
+                               const dva_response *r,
+                               double complex (*dX)[DVA_MAX_DOF]);
 
 /* The three summaries above for amplitudes amp[0..n-1]. Cannot fail. */
 void dva_response_summary(const double *amp, int n, double *peak,
