@@ -33,6 +33,7 @@ libdva_sources = files(
   'src/analysis.c',
   'src/io.c',
   'src/problem_write.c',
+  'src/objective.c',
   'src/optimise.c',
   'src/plot.c',
   'src/study.c',

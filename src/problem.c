@@ -1306,6 +1306,21 @@ static dva_status parse_constraints(parser *P, const node *g, dva_limits *c)
     return st;
 }
 
+/* optimize.gradient: "analytic" (the default) or "fd". */
+static dva_status parse_gradient(parser *P, const node *g, dva_optimize_spec *o)
+{
+    static const char *const names[] = {"analytic", "fd"};
+    char name[DVA_NAME_MAX] = "analytic";
+    int has;
+    dva_status st = get_str(P, g, "optimize", "gradient", name, sizeof name, &has);
+    int k = name_index(names, 2, name);
+    if (!st && k < 0)
+        return expected(P, g, config_setting_get_member(g, "gradient"),
+                        "optimize.gradient", "\"analytic\" or \"fd\"");
+    o->gradient = k == 1 ? DVA_GRADIENT_FD : DVA_GRADIENT_ANALYTIC;
+    return st;
+}
+
 /* The optimiser's settings: algorithm, starts and stopping rules. */
 static dva_status parse_search(parser *P, const node *g, dva_optimize_spec *o)
 {
@@ -1319,6 +1334,7 @@ static dva_status parse_search(parser *P, const node *g, dva_optimize_spec *o)
     if (!st) st = get_int(P, g, b, "max_evaluations", 1, 2000000000L,
                           &o->max_evaluations, &has);
     if (!st) st = get_num(P, g, b, "xtol_rel", R_POSITIVE, &o->xtol_rel, &has);
+    if (!st) st = parse_gradient(P, g, o);
     o->starts = (int)starts;
     o->seed = (unsigned long)seed;
     if (!st && name_index(algorithms, sizeof algorithms / sizeof *algorithms,
@@ -1334,7 +1350,7 @@ static dva_status parse_optimize(parser *P, const node *g)
 {
     static const char *const keys[] = {"objective", "band", "variables",
         "constraints", "algorithm", "starts", "seed", "max_evaluations",
-        "xtol_rel", NULL};
+        "xtol_rel", "gradient", NULL};
     dva_optimize_spec *o = &P->p->opt;
     node *obj, *band, *vars, *cons;
     *o = (dva_optimize_spec){.present = 1, .joint = P->p->arm.n_segments - 1,

@@ -287,6 +287,8 @@ static void write_optimize(FILE *f, const dva_problem *p)
     fprintf(f, " starts = %d; seed = %lu; max_evaluations = %ld;", o->starts,
             o->seed, o->max_evaluations);
     kv_real(f, "xtol_rel", o->xtol_rel);
+    if (o->gradient == DVA_GRADIENT_FD) /* the default is left unwritten */
+        kv_str(f, "gradient", "fd");
     fprintf(f, "\n};\n");
     if (p->pareto.present) {
         fprintf(f, "pareto = {");

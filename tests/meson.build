@@ -9,7 +9,7 @@ cmocka_dep = dependency('cmocka')
 # executable.
 test_modules = ['model', 'response', 'problem', 'strength', 'absorber', 'beam',
                 'recording', 'spectrum', 'calibrate',
-                'analysis', 'optimise', 'study', 'cli', 'plot', 'random',
+                'analysis', 'objective', 'optimise', 'study', 'cli', 'plot', 'random',
                 'rainflow', 'specfatigue', 'timedomain', 'io', 'synth']
 
 # testutil.c counts allocations through the linker (see there)

@@ -91,6 +91,11 @@ typedef struct {
     double linearity_error_max_pct;
 } dva_limits;
 
+/* How the optimiser's gradients are formed (optimize.gradient): through
+ * the receptance (dva_eval_derivative) or by central differences of whole
+ * evaluations ("fd", the slower reference). */
+typedef enum { DVA_GRADIENT_ANALYTIC = 0, DVA_GRADIENT_FD } dva_gradient;
+
 /* The optimize = { ... } block: what to maximise, over what, under what. */
 typedef struct {
     int present;
@@ -106,6 +111,7 @@ typedef struct {
     unsigned long seed;
     long max_evaluations;
     double xtol_rel;
+    dva_gradient gradient;
 } dva_optimize_spec;
 
 /* The pareto = { ... } block: an epsilon-constraint sweep of one limit. */

@@ -1,0 +1,80 @@
+/* The optimiser's objective: a design vector -> the objective (reduction,
+ * percent), the constraints (c <= 0 when met) and their gradients, on a
+ * workspace made once per thread (no allocation per evaluation).
+ *
+ * The workspace's fields are the optimiser's (optimise.c reads the counts,
+ * the cache and the failure state); other callers use the functions. */
+#ifndef DVA_OBJECTIVE_H
+#define DVA_OBJECTIVE_H
+
+#include "dva/optimise.h"
+#include "dva/beam.h"
+#include "dva/timedomain.h"
+
+typedef enum {
+    DVA_CON_FATIGUE, DVA_CON_YIELD, DVA_CON_ANGLE, DVA_CON_BEAM_MODE, DVA_CON_BLOCK_IN, DVA_CON_BLOCK_OUT,
+    DVA_CON_BEAM_HOST, DVA_CON_MASS, DVA_CON_TRANSIENT_YIELD, DVA_CON_LINEARITY, DVA_CON_CLEARANCE
+} dva_con_kind;
+
+typedef struct {
+    dva_con_kind kind;
+    int absorber;
+} dva_con;
+
+/* One thread's workspace: a private problem copy and evaluator. */
+typedef struct dva_objective {
+    const dva_problem *p0;
+    dva_problem p;
+    dva_eval *ev;
+    dva_system *sys;
+    dva_response r;
+    dva_absorber_result ar[DVA_MAX_ABSORBERS];
+    int n, n_con;
+    dva_con cons[DVA_MAX_CONSTRAINTS];
+    double top_hz;
+    /* band measure: uncontrolled |X| at each frequency offset */
+    int n_band;
+    double band_w[DVA_MAX_FREQ][64], band_x0[DVA_MAX_FREQ][64];
+    long evals;
+    dva_status failed;
+    dva_ctx ctx;
+    /* cache of the last point evaluated with gradients */
+    double cx[DVA_MAX_VARIABLES], cf, cg[DVA_MAX_VARIABLES];
+    double cc[DVA_MAX_CONSTRAINTS], ccg[DVA_MAX_CONSTRAINTS * DVA_MAX_VARIABLES];
+    int cache_ok, cache_grad;
+    double margin; /* the optimiser's constraint margin */
+    double *field[DVA_MAX_VARIABLES]; /* each variable's place in p */
+    dva_timedomain *td; /* start-up peaks, only when a limit needs them */
+    dva_beam_workspace *beam; /* "fe", linearity and clearance (beam.h) */
+    int as_built[DVA_MAX_ABSORBERS]; /* absorber needs the beam as built */
+    int analytic;    /* gradients through the receptance, else central
+                        differences of whole evaluations */
+    dva_response rl; /* scratch: the response with one swing moved */
+} dva_objective;
+
+/* A workspace for p (kept by pointer: p must outlive it): its evaluator,
+ * the constraints that apply and the band measure's references. NULL with
+ * a message on ctx when the problem's system cannot be evaluated. */
+dva_objective *dva_objective_create(const dva_problem *p, dva_ctx *ctx);
+
+/* Free a workspace; accepts NULL. */
+void dva_objective_destroy(dva_objective *w);
+
+/* Objective f (percent) and constraints c (w->n_con values, c may be NULL)
+ * at design x (file units). No allocation; a failure's message is on
+ * w->ctx. */
+dva_status dva_objective_evaluate(dva_objective *w, const double *x, double *f,
+                                  double *c);
+
+/* Unit-scaled u in [0, 1] to design x. Cannot fail. */
+void dva_objective_to_design(const dva_problem *p, const double *u, double *x);
+
+/* f, c into w->cf, w->cc and, with grad, their gradients in u into w->cg,
+ * w->ccg (row k: constraint k), cached per point. */
+dva_status dva_objective_compute(dva_objective *w, const double *u, int grad);
+
+/* The constraint's name for reports, into buf (n bytes). Cannot fail. */
+void dva_objective_constraint_name(const dva_problem *p, dva_con c, char *buf,
+                                   size_t n);
+
+#endif

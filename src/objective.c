@@ -1,0 +1,569 @@
+#include "dva/objective.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "dva/timedomain.h"
+
+/* the moved code keeps its short name for the workspace */
+typedef dva_objective ws;
+typedef dva_con con;
+
+/* Central-difference step in the unit-scaled variables. */
+#define FD_STEP 1e-6
+/* Relative step on a swing summary (analytic route's strength partials). */
+#define FD_REL 1e-6
+
+
+
+
+/* ---- constraints ----------------------------------------------------- */
+
+static int absorber_has_beam(const dva_problem *p, int i)
+{
+    return p->abs[i].form == DVA_ABSORBER_BEAM;
+}
+
+/* Which constraints apply: per absorber the limits set, and geometry for
+ * beam-form absorbers; then the added mass. */
+static void list_constraints(ws *w)
+{
+    const dva_limits *L = &w->p0->opt.limits;
+    w->n_con = 0;
+    for (int i = 0; i < w->p0->n_abs; i++) {
+        int beam = absorber_has_beam(w->p0, i);
+        if (beam && L->has_fatigue_sf_min)
+            w->cons[w->n_con++] = (con){DVA_CON_FATIGUE, i};
+        if (beam && L->has_yield_sf_min)
+            w->cons[w->n_con++] = (con){DVA_CON_YIELD, i};
+        if (beam && L->has_transient_yield_sf_min)
+            w->cons[w->n_con++] = (con){DVA_CON_TRANSIENT_YIELD, i};
+        if (L->has_max_angle)
+            w->cons[w->n_con++] = (con){DVA_CON_ANGLE, i};
+        if (beam && L->has_beam_mode_ratio_min)
+            w->cons[w->n_con++] = (con){DVA_CON_BEAM_MODE, i};
+        if (beam && L->has_linearity_error_max_pct)
+            w->cons[w->n_con++] = (con){DVA_CON_LINEARITY, i};
+        if (beam && w->p0->abs[i].clearance > 0)
+            w->cons[w->n_con++] = (con){DVA_CON_CLEARANCE, i};
+        w->as_built[i] = beam && (L->has_linearity_error_max_pct
+                                  || w->p0->abs[i].clearance > 0
+                                  || dva_absorber_is_fe(&w->p0->abs[i]));
+        if (beam) {
+            w->cons[w->n_con++] = (con){DVA_CON_BLOCK_IN, i};
+            w->cons[w->n_con++] = (con){DVA_CON_BLOCK_OUT, i};
+            w->cons[w->n_con++] = (con){DVA_CON_BEAM_HOST, i};
+        }
+    }
+    if (L->has_max_added_mass)
+        w->cons[w->n_con++] = (con){DVA_CON_MASS, -1};
+}
+
+void dva_objective_constraint_name(const dva_problem *p, dva_con c, char *buf,
+                                   size_t n)
+{
+    const dva_limits *L = &p->opt.limits;
+    const char *a = c.absorber >= 0 ? p->abs[c.absorber].name : "";
+    switch (c.kind) {
+    case DVA_CON_FATIGUE: snprintf(buf, n, "%s fatigue_sf >= %g", a, L->fatigue_sf_min); break;
+    case DVA_CON_YIELD: snprintf(buf, n, "%s yield_sf >= %g", a, L->yield_sf_min); break;
+    case DVA_CON_ANGLE: snprintf(buf, n, "%s angle_peak_deg <= %g", a, L->max_angle * 180 / M_PI); break;
+    case DVA_CON_BEAM_MODE: snprintf(buf, n, "%s beam mode >= %g x top excitation", a, L->beam_mode_ratio_min); break;
+    case DVA_CON_BLOCK_IN: snprintf(buf, n, "%s block on beam (clamp end)", a); break;
+    case DVA_CON_BLOCK_OUT: snprintf(buf, n, "%s block on beam (free end)", a); break;
+    case DVA_CON_BEAM_HOST: snprintf(buf, n, "%s beam fits on its host", a); break;
+    case DVA_CON_MASS: snprintf(buf, n, "added mass <= %g kg", L->max_added_mass); break;
+    case DVA_CON_TRANSIENT_YIELD: snprintf(buf, n, "%s transient_yield_sf >= %g", a, L->transient_yield_sf_min); break;
+    case DVA_CON_LINEARITY: snprintf(buf, n, "%s linearity error <= %g %%", a, L->linearity_error_max_pct); break;
+    case DVA_CON_CLEARANCE: snprintf(buf, n, "%s block envelope <= %g mm", a, p->abs[c.absorber].clearance * 1e3); break;
+    }
+}
+
+double dva_optimise_added_mass(const dva_problem *p)
+{
+    double m = p->n_abs > 0 && p->device.present ? p->device.mass : 0.0;
+    for (int i = 0; i < p->n_abs; i++) {
+        const dva_absorber *a = &p->abs[i];
+        if (a->form == DVA_ABSORBER_PENDULUM) {
+            m += a->mass;
+            continue;
+        }
+        m += dva_absorber_tip_mass(a, p->mat) + dva_absorber_beam_mass(a, p->mat);
+    }
+    return m;
+}
+
+/* c <= 0 when met; limits on safety factors as limit/achieved - 1 (linear
+ * in the stress, smooth where the stress vanishes). */
+static double constraint_value(const ws *w, con c)
+{
+    const dva_limits *L = &w->p.opt.limits;
+    const dva_absorber *a = c.absorber >= 0 ? &w->p.abs[c.absorber] : NULL;
+    const dva_absorber_result *r = c.absorber >= 0 ? &w->ar[c.absorber] : NULL;
+    switch (c.kind) {
+    case DVA_CON_FATIGUE: return L->fatigue_sf_min / r->fatigue_sf - 1.0;
+    case DVA_CON_YIELD: return L->yield_sf_min / r->yield_sf - 1.0;
+    case DVA_CON_ANGLE: return r->angle_peak / L->max_angle - 1.0;
+    case DVA_CON_BEAM_MODE:
+        return L->beam_mode_ratio_min * w->top_hz / r->beam_frequency_hz - 1.0;
+    case DVA_CON_BLOCK_IN:
+    case DVA_CON_BLOCK_OUT:
+    case DVA_CON_BEAM_HOST: {
+        double g[3];
+        dva_absorber_geometry(a, w->p.arm.seg[a->segment].length, g);
+        return g[c.kind - DVA_CON_BLOCK_IN];
+    }
+    case DVA_CON_MASS: return dva_optimise_added_mass(&w->p) / L->max_added_mass - 1.0;
+    case DVA_CON_TRANSIENT_YIELD:
+        return L->transient_yield_sf_min / r->transient_yield_sf - 1.0;
+    case DVA_CON_LINEARITY: /* beyond the elastica (NaN): far outside */
+        return isfinite(r->linearity_error_pct)
+            ? fabs(r->linearity_error_pct) / L->linearity_error_max_pct - 1.0
+            : 100.0;
+    case DVA_CON_CLEARANCE: return r->envelope / a->clearance - 1.0;
+    }
+    return 0.0;
+}
+
+/* ---- workspace ------------------------------------------------------- */
+
+void dva_objective_destroy(ws *w)
+{
+    if (!w)
+        return;
+    dva_eval_destroy(w->ev);
+    dva_timedomain_destroy(w->td);
+    dva_beam_free(w->beam);
+    free(w);
+}
+
+/* Uncontrolled |X| of the objective joint around each excitation frequency
+ * (the band measure compares like with like at every offset). */
+static dva_status band_setup(ws *w)
+{
+    const dva_optimize_spec *o = &w->p0->opt;
+    int j = o->joint;
+    w->n_band = o->measure == DVA_MEASURE_BAND ? o->band_points : 0; /* <= 64 */
+    for (int k = 0; k < w->sys->exc.n_freq; k++)
+        for (int m = 0; m < w->n_band; m++) {
+            double d = -o->band_half_width_hz
+                     + 2 * o->band_half_width_hz * m / (w->n_band - 1);
+            double complex x0[DVA_MAX_SEGMENTS];
+            w->band_w[k][m] = w->sys->exc.omega[k] + 2 * M_PI * d;
+            if (w->band_w[k][m] <= 0)
+                return dva_fail(&w->ctx, DVA_EINPUT, "optimize.band: the band "
+                                "reaches 0 Hz or below");
+            dva_status st = dva_eval_solve(w->ev, w->band_w[k][m],
+                                           w->sys->exc.force[k], x0, NULL, &w->ctx);
+            if (st)
+                return st;
+            w->band_x0[k][m] = cabs(x0[j]);
+        }
+    return DVA_OK;
+}
+
+ws *dva_objective_create(const dva_problem *p, dva_ctx *ctx)
+{
+    ws *w = calloc(1, sizeof *w);
+    dva_system *sys = malloc(sizeof *sys);
+    if (!w || !sys) {
+        free(sys);
+        free(w);
+        dva_fail(ctx, DVA_ENOMEM, "out of memory");
+        return NULL;
+    }
+    w->p0 = p;
+    w->p = *p;
+    w->n = p->opt.n_var;
+    for (int i = 0; i < w->n; i++)
+        w->field[i] = dva_absorber_field(&w->p.abs[p->opt.var[i].absorber],
+                                         p->opt.var[i].key);
+    dva_ctx_init(&w->ctx);
+    dva_status st = dva_problem_system(p, sys, ctx);
+    if (!st && !(w->ev = dva_eval_create(sys, ctx)))
+        st = ctx->status;
+    free(sys);
+    if (st) {
+        dva_objective_destroy(w);
+        return NULL;
+    }
+    w->sys = dva_eval_system(w->ev);
+    if (p->opt.limits.has_transient_yield_sf_min && p->n_abs > 0
+        && !(w->td = dva_timedomain_create(p->arm.n_segments + p->n_abs, ctx))) {
+        dva_objective_destroy(w);
+        return NULL;
+    }
+    if (!(w->beam = dva_beam_alloc(DVA_BEAM_ELEMENTS,
+                                   DVA_BEAM_OVERHANG_ELEMENTS))) {
+        dva_fail(ctx, DVA_ENOMEM, "out of memory");
+        dva_objective_destroy(w);
+        return NULL;
+    }
+    for (int k = 0; k < w->sys->exc.n_freq; k++)
+        w->top_hz = fmax(w->top_hz, w->sys->exc.omega[k] / (2 * M_PI));
+    list_constraints(w);
+    /* the band measure's worst case over offsets and the random response's
+     * modal closed form are differentiated by central differences */
+    w->analytic = p->opt.gradient == DVA_GRADIENT_ANALYTIC
+               && !w->sys->exc.random && p->opt.measure != DVA_MEASURE_BAND;
+    if (band_setup(w)) {
+        dva_fail(ctx, w->ctx.status, "%s", w->ctx.msg);
+        dva_objective_destroy(w);
+        return NULL;
+    }
+    return w;
+}
+
+/* ---- one evaluation --------------------------------------------------- */
+
+/* The design x into the workspace's own problem copy, through its cached places. */
+static void ws_set_design(ws *w, const double *x)
+{
+    for (int i = 0; i < w->n; i++)
+        *w->field[i] = x[i];
+}
+
+/* Worst reduction over the band around each excitation frequency. */
+static dva_status band_objective(ws *w, double *f)
+{
+    int j = w->p.opt.joint;
+    double worst = INFINITY;
+    for (int k = 0; k < w->sys->exc.n_freq; k++)
+        for (int m = 0; m < w->n_band; m++) {
+            double complex x[DVA_MAX_DOF];
+            dva_status st = dva_eval_solve_last(w->ev, w->band_w[k][m],
+                                                w->sys->exc.force[k], x, &w->ctx);
+            if (st)
+                return st;
+            worst = fmin(worst, 100.0 * (1.0 - cabs(x[j]) / w->band_x0[k][m]));
+        }
+    *f = worst;
+    return DVA_OK;
+}
+
+/* Start-up peaks from rest and their yield factors (only when a limit
+ * asks: they cost about as much as the rest of an evaluation). */
+static dva_status transient_figures(ws *w)
+{
+    double peak[DVA_MAX_ABSORBERS], time[DVA_MAX_ABSORBERS];
+    dva_status st = dva_timedomain_absorber_peaks(w->td, w->sys, peak, time,
+                                                  &w->ctx);
+    for (int i = 0; !st && i < w->p.n_abs; i++)
+        dva_analysis_transient(&w->p, i, peak[i], &w->ar[i]);
+    return st;
+}
+
+/* Objective (percent) and constraints at design x. No allocation. */
+dva_status dva_objective_evaluate(ws *w, const double *x, double *f, double *c)
+{
+    dva_problem *p = &w->p;
+    int j = p->opt.joint;
+    ws_set_design(w, x);
+    dva_status st = DVA_OK;
+    for (int i = 0; !st && i < p->n_abs; i++)
+        st = dva_absorber_equivalent(&p->abs[i], p->mat, w->beam,
+                                     &w->sys->pend[i], &w->ctx);
+    w->evals++;
+    if (!st)
+        st = dva_eval_run(w->ev, &w->r, &w->ctx);
+    if (st)
+        return st;
+    for (int i = 0; !st && i < p->n_abs; i++) {
+        dva_analysis_absorber_figures(p, i, &w->sys->pend[i], &w->r,
+                                      &w->sys->exc, &w->ar[i]);
+        if (w->as_built[i])
+            st = dva_analysis_absorber_beam(p, i, w->beam, 0, w->top_hz,
+                                            &w->ar[i], &w->ctx);
+    }
+    if (st)
+        return st;
+    if (w->td && (st = transient_figures(w)))
+        return st;
+    if (p->opt.measure == DVA_MEASURE_BAND)
+        st = band_objective(w, f);
+    else
+        *f = dva_analysis_reduction(&w->r, p->opt.measure, j);
+    for (int k = 0; c && k < w->n_con; k++)
+        c[k] = constraint_value(w, w->cons[k]);
+    return st;
+}
+
+/* Unit-scaled u in [0, 1] to design x. */
+void dva_objective_to_design(const dva_problem *p, const double *u, double *x)
+{
+    for (int i = 0; i < p->opt.n_var; i++) {
+        const dva_variable *v = &p->opt.var[i];
+        x[i] = v->min + u[i] * (v->max - v->min);
+    }
+}
+
+/* The workspace's design at unit u. */
+static void set_unit_design(ws *w, const double *u)
+{
+    double x[DVA_MAX_VARIABLES];
+    dva_objective_to_design(&w->p, u, x);
+    ws_set_design(w, x);
+}
+
+/* Absorber a's equivalent pendulum at unit design u (the workspace's
+ * design is left there): the per-absorber mapping alone, whatever the
+ * stiffness model. */
+static dva_status pendulum_at(ws *w, int a, const double *u, dva_pendulum *out)
+{
+    set_unit_design(w, u);
+    return dva_absorber_equivalent(&w->p.abs[a], w->p.mat, w->beam, out,
+                                   &w->ctx);
+}
+
+/* d(pendulum)/du from the two pendulums a step h apart. */
+static void pendulum_slope(const dva_pendulum *hi, const dva_pendulum *lo,
+                           double h, dva_pendulum *d)
+{
+    *d = *hi;
+    d->position = (hi->position - lo->position) / h;
+    d->mass = (hi->mass - lo->mass) / h;
+    d->arm = (hi->arm - lo->arm) / h;
+    d->inertia = (hi->inertia - lo->inertia) / h;
+    d->stiffness = (hi->stiffness - lo->stiffness) / h;
+    d->damping = (hi->damping - lo->damping) / h;
+}
+
+/* Slopes of DOF j's summaries (dva_response_summary) along dX, from
+ * d|X_k| = Re(conj(X_k) dX_k) / |X_k|: peak, envelope minimum (0 where
+ * it is clipped at 0) and rms. A zero amplitude gets slope 0, the mean of
+ * its one-sided slopes, as central differences give. */
+static void summary_slopes(const dva_response *r,
+                           double complex (*dX)[DVA_MAX_DOF], int j,
+                           double *dpeak, double *denv, double *drms)
+{
+    double sum = 0.0, dsum = 0.0, mx = 0.0, dmx = 0.0, sq = 0.0, dsq = 0.0;
+    for (int k = 0; k < r->n_freq; k++) {
+        double complex x = r->X[k][j];
+        double a = sqrt(creal(x) * creal(x) + cimag(x) * cimag(x));
+        double da = a > 0 ? creal(conj(x) * dX[k][j]) / a : 0.0;
+        sum += a;
+        dsum += da;
+        sq += a * a;
+        dsq += 2 * a * da;
+        if (a > mx) {
+            mx = a;
+            dmx = da;
+        }
+    }
+    double rms = sqrt(sq / 2);
+    *dpeak = dsum;
+    *denv = 2 * mx - sum > 0 ? 2 * dmx - dsum : 0.0;
+    *drms = rms > 0 ? dsq / (4 * rms) : 0.0;
+}
+
+/* Constraints read from the steady swing and the design alone (the
+ * start-up peak is differentiated apart: it couples the absorbers). */
+static int swing_constraint(dva_con c)
+{
+    return c.kind != DVA_CON_TRANSIENT_YIELD;
+}
+
+/* Absorber b's figures with its swing summaries set to (peak, envmin), at
+ * the workspace's design and pendulums, into w->ar[b] (the beam as built
+ * included where a constraint reads it); then the swing constraints that
+ * read them (and, with design, the added mass) into c. */
+static dva_status judge_at(ws *w, int b, double peak, double envmin,
+                           int design, double *c)
+{
+    int dof = w->r.n_arm + b;
+    dva_status st = DVA_OK;
+    w->rl.peak[dof] = peak;
+    w->rl.envmin[dof] = envmin;
+    dva_analysis_absorber_figures(&w->p, b, &w->sys->pend[b], &w->rl,
+                                  &w->sys->exc, &w->ar[b]);
+    if (w->as_built[b])
+        st = dva_analysis_absorber_beam(&w->p, b, w->beam, 0, w->top_hz,
+                                        &w->ar[b], &w->ctx);
+    for (int k = 0; k < w->n_con; k++)
+        if ((w->cons[k].absorber == b && swing_constraint(w->cons[k]))
+            || (design && w->cons[k].absorber < 0))
+            c[k] = constraint_value(w, w->cons[k]);
+    w->rl.peak[dof] = w->r.peak[dof];
+    w->rl.envmin[dof] = w->r.envmin[dof];
+    return st;
+}
+
+/* Partial derivatives of every swing constraint of absorber b in its
+ * swing's peak (pp) and envelope minimum (pe), at the current design, by
+ * central differences (the strength formulas and the elastica, not a
+ * solve). */
+static dva_status swing_partials(ws *w, int b, double *pp, double *pe)
+{
+    int dof = w->r.n_arm + b;
+    double p0 = w->r.peak[dof], e0 = w->r.envmin[dof];
+    double hp = FD_REL * fmax(p0, 1e-300), he = FD_REL * e0;
+    double cp[DVA_MAX_CONSTRAINTS], cm[DVA_MAX_CONSTRAINTS];
+    dva_status st = judge_at(w, b, p0 + hp, e0, 0, cp);
+    if (!st)
+        st = judge_at(w, b, p0 - hp, e0, 0, cm);
+    for (int k = 0; k < w->n_con; k++)
+        if (w->cons[k].absorber == b)
+            pp[k] = (cp[k] - cm[k]) / (2 * hp);
+    if (!st && he > 0)
+        st = judge_at(w, b, p0, e0 + he, 0, cp);
+    if (!st && he > 0)
+        st = judge_at(w, b, p0, e0 - he, 0, cm);
+    for (int k = 0; k < w->n_con; k++)
+        if (w->cons[k].absorber == b)
+            pe[k] = he > 0 ? (cp[k] - cm[k]) / (2 * he) : 0.0;
+    return st;
+}
+
+/* The start-up constraints at the workspace's design and pendulums into c
+ * (dva_timedomain_absorber_peaks: every absorber's peak moves with any
+ * one's pendulum). */
+static dva_status transient_at(ws *w, double *c)
+{
+    double peak[DVA_MAX_ABSORBERS], time[DVA_MAX_ABSORBERS];
+    dva_status st = dva_timedomain_absorber_peaks(w->td, w->sys, peak, time,
+                                                  &w->ctx);
+    const dva_limits *L = &w->p.opt.limits;
+    for (int k = 0; !st && k < w->n_con; k++) {
+        int b = w->cons[k].absorber;
+        if (w->cons[k].kind != DVA_CON_TRANSIENT_YIELD)
+            continue;
+        dva_absorber_result t;
+        t.pend = w->sys->pend[b];
+        dva_analysis_transient(&w->p, b, peak[b], &t);
+        c[k] = L->transient_yield_sf_min / t.transient_yield_sf - 1.0;
+    }
+    return st;
+}
+
+/* Gradients in u at u, whose response w->r holds. The receptance's
+ * derivative is exact, dX = -A^-1 (dA) X (dva_eval_derivative), with dA
+ * from the moved absorber's equivalent-pendulum slope (central differences
+ * of dva_absorber_equivalent alone, so any stiffness model); the
+ * summaries' slopes follow from dX (summary_slopes), the objective's
+ * directly. A swing constraint of another absorber b moves only through
+ * b's swing: its partials in b's peak and envelope minimum (swing_partials,
+ * once per gradient) times their slopes. The moved absorber's own
+ * constraints and the added mass depend on the design too: central
+ * differences of the solve-free chain (design -> pendulum -> strength,
+ * geometry, elastica) along the step, its swing moved to first order with
+ * it. The start-up limits couple every absorber through the time-domain
+ * solution: central differences of that constraint alone. */
+static dva_status analytic_gradient(ws *w, const double *u)
+{
+    int n = w->n, n_abs = w->p.n_abs, na = w->r.n_arm, j = w->p.opt.joint;
+    double up[DVA_MAX_VARIABLES];
+    double cp[DVA_MAX_CONSTRAINTS], cm[DVA_MAX_CONSTRAINTS];
+    double pp[DVA_MAX_CONSTRAINTS] = {0}, pe[DVA_MAX_CONSTRAINTS] = {0};
+    double complex dX[DVA_MAX_FREQ][DVA_MAX_DOF];
+    dva_absorber_result ar0[DVA_MAX_ABSORBERS];
+    dva_status st = DVA_OK;
+    memcpy(ar0, w->ar, sizeof ar0[0] * n_abs);
+    memcpy(up, u, sizeof(double) * n);
+    w->rl = w->r;
+    for (int b = 0; !st && b < n_abs; b++)
+        st = swing_partials(w, b, pp, pe);
+    for (int i = 0; !st && i < n; i++) {
+        int a = w->p.opt.var[i].absorber, dof = na + a;
+        double hi = fmin(1.0, u[i] + FD_STEP), lo = fmax(0.0, u[i] - FD_STEP);
+        double dpk[DVA_MAX_ABSORBERS], den[DVA_MAX_ABSORBERS], dj, dje, djr;
+        dva_pendulum p0 = w->sys->pend[a], pplus, pminus, dp;
+        up[i] = hi;
+        st = pendulum_at(w, a, up, &pplus);
+        up[i] = lo;
+        if (!st)
+            st = pendulum_at(w, a, up, &pminus);
+        if (st)
+            break;
+        pendulum_slope(&pplus, &pminus, hi - lo, &dp);
+        st = dva_eval_derivative(w->ev, a, &dp, &w->r, dX);
+        summary_slopes(&w->r, dX, j, &dj, &dje, &djr);
+        for (int b = 0; b < n_abs; b++) {
+            double drms;
+            summary_slopes(&w->r, dX, na + b, &dpk[b], &den[b], &drms);
+        }
+        /* the moved absorber's own constraints, the mass, the start-up */
+        up[i] = hi;
+        set_unit_design(w, up);
+        w->sys->pend[a] = pplus;
+        if (!st)
+            st = judge_at(w, a, w->r.peak[dof] + (hi - u[i]) * dpk[a],
+                          fmax(0.0, w->r.envmin[dof] + (hi - u[i]) * den[a]),
+                          1, cp);
+        if (!st && w->td)
+            st = transient_at(w, cp);
+        up[i] = lo;
+        set_unit_design(w, up);
+        w->sys->pend[a] = pminus;
+        if (!st)
+            st = judge_at(w, a, w->r.peak[dof] + (lo - u[i]) * dpk[a],
+                          fmax(0.0, w->r.envmin[dof] + (lo - u[i]) * den[a]),
+                          1, cm);
+        if (!st && w->td)
+            st = transient_at(w, cm);
+        up[i] = u[i];
+        w->sys->pend[a] = p0;
+        w->cg[i] = w->p.opt.measure == DVA_MEASURE_RMS
+            ? (w->r.rms0[j] > 0 ? -100.0 * djr / w->r.rms0[j] : 0.0)
+            : (w->r.peak0[j] > 0 ? -100.0 * dj / w->r.peak0[j] : 0.0);
+        for (int k = 0; k < w->n_con; k++) {
+            int b = w->cons[k].absorber;
+            w->ccg[k * n + i] = b == a || b < 0 || !swing_constraint(w->cons[k])
+                ? (cp[k] - cm[k]) / (hi - lo)
+                : pp[k] * dpk[b] + pe[k] * den[b];
+        }
+    }
+    memcpy(w->ar, ar0, sizeof ar0[0] * n_abs);
+    set_unit_design(w, u);
+    return st;
+}
+
+/* Central differences in u of f and c, two evaluations per variable. */
+static dva_status fd_gradient(ws *w, const double *u)
+{
+    int n = w->n;
+    double x[DVA_MAX_VARIABLES], up[DVA_MAX_VARIABLES];
+    double fp, fm, cp[DVA_MAX_CONSTRAINTS], cm[DVA_MAX_CONSTRAINTS];
+    dva_status st = DVA_OK;
+    memcpy(up, u, sizeof(double) * n);
+    for (int i = 0; !st && i < n; i++) {
+        double hi = fmin(1.0, u[i] + FD_STEP), lo = fmax(0.0, u[i] - FD_STEP);
+        up[i] = hi;
+        dva_objective_to_design(&w->p, up, x);
+        st = dva_objective_evaluate(w, x, &fp, cp);
+        up[i] = lo;
+        dva_objective_to_design(&w->p, up, x);
+        if (!st)
+            st = dva_objective_evaluate(w, x, &fm, cm);
+        up[i] = u[i];
+        w->cg[i] = (fp - fm) / (hi - lo);
+        for (int k = 0; k < w->n_con; k++)
+            w->ccg[k * n + i] = (cp[k] - cm[k]) / (hi - lo);
+    }
+    return st;
+}
+
+/* f, c and (with grad) their gradients in u, cached per point. */
+dva_status dva_objective_compute(ws *w, const double *u, int grad)
+{
+    int n = w->n;
+    if (w->cache_ok && (w->cache_grad || !grad)
+        && memcmp(u, w->cx, sizeof(double) * n) == 0)
+        return DVA_OK;
+    for (int i = 0; i < n; i++)
+        if (!isfinite(u[i]))
+            return dva_fail(&w->ctx, DVA_ECOMPUTE, "the local search proposed "
+                            "a non-finite design");
+    double x[DVA_MAX_VARIABLES];
+    w->cache_ok = 0;
+    dva_objective_to_design(&w->p, u, x);
+    dva_status st = dva_objective_evaluate(w, x, &w->cf, w->cc);
+    if (!st && grad)
+        st = w->analytic ? analytic_gradient(w, u) : fd_gradient(w, u);
+    if (st)
+        return st;
+    memcpy(w->cx, u, sizeof(double) * n);
+    w->cache_ok = 1;
+    w->cache_grad = grad;
+    return DVA_OK;
+}
