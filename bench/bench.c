@@ -14,6 +14,7 @@
 
 #include "dva/absorber.h"
 #include "dva/beam.h"
+#include "dva/objective.h"
 #include "dva/optimise.h"
 #include "dva/problem.h"
 #include "dva/random.h"
@@ -180,7 +181,8 @@ static int load_design(dva_problem *p)
 /* `dva optimize` on a design problem (8 variables, 32 starts) with the
  * machine's threads: the multistart and the analysis of its best design;
  * name_seconds and name_wrist_reduction. */
-static int bench_optimize_file(const char *file, const char *name, int reps)
+static int bench_optimize_file(const char *file, const char *name, int reps,
+                               int startup)
 {
     static dva_problem p, bp;
     static dva_analysis a;
@@ -189,6 +191,8 @@ static int bench_optimize_file(const char *file, const char *name, int reps)
     dva_ctx_init(&ctx);
     if (load_problem(file, &p))
         return 1;
+    if (!startup) /* what the start-up limit costs: the problem without it */
+        p.opt.limits.has_transient_yield_sf_min = 0;
     for (int rep = 0; rep < reps; rep++) {
         dva_opt_result r;
         double t0 = now();
@@ -209,13 +213,16 @@ static int bench_optimize_file(const char *file, const char *name, int reps)
 static int bench_optimize(void)
 {
     return bench_optimize_file(DVA_SOURCE_ROOT "/problems/gebai2016-design.cfg",
-                               "optimize_design", 7)
+                               "optimize_design", 7, 1)
+        || bench_optimize_file(DVA_SOURCE_ROOT "/problems/gebai2016-design.cfg",
+                               "optimize_design_notransient", 7, 0)
         || bench_optimize_file(DVA_SOURCE_ROOT "/problems/gebai2016-random.cfg",
-                               "optimize_random", 5);
+                               "optimize_random", 5, 1);
 }
 
-/* `dva pareto` on the design problem: the 21-level fatigue front. */
-static int bench_pareto(void)
+/* `dva pareto` on the design problem: the 21-level fatigue front, with
+ * and without the start-up limit. */
+static int bench_pareto_one(int startup)
 {
     static dva_problem p;
     double t[5];
@@ -223,6 +230,7 @@ static int bench_pareto(void)
     dva_ctx_init(&ctx);
     if (load_design(&p))
         return 1;
+    p.opt.limits.has_transient_yield_sf_min = startup;
     dva_pareto_row *rows = calloc(p.pareto.points, sizeof *rows);
     for (int rep = 0; rows && rep < 5; rep++) {
         memset(rows, 0, sizeof *rows * p.pareto.points);
@@ -236,8 +244,14 @@ static int bench_pareto(void)
         t[rep] = now() - t0;
     }
     free(rows);
-    printf("pareto_design_seconds %.4f s\n", median(t, 5));
+    printf("pareto_design%s_seconds %.4f s\n", startup ? "" : "_notransient",
+           median(t, 5));
     return 0;
+}
+
+static int bench_pareto(void)
+{
+    return bench_pareto_one(1) || bench_pareto_one(0);
 }
 
 /* One Dirlik damage rate plus one stress-factor solve (with the endurance
@@ -408,10 +422,138 @@ static int bench_beam(void)
     return 0;
 }
 
+/* One value of the design problem's objective with every constraint
+ * (value_dual_seconds), and one full gradient of them all in the 8
+ * variables (gradient_dual_seconds: the value plus its gradient), at
+ * designs that change every call, for both gradient routes. */
+static int bench_gradient_one(int startup)
+{
+    static dva_problem p;
+    if (load_design(&p))
+        return 1;
+    p.opt.limits.has_transient_yield_sf_min = startup;
+    const char *names[2] = {startup ? "" : "_notransient",
+                            startup ? "_fd" : "_fd_notransient"};
+    for (int route = 0; route < 2; route++) {
+        dva_ctx ctx;
+        dva_ctx_init(&ctx);
+        p.opt.gradient = route ? DVA_GRADIENT_FD : DVA_GRADIENT_ANALYTIC;
+        dva_objective *w = dva_objective_create(&p, &ctx);
+        if (!w) {
+            fprintf(stderr, "bench: %s\n", ctx.msg);
+            return 1;
+        }
+        double tv[7], tg[7], u[DVA_MAX_VARIABLES], sink = 0.0;
+        const long n = route ? 2000 : 20000;
+        for (int rep = 0; rep < 7; rep++)
+            for (int grad = 0; grad < 2; grad++) {
+                double t0 = now();
+                for (long i = 0; i < n; i++) {
+                    for (int k = 0; k < w->n; k++)
+                        u[k] = 0.3 + 0.4 * (double)((i * (k + 3)) & 1023) / 1024;
+                    if (dva_objective_compute(w, u, grad)) {
+                        fprintf(stderr, "bench: %s\n", w->ctx.msg);
+                        dva_objective_destroy(w);
+                        return 1;
+                    }
+                    sink += w->cf + w->cg[0];
+                }
+                (grad ? tg : tv)[rep] = (now() - t0) / n;
+            }
+        double v = median(tv, 7), g = median(tg, 7);
+        if (!route)
+            printf("value%s_dual_seconds %.4g s\n", names[0], v);
+        printf("gradient%s_dual_seconds %.4g s\n", names[route], g);
+        printf("gradient%s_dual_over_value %.3g x\n", names[route], g / v);
+        if (sink == 0.0)
+            printf("# (unreachable)\n");
+        dva_objective_destroy(w);
+    }
+    p.opt.gradient = DVA_GRADIENT_ANALYTIC;
+    return 0;
+}
+
+static int bench_gradient(void)
+{
+    return bench_gradient_one(1) || bench_gradient_one(0);
+}
+
+/* Growth: one evaluation (dva_eval_run) of a rigid-body arm of n_seg
+ * equal segments (1-10) with n_abs pendulum absorbers (1-6) spread over
+ * them, two tones: growth_s<n>_a<m>_us. */
+static int bench_growth(void)
+{
+    static dva_system sys;
+    for (int ns = 1; ns <= 10; ns++)
+        for (int na = 1; na <= 6; na++) {
+            if (ns + na > DVA_MAX_DOF || (ns != 3 && na != 2 && ns != 10
+                                          && na != 6 && ns != 1 && na != 1))
+                continue;
+            memset(&sys, 0, sizeof sys);
+            dva_arm *a = &sys.arm;
+            a->form = &dva_formulation_rigid_body;
+            a->n_segments = ns;
+            for (int i = 0; i < ns; i++) {
+                a->seg[i] = (dva_segment){.mass = 1.0, .inertia = 0.01,
+                                          .length = 0.3, .com = 0.15};
+                a->posture[i] = 0.3 * i;
+                a->mus[i] = (dva_muscle){.first = i, .count = 1,
+                                         .stiffness = 100.0, .damping = 0.2};
+            }
+            a->n_muscles = ns;
+            sys.n_abs = na;
+            for (int i = 0; i < na; i++)
+                sys.pend[i] = (dva_pendulum){i % ns, 0.2, 0.05, 0.05, 1e-5,
+                                             0.3 + 0.01 * i, 0.001};
+            sys.exc.n_freq = 2;
+            sys.exc.omega[0] = 2 * 3.14159265358979 * 3.5;
+            sys.exc.omega[1] = 2 * 3.14159265358979 * 5.3;
+            sys.exc.force[0][0] = sys.exc.force[1][0] = 1.0;
+            dva_ctx ctx;
+            dva_ctx_init(&ctx);
+            dva_eval *ev = dva_eval_create(&sys, &ctx);
+            if (!ev) {
+                fprintf(stderr, "bench: %s\n", ctx.msg);
+                return 1;
+            }
+            dva_system *s = dva_eval_system(ev);
+            static dva_response r;
+            double t[5], sink = 0.0;
+            const long n = 20000;
+            for (int rep = 0; rep < 5; rep++) {
+                double t0 = now();
+                for (long i = 0; i < n; i++) {
+                    s->pend[0].stiffness = 0.3 * (1.0 + 1e-7 * (i & 1023));
+                    if (dva_eval_run(ev, &r, &ctx)) {
+                        fprintf(stderr, "bench: %s\n", ctx.msg);
+                        dva_eval_destroy(ev);
+                        return 1;
+                    }
+                    sink += r.peak[0];
+                }
+                t[rep] = (now() - t0) / n;
+            }
+            printf("growth_s%d_a%d_us %.4g us\n", ns, na, 1e6 * median(t, 5));
+            if (sink == 0.0)
+                printf("# (unreachable)\n");
+            dva_eval_destroy(ev);
+        }
+    return 0;
+}
+
 int main(void)
 {
     gsl_set_error_handler_off();
-    return bench_analyze() || bench_analyze_random() || bench_specfatigue()
-        || bench_simulate() || bench_transient_peak() || bench_beam()
-        || bench_optimize() || bench_pareto();
+    /* DVA_BENCH=name,name runs only those parts */
+    const char *only = getenv("DVA_BENCH");
+    struct { const char *name; int (*fn)(void); } parts[] = {
+        {"analyze", bench_analyze}, {"random", bench_analyze_random},
+        {"specfatigue", bench_specfatigue}, {"simulate", bench_simulate},
+        {"transient", bench_transient_peak}, {"beam", bench_beam},
+        {"gradient", bench_gradient}, {"growth", bench_growth},
+        {"optimize", bench_optimize}, {"pareto", bench_pareto}};
+    for (size_t i = 0; i < sizeof parts / sizeof *parts; i++)
+        if ((!only || strstr(only, parts[i].name)) && parts[i].fn())
+            return 1;
+    return 0;
 }
