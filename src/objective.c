@@ -246,7 +246,7 @@ static dva_status band_objective(ws *w, double *f)
  * asks: they cost about as much as the rest of an evaluation). */
 static dva_status transient_figures(ws *w)
 {
-    double peak[DVA_MAX_ABSORBERS], time[DVA_MAX_ABSORBERS];
+    double peak[DVA_MAX_ABSORBERS], *time = w->td_time;
     dva_status st = dva_timedomain_absorber_peaks(w->td, w->sys, peak, time,
                                                   &w->ctx);
     for (int i = 0; !st && i < w->p.n_abs; i++)
@@ -415,14 +415,17 @@ static dva_status swing_partials(ws *w, int b, double *pp, double *pe)
     return st;
 }
 
-/* The start-up constraints at the workspace's design and pendulums into c
- * (dva_timedomain_absorber_peaks: every absorber's peak moves with any
- * one's pendulum). */
+/* The start-up constraints at the workspace's design and pendulums, a
+ * step from the evaluated design, into c: every absorber's peak moves with
+ * any one's pendulum, each from its maximum's time at the evaluated design
+ * (dva_timedomain_absorber_peaks_near: no new search for a step this
+ * small). */
 static dva_status transient_at(ws *w, double *c)
 {
     double peak[DVA_MAX_ABSORBERS], time[DVA_MAX_ABSORBERS];
-    dva_status st = dva_timedomain_absorber_peaks(w->td, w->sys, peak, time,
-                                                  &w->ctx);
+    dva_status st = dva_timedomain_absorber_peaks_near(w->td, w->sys,
+                                                       w->td_time, peak, time,
+                                                       &w->ctx);
     const dva_limits *L = &w->p.opt.limits;
     for (int k = 0; !st && k < w->n_con; k++) {
         int b = w->cons[k].absorber;

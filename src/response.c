@@ -155,6 +155,19 @@ static int all_finite(const double complex *x, int n)
     return 1;
 }
 
+int dva_complex_solve(double complex *A, double complex *b, int n,
+                      double *min_pivot)
+{
+    int piv[DVA_MAX_DOF];
+    double lo;
+    if (lu_factor(A, n, piv, &lo) != 0)
+        return -1;
+    lu_solve(A, piv, n, b, b);
+    if (min_pivot)
+        *min_pivot = lo;
+    return 0;
+}
+
 /* The size of the terms of K - w^2 M + j w C before they cancel: M, K and
  * C are symmetric positive semi-definite, so their largest entries are on
  * the diagonal (|a_ij| <= sqrt(a_ii a_jj)). */

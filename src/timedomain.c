@@ -207,44 +207,6 @@ static dva_status state_modes(dva_timedomain *td, const dva_td_linear *s,
 
 /* ---- warm start ---------------------------------------------------------- */
 
-/* b = A^-1 b in place (A n x n, destroyed) by Gaussian elimination with
- * partial pivoting (Golub & Van Loan alg. 3.4.1); -1 on a zero pivot. */
-static int small_solve(double complex *A, double complex *b, int n)
-{
-    for (int k = 0; k < n; k++) {
-        int p = k;
-        for (int i = k + 1; i < n; i++) /* pivot on |re| + |im|: no hypot */
-            if (fabs(creal(A[i * n + k])) + fabs(cimag(A[i * n + k]))
-                > fabs(creal(A[p * n + k])) + fabs(cimag(A[p * n + k])))
-                p = i;
-        double complex piv = A[p * n + k];
-        double m2 = creal(piv) * creal(piv) + cimag(piv) * cimag(piv);
-        if (m2 == 0)
-            return -1;
-        for (int j = 0; p != k && j < n; j++) {
-            double complex t = A[k * n + j];
-            A[k * n + j] = A[p * n + j];
-            A[p * n + j] = t;
-        }
-        double complex t = b[k];
-        b[k] = b[p];
-        b[p] = t;
-        A[k * n + k] = conj(piv) / m2; /* 1 / pivot, kept */
-        for (int i = k + 1; i < n; i++) {
-            double complex l = A[i * n + k] * A[k * n + k];
-            for (int j = k + 1; j < n; j++)
-                A[i * n + j] -= l * A[k * n + j];
-            b[i] -= l * b[k];
-        }
-    }
-    for (int i = n - 1; i >= 0; i--) {
-        for (int j = i + 1; j < n; j++)
-            b[i] -= A[i * n + j] * b[j];
-        b[i] *= A[i * n + i];
-    }
-    return 0;
-}
-
 /* Q(lam) = lam^2 M + lam C + K into A; Q'(lam) phi = (2 lam M + C) phi
  * into b (when b is not NULL). */
 static void quadratic(const dva_td_linear *s, double complex lam,
@@ -282,7 +244,7 @@ static int refine_mode(const dva_td_linear *s, double complex *lam,
         phi[j] = u[j];
     for (int it = 0; it < 12; it++) {
         quadratic(s, *lam, phi, A, x);
-        if (small_solve(A, x, n))
+        if (dva_complex_solve(A, x, n, NULL))
             break; /* Q(lam) exactly singular: lam is exact */
         double complex ux = 0;
         for (int j = 0; j < n; j++)
@@ -914,20 +876,68 @@ dva_status dva_timedomain_transient_peak(const dva_timedomain *td, int first,
     return DVA_OK;
 }
 
-dva_status dva_timedomain_absorber_peaks(dva_timedomain *td,
-                                         const dva_system *sys, double *peak,
-                                         double *time, dva_ctx *ctx)
+/* The largest rate |j w_k| or |lam_r| of the last piece: Newton's step
+ * limit below is a small fraction of the fastest term's radian period. */
+static double fastest_rate(const dva_timedomain *td)
+{
+    const piece *p = &td->pc[td->n_piece - 1];
+    double r = 0.0;
+    for (int i = 0; i < p->n_harm + td->n_red; i++)
+        r = fmax(r, cabs(rate(td, p, i)));
+    return r;
+}
+
+dva_status dva_timedomain_transient_peak_near(const dva_timedomain *td,
+                                              int first, int count,
+                                              const double *t0, double *peak,
+                                              double *time, dva_ctx *ctx)
+{
+    if (first < 0 || count < 1 || first + count > td->n)
+        return dva_fail(ctx, DVA_EINPUT, "time domain: DOFs %d to %d of %d",
+                        first, first + count - 1, td->n);
+    if (!isfinite(td->tau))
+        return dva_fail(ctx, DVA_ECOMPUTE, "time domain: an undamped mode: "
+                        "the start-up transient never decays");
+    double r = fastest_rate(td), h = r > 0 ? 0.1 / r : 1.0;
+    for (int d = 0; d < count; d++)
+        peak[d] = refine(td, first + d, t0[d], h, &time[d]);
+    return DVA_OK;
+}
+
+/* sys's full matrices into td (dva_timedomain_set). */
+static dva_status set_system(dva_timedomain *td, const dva_system *sys,
+                             dva_ctx *ctx)
 {
     double M[DVA_MAX_DOF * DVA_MAX_DOF], K[DVA_MAX_DOF * DVA_MAX_DOF],
         C[DVA_MAX_DOF * DVA_MAX_DOF];
     int n = sys->arm.n_segments, nd = n + sys->n_abs;
-    if (sys->n_abs < 1)
-        return DVA_OK;
     dva_model_assemble(&sys->arm, &sys->device, sys->pend, sys->n_abs, M, K, C);
     dva_td_linear s = {nd, M, K, C, &sys->exc, n, 0.0, NULL, NULL};
-    dva_status st = dva_timedomain_set(td, &s, ctx);
-    return st ? st : dva_timedomain_transient_peak(td, n, sys->n_abs, peak,
-                                                   time, ctx);
+    return dva_timedomain_set(td, &s, ctx);
+}
+
+dva_status dva_timedomain_absorber_peaks_near(dva_timedomain *td,
+                                              const dva_system *sys,
+                                              const double *t0, double *peak,
+                                              double *time, dva_ctx *ctx)
+{
+    if (sys->n_abs < 1)
+        return DVA_OK;
+    dva_status st = set_system(td, sys, ctx);
+    return st ? st : dva_timedomain_transient_peak_near(td, sys->arm.n_segments,
+                                                        sys->n_abs, t0, peak,
+                                                        time, ctx);
+}
+
+dva_status dva_timedomain_absorber_peaks(dva_timedomain *td,
+                                         const dva_system *sys, double *peak,
+                                         double *time, dva_ctx *ctx)
+{
+    if (sys->n_abs < 1)
+        return DVA_OK;
+    dva_status st = set_system(td, sys, ctx);
+    return st ? st : dva_timedomain_transient_peak(td, sys->arm.n_segments,
+                                                   sys->n_abs, peak, time, ctx);
 }
 
 /* ---- integration -------------------------------------------------------- */
@@ -1105,7 +1115,7 @@ static int line_response(const dva_td_linear *s, const dva_synth_lines *l,
         A[i] = s->K[i] - w * w * s->M[i] + I * w * s->C[i];
     for (int j = 0; j < n; j++)
         c[j] = j < s->n_force ? s->exc->force[k][j] * l->a[m] : 0.0;
-    if (small_solve(A, c, n))
+    if (dva_complex_solve(A, c, n, NULL))
         return -1;
     for (int j = 0; j < n; j++) {
         q0[j] -= creal(c[j]);

@@ -45,6 +45,7 @@ typedef struct dva_objective {
     double margin; /* the optimiser's constraint margin */
     double *field[DVA_MAX_VARIABLES]; /* each variable's place in p */
     dva_timedomain *td; /* start-up peaks, only when a limit needs them */
+    double td_time[DVA_MAX_ABSORBERS]; /* their times at the last design */
     dva_beam_workspace *beam; /* "fe", linearity and clearance (beam.h) */
     int as_built[DVA_MAX_ABSORBERS]; /* absorber needs the beam as built */
     int analytic;    /* gradients through the receptance, else central

@@ -133,6 +133,13 @@ dva_status dva_eval_derivative(dva_eval *ev, int i, const dva_pendulum *dp,
                                const dva_response *r,
                                double complex (*dX)[DVA_MAX_DOF]);
 
+/* b = A^-1 b in place for a dense complex A (n x n, n <= DVA_MAX_DOF,
+ * row-major; destroyed: its LU factors) by partial pivoting, the
+ * evaluator's own solver; the smallest pivot magnitude in *min_pivot (may
+ * be NULL). -1 on an exactly zero pivot. No allocation. */
+int dva_complex_solve(double complex *A, double complex *b, int n,
+                      double *min_pivot);
+
 /* The three summaries above for amplitudes amp[0..n-1]. Cannot fail. */
 void dva_response_summary(const double *amp, int n, double *peak,
                           double *envmin, double *rms);
