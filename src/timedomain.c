@@ -829,9 +829,9 @@ static void scan(const dva_timedomain *td, int first, int count, double h,
     }
 }
 
-dva_status dva_timedomain_transient_peak(const dva_timedomain *td, int first,
-                                         int count, double *peak,
-                                         double *time, dva_ctx *ctx)
+/* A start-up peak's DOF range, and a start-up that ends. */
+static dva_status peak_args(const dva_timedomain *td, int first, int count,
+                            dva_ctx *ctx)
 {
     if (first < 0 || count < 1 || first + count > td->n)
         return dva_fail(ctx, DVA_EINPUT, "time domain: DOFs %d to %d of %d",
@@ -839,6 +839,16 @@ dva_status dva_timedomain_transient_peak(const dva_timedomain *td, int first,
     if (!isfinite(td->tau))
         return dva_fail(ctx, DVA_ECOMPUTE, "time domain: an undamped mode: "
                         "the start-up transient never decays");
+    return DVA_OK;
+}
+
+dva_status dva_timedomain_transient_peak(const dva_timedomain *td, int first,
+                                         int count, double *peak,
+                                         double *time, dva_ctx *ctx)
+{
+    dva_status st = peak_args(td, first, count, ctx);
+    if (st)
+        return st;
     double h = INFINITY, scale[DVA_MAX_DOF] = {0}, q4[DVA_MAX_DOF] = {0},
            err[DVA_MAX_DOF] = {0}, t_max = 0.0;
     cands c[DVA_MAX_DOF];
@@ -892,12 +902,9 @@ dva_status dva_timedomain_transient_peak_near(const dva_timedomain *td,
                                               const double *t0, double *peak,
                                               double *time, dva_ctx *ctx)
 {
-    if (first < 0 || count < 1 || first + count > td->n)
-        return dva_fail(ctx, DVA_EINPUT, "time domain: DOFs %d to %d of %d",
-                        first, first + count - 1, td->n);
-    if (!isfinite(td->tau))
-        return dva_fail(ctx, DVA_ECOMPUTE, "time domain: an undamped mode: "
-                        "the start-up transient never decays");
+    dva_status st = peak_args(td, first, count, ctx);
+    if (st)
+        return st;
     double r = fastest_rate(td), h = r > 0 ? 0.1 / r : 1.0;
     for (int d = 0; d < count; d++)
         peak[d] = refine(td, first + d, t0[d], h, &time[d]);
