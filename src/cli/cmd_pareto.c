@@ -40,6 +40,7 @@ typedef struct {
     int progress;
     dva_ctx ctx;
     dva_status st;
+    int begun; /* the set's manifest withdrawn (dva_manifest_begin) */
 } pareto_out;
 
 typedef struct {
@@ -89,6 +90,24 @@ static dva_status write_tables(const dva_problem *p, const char *dir,
     return st ? st : dva_manifest_commit(dir, "pareto", set, 3, ctx);
 }
 
+/* pareto.json alone, replaced atomically: the state --resume reads. The
+ * set's manifest is withdrawn before the first row, so the csv and md
+ * tables, written once at the end (write_tables), are known to lag until
+ * then. */
+static dva_status write_state(pareto_out *o, dva_pareto_row *rows, int n)
+{
+    char path[4096];
+    rows_ref r = {o->p, rows, n};
+    dva_status st = DVA_OK;
+    if (!o->begun && !(st = dva_manifest_begin(o->dir, "pareto", &o->ctx)))
+        o->begun = 1;
+    dva_pareto_mark(o->p, rows, n);
+    cli_path(path, sizeof path, o->dir, "pareto.json");
+    return st ? st : dva_write_atomic(path, w_json, &r, &o->ctx);
+}
+
+/* After each row (inside the sweep's critical section): the resume state
+ * only, one small file, not every table. */
 static int on_row(const dva_pareto_row *rows, int n, int done, void *arg)
 {
     pareto_out *o = arg;
@@ -96,7 +115,7 @@ static int on_row(const dva_pareto_row *rows, int n, int done, void *arg)
     for (int k = 0; k < n; k++)
         complete += rows[k].status != DVA_ROW_PENDING;
     if (!o->st)
-        o->st = write_tables(o->p, o->dir, (dva_pareto_row *)rows, n, &o->ctx);
+        o->st = write_state(o, (dva_pareto_row *)rows, n);
     if (o->progress)
         cli_progress("pareto: %d/%d levels (%d this run)   ", complete, n, done);
     if (o->progress && complete == n)
@@ -152,7 +171,7 @@ int cmd_pareto(int argc, char **argv)
         return rc;
     dva_problem *p = malloc(sizeof *p);
     dva_pareto_row *rows = NULL;
-    pareto_out out = {p, dir, 0, {0}, DVA_OK};
+    pareto_out out = {p, dir, 0, {0}, DVA_OK, 0};
     dva_ctx ctx;
     dva_ctx_init(&ctx);
     dva_ctx_init(&out.ctx);
