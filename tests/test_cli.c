@@ -1479,8 +1479,13 @@ static void test_pareto_kill_stopped(void **state)
     close(slave);
     close(master);
     print_message("pareto killed mid-run with 1 of 9 rows saved\n");
+    /* the tables beside pareto.json come at the end: none yet, and no
+     * manifest vouches for a set */
     path_in(path, sizeof path, t2, "pareto.csv");
-    assert_int_equal(csv_rows(path), 1);
+    assert_false(exists(path));
+    dva_ctx mc;
+    dva_ctx_init(&mc);
+    assert_int_not_equal(dva_manifest_check(t2, "pareto", &mc), DVA_OK);
 
     assert_status(run("pk3", "pareto", DESIGN, "-o", t2, "--quiet", "--resume",
                       PARETO_SET, NULL), 0, "pk3");
