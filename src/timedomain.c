@@ -147,6 +147,19 @@ static dva_status minus_minv(const gsl_matrix *L, gsl_vector *x,
 
 /* ---- modes ------------------------------------------------------------ */
 
+/* |z| and 1 / z without the care of hypot and of C's complex division
+ * (Annex G): the modal quantities here are far from overflow, and these
+ * sit in the warm start's inner loops. */
+static double zabs(double complex z)
+{
+    return sqrt(creal(z) * creal(z) + cimag(z) * cimag(z));
+}
+
+static double complex zinv(double complex z)
+{
+    return conj(z) / (creal(z) * creal(z) + cimag(z) * cimag(z));
+}
+
 /* x^T A y with A n x n row-major (no conjugation). */
 static double complex bilinear(const double complex *x, const double *A,
                                const double complex *y, int n)
@@ -251,22 +264,25 @@ static int refine_mode(const dva_td_linear *s, double complex *lam,
             ux += conj(u[j]) * x[j];
         if (ux == 0)
             return -1;
-        *lam -= 1.0 / ux;
+        double complex step = zinv(ux);
+        *lam -= step;
         for (int j = 0; j < n; j++)
-            phi[j] = x[j] / ux;
-        if (cabs(1.0 / ux) <= 1e-14 * cabs(*lam))
+            phi[j] = x[j] * step;
+        if (zabs(step) <= 1e-14 * zabs(*lam))
             break;
     }
     quadratic(s, *lam, phi, A, NULL);
-    double l = cabs(*lam);
+    double l = zabs(*lam), pa[DVA_MAX_DOF];
+    for (int c = 0; c < n; c++)
+        pa[c] = zabs(phi[c]);
     for (int r = 0; r < n; r++) {
         double complex q = 0;
         for (int c = 0; c < n; c++) {
             q += A[r * n + c] * phi[c];
             scale = fmax(scale, (l * l * fabs(s->M[r * n + c]) + l * fabs(s->C[r * n + c])
-                                 + fabs(s->K[r * n + c])) * cabs(phi[c]));
+                                 + fabs(s->K[r * n + c])) * pa[c]);
         }
-        res = fmax(res, cabs(q));
+        res = fmax(res, zabs(q));
     }
     return res <= 1e-10 * scale ? 0 : -1;
 }
@@ -335,7 +351,8 @@ static void modal_state(const dva_timedomain *td, const double *q,
     for (int m = 0; m < td->N; m++)
         eta[m] = (bilinear(td->phi[m], td->C, qc, n)
                   + bilinear(td->phi[m], td->M, vc, n)
-                  + td->lam[m] * bilinear(td->phi[m], td->M, qc, n)) / td->a[m];
+                  + td->lam[m] * bilinear(td->phi[m], td->M, qc, n))
+               * zinv(td->a[m]);
 }
 
 /* The modes rebuild a probe state (1, 2, ..., n; -1, ..., -n) from its
