@@ -66,7 +66,7 @@ static double beam_endurance(const dva_material *bm, const dva_absorber *a)
 }
 
 static void beam_strength(const dva_problem *p, const dva_absorber *a,
-                          dva_absorber_result *r)
+                          int life, dva_absorber_result *r)
 {
     const dva_material *bm = &p->mat[a->beam_material];
     dva_strength_stress_state s = {NAN, NAN, NAN};
@@ -88,7 +88,9 @@ static void beam_strength(const dva_problem *p, const dva_absorber *a,
     r->endurance_limit = se;
     dva_strength_goodman_factor(s.sa_pa, s.sm_pa, se, bm->Sut, &r->fatigue_sf);
     dva_strength_yield_factor(bm->Sy, s.smax_pa, &r->yield_sf);
-    beam_life(bm, se, &s, r);
+    r->life_cycles = r->life_hours = NAN;
+    if (life)
+        beam_life(bm, se, &s, r);
 }
 
 /* Under random excitation with a spectral method: the clamp stress is
@@ -97,7 +99,8 @@ static void beam_strength(const dva_problem *p, const dva_absorber *a,
  * endurance limit (a cycle at or below Se does no damage, as for a tone);
  * yield at the expected maximum over the design life (Davenport). */
 static void random_strength(const dva_problem *p, const dva_absorber *a,
-                            const double *mom, dva_absorber_result *r)
+                            const double *mom, int life,
+                            dva_absorber_result *r)
 {
     const dva_material *bm = &p->mat[a->beam_material];
     dva_spectral_method method;
@@ -117,7 +120,7 @@ static void random_strength(const dva_problem *p, const dva_absorber *a,
     if (dva_specfatigue_method_find(p->fatigue_method, &method)
         || dva_strength_sn_line_from_sut(bm->Sut, r->endurance_limit, &curve.sn))
         return;
-    if (dva_specfatigue_damage_rate(method, &sm_, &curve, &rate) == 0) {
+    if (life && dva_specfatigue_damage_rate(method, &sm_, &curve, &rate) == 0) {
         r->damage_per_hour = rate * 3600.0;
         r->life_hours = rate > 0 ? 1.0 / r->damage_per_hour : INFINITY;
         r->life_cycles = r->life_hours * 3600.0
@@ -175,9 +178,9 @@ static void judge(const dva_problem *p, int i, const dva_pendulum *pend,
     dva_spectral_method method;
     if (mom && (dva_problem_is_rainflow(p)
                 || dva_specfatigue_method_find(p->fatigue_method, &method) == 0))
-        random_strength(p, a, mom, out);
+        random_strength(p, a, mom, words, out);
     else
-        beam_strength(p, a, out);
+        beam_strength(p, a, words, out);
     if (!dva_absorber_is_fe(a)) /* "fe": its second FE mode, below */
         beam_mode_warning(out, words, top_hz);
     if (words) /* a report, not the optimiser's loop: a workspace of its own */
@@ -244,6 +247,11 @@ void dva_analysis_judge(const dva_problem *p, int i, const dva_pendulum *pend,
           out);
 }
 
+static double norm2(double complex z)
+{
+    return creal(z) * creal(z) + cimag(z) * cimag(z);
+}
+
 /* The swing of absorber i in r, then its figures. */
 static void from_response(const dva_problem *p, int i, const dva_pendulum *pend,
                           const dva_response *r, const dva_excitation *e,
@@ -251,8 +259,8 @@ static void from_response(const dva_problem *p, int i, const dva_pendulum *pend,
 {
     int dof = r->n_arm + i, kmax = 0;
     double top = 0.0;
-    for (int k = 0; k < r->n_freq; k++) {
-        if (cabs(r->X[k][dof]) > cabs(r->X[kmax][dof]))
+    for (int k = 0; k < r->n_freq; k++) { /* |X|^2 compared, no hypot */
+        if (norm2(r->X[k][dof]) > norm2(r->X[kmax][dof]))
             kmax = k;
         top = fmax(top, e->omega[k]);
     }
