@@ -316,7 +316,10 @@ static dva_status pendulum_at(ws *w, int a, const double *u, dva_pendulum *out)
                                    &w->ctx);
 }
 
-/* d(pendulum)/du from the two pendulums a step h apart. */
+/* d(pendulum)/du from the two pendulums a step h apart. A parameter added
+ * to dva_pendulum that the model reads (a gravity term, say) must be
+ * differenced here too and differentiated in response.c's d_system_times,
+ * or its slope is lost. */
 static void pendulum_slope(const dva_pendulum *hi, const dva_pendulum *lo,
                            double h, dva_pendulum *d)
 {
