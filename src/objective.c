@@ -203,10 +203,13 @@ ws *dva_objective_create(const dva_problem *p, dva_ctx *ctx)
     for (int k = 0; k < w->sys->exc.n_freq; k++)
         w->top_hz = fmax(w->top_hz, w->sys->exc.omega[k] / (2 * M_PI));
     list_constraints(w);
-    /* the band measure's worst case over offsets and the random response's
-     * modal closed form are differentiated by central differences */
+    /* the band measure's worst case over offsets, the random response's
+     * modal closed form and gravity's sag (dva_eval_derivative holds no
+     * gravity terms; the sag stress is a mean stress the swing partials
+     * omit) are differentiated by central differences */
     w->analytic = p->opt.gradient == DVA_GRADIENT_ANALYTIC
-               && !w->sys->exc.random && p->opt.measure != DVA_MEASURE_BAND;
+               && !w->sys->exc.random && p->opt.measure != DVA_MEASURE_BAND
+               && !dva_gravity_acts(&w->sys->arm.gravity);
     if (band_setup(w)) {
         dva_fail(ctx, w->ctx.status, "%s", w->ctx.msg);
         dva_objective_destroy(w);
@@ -436,6 +439,9 @@ static dva_status transient_at(ws *w, double *c)
             continue;
         dva_absorber_result t;
         t.pend = w->sys->pend[b];
+        /* the sag's mean stress at the evaluated design (0 without
+         * gravity, the only case the analytic route takes) */
+        t.static_stress = w->ar[b].static_stress;
         dva_analysis_transient(&w->p, b, peak[b], &t);
         c[k] = L->transient_yield_sf_min / t.transient_yield_sf - 1.0;
     }

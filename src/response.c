@@ -75,6 +75,9 @@ struct dva_eval {
     int *full_piv;
     dva_random *rnd; /* random excitation: the controlled system's modes */
     dva_response base; /* arm-alone part, solved once */
+    dva_gravity_solver *grav; /* under gravity: the absorbers' static sag */
+    double rest[DVA_MAX_ABSORBERS]; /* rad, the last assembly's */
+    int assembled; /* M, K, C, rest are the current parameters' */
 };
 
 /* LU factorisation with partial pivoting in place (Golub & Van Loan,
@@ -340,10 +343,13 @@ dva_eval *dva_eval_create(const dva_system *sys, dva_ctx *ctx)
      * (the absorber rows stay zero from calloc) */
     dva_model_arm_matrices(&sys->arm, ev->M0, ev->K0, ev->C0, ev->nd);
     if (sys->n_abs > 0 && sys->device.present)
-        dva_model_add_point_mass(&sys->arm, sys->device.segment,
-                                 sys->device.position, sys->device.mass,
-                                 ev->M0, ev->nd);
+        dva_model_add_device(&sys->arm, &sys->device, ev->M0, ev->K0, ev->nd);
     geometry_setup(ev);
+    if (dva_gravity_acts(&sys->arm.gravity)
+        && !(ev->grav = dva_gravity_solver_alloc())) {
+        dva_fail(ctx, DVA_ENOMEM, "out of memory");
+        goto fail;
+    }
     dva_response *b = &ev->base;
     b->n_arm = ev->n;
     b->n_freq = sys->exc.n_freq;
@@ -373,6 +379,7 @@ void dva_eval_destroy(dva_eval *ev)
     dva_random_destroy(ev->rnd);
     free(ev->full_A);
     free(ev->full_piv);
+    dva_gravity_solver_free(ev->grav);
     free(ev);
 }
 
@@ -381,24 +388,36 @@ dva_system *dva_eval_system(dva_eval *ev)
     return &ev->sys;
 }
 
-/* Current controlled matrices, dense: the base plus every absorber (the
- * random response's modes need them whole). */
-static void assemble_current(dva_eval *ev)
+/* Current controlled matrices, dense: the base plus every absorber, each
+ * about its static deflection under gravity (0 without); the random
+ * response's modes, the dense factors and every gravity run need them
+ * whole. Once per design: ev->assembled. */
+static dva_status assemble_current(dva_eval *ev, dva_ctx *ctx)
 {
+    if (ev->assembled)
+        return DVA_OK;
     size_t bytes = sizeof(double) * ev->nd * ev->nd;
+    dva_status st = dva_gravity_rest_angles(&ev->sys.arm, ev->sys.pend,
+                                            ev->sys.n_abs, ev->grav, ev->rest,
+                                            ctx);
+    if (st)
+        return st;
     memcpy(ev->M, ev->M0, bytes);
     memcpy(ev->K, ev->K0, bytes);
     memcpy(ev->C, ev->C0, bytes);
     for (int i = 0; i < ev->sys.n_abs; i++)
-        dva_model_add_pendulum(&ev->sys.arm, &ev->sys.pend[i], ev->n + i,
-                               ev->M, ev->K, ev->C, ev->nd);
+        dva_model_add_pendulum_at(&ev->sys.arm, &ev->sys.pend[i], ev->rest[i],
+                                  ev->n + i, ev->M, ev->K, ev->C, ev->nd);
+    ev->assembled = 1;
+    return DVA_OK;
 }
 
 /* The absorbers' terms at their current parameters (abs_terms) and the
- * current arm block of M. */
+ * current arm block of M; the dense matrices are stale from here on. */
 static void update_terms(dva_eval *ev)
 {
     int n = ev->n, nd = ev->nd;
+    ev->assembled = 0;
     for (int r = 0; r < n; r++)
         for (int c = 0; c < n; c++)
             ev->Mc[r * n + c] = ev->M0[r * nd + c];
@@ -447,10 +466,11 @@ static dva_status schur_factor(dva_eval *ev, double w, schur *f, dva_ctx *ctx)
         scale = term_scale(t->k, t->mbb, t->c, w, scale);
         dmin = fmin(dmin, cabs(f->d[i]));
     }
-    if (!(dmin >= DVA_PIVOT_RATIO_MIN * scale)) {
+    if (dva_gravity_acts(&ev->sys.arm.gravity)
+        || !(dmin >= DVA_PIVOT_RATIO_MIN * scale)) {
         f->dense = 1;
-        assemble_current(ev);
-        return cfactor(&f->full, ev->M, ev->K, ev->C, w, ctx);
+        dva_status st = assemble_current(ev, ctx);
+        return st ? st : cfactor(&f->full, ev->M, ev->K, ev->C, w, ctx);
     }
     for (int i = 0; i < ev->sys.n_abs; i++) {
         const abs_terms *t = &ev->terms[i];
@@ -528,12 +548,28 @@ static void eval_summarise(const dva_eval *ev, dva_response *out)
     }
 }
 
+/* Set up a run at the current parameters. Without gravity the Schur
+ * terms alone (the rest angles stay 0). Under gravity each absorber sits
+ * at its sag, with gravity's stiffness coupling it to the arm (model.c's
+ * dva_model_add_pendulum_at), which abs_terms do not hold: the run goes
+ * through the dense matrices, about the rest angles, and every frequency
+ * is factored whole (schur_factor). */
+static dva_status prepare(dva_eval *ev, dva_ctx *ctx)
+{
+    update_terms(ev);
+    return dva_gravity_acts(&ev->sys.arm.gravity) ? assemble_current(ev, ctx)
+                                                  : DVA_OK;
+}
+
 dva_status dva_eval_run(dva_eval *ev, dva_response *out, dva_ctx *ctx)
 {
     const dva_excitation *e = &ev->sys.exc;
     const dva_response *b = &ev->base;
     int n = ev->n, nd = ev->nd;
-    update_terms(ev);
+    dva_status ast = prepare(ev, ctx);
+    if (ast)
+        return ast;
+    memcpy(out->static_angle, ev->rest, sizeof ev->rest);
     out->n_arm = n;
     out->n_dof = nd;
     out->n_freq = e->n_freq;
@@ -547,9 +583,10 @@ dva_status dva_eval_run(dva_eval *ev, dva_response *out, dva_ctx *ctx)
     }
     out->random = e->random;
     if (e->random) {
-        assemble_current(ev);
-        dva_status st = dva_random_moments(ev->rnd, ev->M, ev->K, ev->C, NULL,
-                                           nd, out->mom, ctx);
+        dva_status st = assemble_current(ev, ctx);
+        if (!st)
+            st = dva_random_moments(ev->rnd, ev->M, ev->K, ev->C, NULL, nd,
+                                    out->mom, ctx);
         if (st)
             return st;
         random_summaries((const double (*)[4])out->mom, nd, e->duration,
@@ -597,6 +634,9 @@ dva_status dva_eval_derivative(dva_eval *ev, int i, const dva_pendulum *dp,
                                const dva_response *r,
                                double complex (*dX)[DVA_MAX_DOF])
 {
+    /* d_system_times holds no sag and no gravity stiffness */
+    if (dva_gravity_acts(&ev->sys.arm.gravity))
+        return DVA_EINPUT;
     for (int k = 0; k < r->n_freq; k++) {
         double complex v[DVA_MAX_DOF];
         d_system_times(ev, i, dp, ev->fac[k].w, r->X[k], v);
@@ -621,9 +661,9 @@ dva_status dva_eval_solve(dva_eval *ev, double omega, const double complex *F,
     dva_status st = DVA_OK;
     if (x0)
         st = csolve(&ev->arm, ev->Ma, ev->Ka, ev->Ca, omega, F, x0, ctx);
-    if (!st && x) {
-        update_terms(ev);
+    if (!st && x)
+        st = prepare(ev, ctx);
+    if (!st && x)
         st = dva_eval_solve_last(ev, omega, F, x, ctx);
-    }
     return st;
 }

@@ -7,10 +7,10 @@ cmocka_dep = dependency('cmocka')
 # own rule below.
 # testutil.c (the helpers the files share, testutil.h) goes into each
 # executable.
-test_modules = ['model', 'response', 'problem', 'strength', 'absorber', 'beam',
+test_modules = ['model', 'response', 'problem', 'problem_keys', 'strength', 'absorber', 'beam',
                 'recording', 'spectrum', 'calibrate',
                 'analysis', 'objective', 'optimise', 'study', 'cli', 'plot', 'random',
-                'rainflow', 'specfatigue', 'timedomain', 'io', 'synth']
+                'rainflow', 'specfatigue', 'timedomain', 'io', 'synth', 'gravity']
 
 # testutil.c counts allocations through the linker (see there)
 wrap_args = ['-Wl,--wrap=malloc', '-Wl,--wrap=calloc', '-Wl,--wrap=realloc']
@@ -45,10 +45,33 @@ test('results', python3,
   depends : dva_exe, workdir : meson.project_source_root(), timeout : 900,
   is_parallel : false, suite : 'results')
 
+# docs/problem-format.md and the man pages equal what dva generates now
+# (scripts/gen-docs rewrites them), and groff renders the man pages without
+# warnings; the bash completion run by bash (scripts/check-completion).
+bash = find_program('bash')
+test('docs', bash,
+  args : [meson.project_source_root() / 'scripts' / 'gen-docs', '--check'],
+  env : ['DVA=' + dva_exe.full_path()],
+  depends : dva_exe, workdir : meson.project_source_root())
+test('completion', bash,
+  args : [meson.project_source_root() / 'scripts' / 'check-completion'],
+  env : ['DVA=' + dva_exe.full_path()],
+  depends : dva_exe, workdir : meson.project_source_root())
+
+# The figures README.md quotes against the committed results/ (fast; the
+# results test checks them against a fresh run too), and that the check
+# catches a figure one printed unit off.
+system_python3 = find_program('/usr/bin/python3')
+test('readme', system_python3,
+  args : [meson.project_source_root() / 'scripts' / 'check-readme'],
+  workdir : meson.project_source_root())
+test('readme-check', system_python3,
+  args : [meson.project_source_root() / 'scripts' / 'check-readme', '--self-test'],
+  workdir : meson.project_source_root())
+
 # python/dva (pytest from Debian's python3-pytest, Debian's /usr/bin/python3)
 # over the shared libdva just built; the tests compare with the dva command.
 # No bytecode or cache is written into the source tree.
-system_python3 = find_program('/usr/bin/python3')
 test('python', system_python3,
   args : ['-m', 'pytest', '-q', '-p', 'no:cacheprovider',
           meson.project_source_root() / 'python' / 'tests'],
@@ -62,7 +85,7 @@ test('python', system_python3,
 # meson install into a staging directory, then examples/evaluate.c built
 # with pkg-config against it, the staged dva and python/dva (check-install
 # prints "N passed, N failed").
-test('install', find_program('bash'),
+test('install', bash,
   args : [meson.project_source_root() / 'scripts' / 'check-install',
           meson.project_build_root(), get_option('prefix'),
           get_option('libdir')],

@@ -555,7 +555,12 @@ static void test_analyze_json(void **state)
     tu_assert_rel(num(json_array_get(abs, 0), "arm_m"), 0.0776, 1e-15, "absorber1 arm");
     json_decref(doc);
 
-    assert_status(run("phys", "analyze", PHYS, "--json", NULL), 0, "phys");
+    /* the closed form, whose Dunkerley figure uses the reported beam mode
+     * (under "fe" that is the FE second mode, not eq. 22's) */
+    assert_status(run("phys", "analyze", PHYS, "--json", "--set",
+                      "absorbers.absorber1.stiffness_model=euler-bernoulli",
+                      "--set", "absorbers.absorber2.stiffness_model=euler-bernoulli",
+                      NULL), 0, "phys");
     doc = json_output("phys");
     check_joints(doc);
     abs = get(doc, "absorbers");
@@ -715,6 +720,42 @@ static void test_bad_input(void **state)
     assert_status(run("noeq", "analyze", DUAL, "--set", "novalue", NULL), 2, "noeq");
 }
 
+/* dva help: the key reference, the completion's questions, and exit 2
+ * for a topic it does not know. */
+static void test_help(void **state)
+{
+    (void)state;
+    assert_status(run("hp", "help", "problem", NULL), 0, "hp");
+    char *o = output("hp", "out");
+    /* a group of each form and its keys, as README's example has them */
+    tu_assert_contains(o, "absorbers[].tip: the block on the beam");
+    tu_assert_contains(o, "mass_position");
+    tu_assert_contains(o, "default: 20000");
+    free(o);
+    assert_status(run("hman", "help", "problem", "--man", NULL), 0, "hman");
+    o = output("hman", "out");
+    tu_assert_contains(o, ".TH DVA\\-PROBLEM 5");
+    free(o);
+    assert_status(run("hopt", "help", "options", "analyze", NULL), 0, "hopt");
+    o = output("hopt", "out");
+    assert_string_equal(o, "--json\n--set\n--angles\n--help\n");
+    free(o);
+    /* keys of a file that does not load: the generic paths, no message */
+    assert_status(run("hkeys", "help", "keys", "no-such.cfg", NULL), 0, "hkeys");
+    o = output("hkeys", "out");
+    tu_assert_contains(o, "\nabsorbers.0.pendulum.beta\n");
+    free(o);
+    o = output("hkeys", "err");
+    assert_string_equal(o, "");
+    free(o);
+    assert_status(run("hbad", "help", "problme", NULL), 2, "hbad");
+    o = output("hbad", "err");
+    tu_assert_contains(o, "expected problem, man, commands");
+    free(o);
+    assert_status(run("hbad2", "help", "options", "analyse", NULL), 2, "hbad2");
+    assert_status(run("hbad3", "help", "problem", "--html", NULL), 2, "hbad3");
+}
+
 /* Integer keys take --set values like the file's integer literals. */
 static void test_set_integer_key(void **state)
 {
@@ -831,6 +872,90 @@ static void test_frf(void **state)
     o = output("frf-noin", "out");
     assert_string_equal(o, "");
     free(o);
+}
+
+/* The first "set object" band and "set arrow" frequency of the FRF script
+ * text whose arrow is at about want_hz (Hz): 1 when found. */
+static int frf_mark(const char *gp, double want_hz, double *lo, double *hi)
+{
+    for (const char *p = gp; (p = strstr(p, "set arrow ")); p++) {
+        int n;
+        double f, g;
+        if (sscanf(p, "set arrow %d from %lf, graph 0 to %lf", &n, &f, &g) != 3
+            || fabs(f - want_hz) > 1e-9)
+            continue;
+        char obj[64];
+        snprintf(obj, sizeof obj, "set object %d rect from ", n);
+        const char *q = strstr(gp, obj);
+        *lo = *hi = f;
+        return !q || sscanf(q + strlen(obj), "%lf, graph 0 to %lf", lo, hi) == 2;
+    }
+    return 0;
+}
+
+/* frf --plot marks the problem's own excitation: its modes (modeN
+ * resolved, from analyze) and, under 0.5 Hz Gaussian bands, a band of
+ * +-0.25 Hz around each; --set reaches the table and the marks. */
+static void test_frf_plot_marks(void **state)
+{
+    (void)state;
+    char dir[512], path[600], gp[600];
+    subdir(dir, sizeof dir, "frf-marks");
+    path_in(path, sizeof path, dir, "frf.csv");
+    path_in(gp, sizeof gp, dir, "frf.gp");
+    assert_status(run("frfm-an", "analyze", RANDOM_CFG, "--json", NULL), 0, "frfm-an");
+    json_t *doc = json_output("frfm-an");
+    double f1 = json_number_value(json_array_get(
+        get(get(doc, "natural_frequencies_hz"), "arm"), 0));
+    double f2 = json_number_value(json_array_get(
+        get(get(doc, "natural_frequencies_hz"), "arm"), 1));
+    json_decref(doc);
+    assert_status(run("frfm", "frf", RANDOM_CFG, "--points", "60", "-o", path,
+                      "--plot", NULL), 0, "frfm");
+    char *text = tu_read_file(gp, NULL), label[32];
+    double lo, hi;
+    for (int m = 0; m < 2; m++) {
+        double f = m ? f2 : f1;
+        if (!frf_mark(text, f, &lo, &hi))
+            fail_msg("no mark at %.17g Hz in\n%s", f, text);
+        tu_assert_rel(lo, f - 0.25, 1e-9, "band lo");
+        tu_assert_rel(hi, f + 0.25, 1e-9, "band hi");
+        snprintf(label, sizeof label, "'%.2f Hz'", f);
+        tu_assert_contains(text, label);
+    }
+    tu_assert_contains(text, "title 'band FWHM'");
+    assert_null(strstr(text, "3-7 Hz"));
+    free(text);
+
+    /* --set: a tone at 4.2 Hz (no band), and a damper that changes the
+     * controlled response, not the arm alone */
+    assert_status(run("frfm-set", "frf", DUAL, "--points", "60", "-o", path,
+                      "--plot", "--set", "excitation.0.frequency=4.2", "--set",
+                      "absorbers.absorber1.pendulum.beta=0.02", NULL), 0, "frfm-set");
+    text = tu_read_file(gp, NULL);
+    assert_true(frf_mark(text, 4.2, &lo, &hi));
+    assert_true(lo == 4.2 && hi == 4.2);
+    tu_assert_contains(text, "'4.20 Hz'");
+    assert_null(strstr(text, "band FWHM"));
+    free(text);
+    path_in(gp, sizeof gp, dir, "plain.csv");
+    assert_status(run("frfm-plain", "frf", DUAL, "--points", "60", "-o", gp, NULL),
+                  0, "frfm-plain");
+    csv *plain = csv_read(gp), *set = csv_read(path);
+    int arm = csv_col(set, "wrist_arm_deg"), ctl = csv_col(set, "wrist_controlled_deg");
+    double most = 0;
+    for (int k = 0; k < 60; k++) {
+        tu_assert_rel(csv_num(set, k, arm), csv_num(plain, k, arm), 1e-12, "arm alone");
+        most = fmax(most, fabs(csv_num(set, k, ctl) / csv_num(plain, k, ctl) - 1));
+    }
+    assert_true(most > 0.1); /* 100 times the damping, near its tuning */
+    csv_free(plain);
+    csv_free(set);
+    /* a bad --set is a usage error */
+    assert_status(run("frfm-bad", "frf", DUAL, "--set", "nope.key=1", NULL), 2,
+                  "frfm-bad");
+    assert_status(run("frfm-bad2", "frf", DUAL, "--set", "noequals", NULL), 2,
+                  "frfm-bad2");
 }
 
 /* ---- 4b. tune ------------------------------------------------------------ */
@@ -1025,14 +1150,17 @@ static void test_tune_success(void **state)
      * the target, so w = 4 m a^3 omega^2 / (E t^3); absorber2 (6.75 Hz)
      * goes to the nearest arm mode, mode 2 */
     assert_status(run("tune-w", "tune", PHYS, "--absorber", "absorber2", "--vary",
-                      "beam.width", "-o", out2, NULL), 0, "tune-w");
+                      "beam.width", "--set",
+                      "absorbers.absorber2.stiffness_model=euler-bernoulli", "-o",
+                      out2, NULL), 0, "tune-w");
     double w = tuned_value("tune-w", "absorber2", "beam.width");
     assert_status(run("tune-w-an0", "analyze", PHYS, "--json", NULL), 0, "tune-w-an0");
     doc = json_output("tune-w-an0");
     double f2 = json_number_value(json_array_get(
         get(get(doc, "natural_frequencies_hz"), "arm"), 1));
     json_decref(doc);
-    p = tu_load_problem(PHYS);
+    p = load_with(PHYS, "absorbers.absorber2.stiffness_model", "euler-bernoulli",
+                  NULL);
     ab = &p->abs[dva_problem_absorber(p, "absorber2")];
     assert_string_equal(ab->stiffness_model->name, "euler-bernoulli");
     const dva_material *tip = &p->mat[ab->tip_material], *beam = &p->mat[ab->beam_material];
@@ -2292,9 +2420,11 @@ int main(void)
         cmocka_unit_test(test_analyze_text),
         cmocka_unit_test(test_analyze_set),
         cmocka_unit_test(test_bad_input),
+        cmocka_unit_test(test_help),
         cmocka_unit_test(test_set_integer_key),
         cmocka_unit_test(test_stdout_full),
         cmocka_unit_test(test_frf),
+        cmocka_unit_test(test_frf_plot_marks),
         cmocka_unit_test(test_simulate),
         cmocka_unit_test(test_simulate_random),
         cmocka_unit_test(test_tune),

@@ -209,6 +209,22 @@ static void test_band_falls_back_to_fd(void **state)
     free(p);
 }
 
+/* Under gravity (dva_eval_derivative holds no sag terms) the optimiser
+ * takes central differences even when analytic gradients are asked. */
+static void test_gravity_falls_back_to_fd(void **state)
+{
+    (void)state;
+    dva_problem *p = tu_load_problem(DESIGN);
+    p->arm.gravity = (dva_gravity){1, 0.0, 9.81};
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    dva_objective *w = dva_objective_create(p, &ctx);
+    assert_non_null(w);
+    assert_false(w->analytic);
+    dva_objective_destroy(w);
+    free(p);
+}
+
 /* optimize.gradient: parsed, refused when unknown, written back when it is
  * not the default, and the default (absent key) analytic. */
 static void test_gradient_key(void **state)
@@ -253,6 +269,7 @@ int main(void)
         cmocka_unit_test(test_fe_linearity_clearance_gradients_match_fd),
         cmocka_unit_test(test_rigid_body_gradients_match_fd),
         cmocka_unit_test(test_band_falls_back_to_fd),
+        cmocka_unit_test(test_gravity_falls_back_to_fd),
         cmocka_unit_test(test_gradient_key),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -816,13 +816,19 @@ static void rigid4_system(dva_system *s)
     s->exc.force[0][3] = -0.75;
 }
 
-/* x = A^-1 F by GSL's complex LU, A = K - w^2 M + j w C of size n. */
+/* x = A^-1 F by GSL's complex LU, A = K - w^2 M + j w C of size n, the
+ * system assembled about its sags (dva_gravity_assemble; without gravity
+ * dva_model_assemble). */
 static void gsl_full_solve(const dva_system *s, double w, double complex *x)
 {
     int n = s->arm.n_segments + s->n_abs;
     double M[DVA_MAX_DOF * DVA_MAX_DOF], K[DVA_MAX_DOF * DVA_MAX_DOF],
         C[DVA_MAX_DOF * DVA_MAX_DOF];
-    dva_model_assemble(&s->arm, &s->device, s->pend, s->n_abs, M, K, C);
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    if (dva_gravity_assemble(&s->arm, &s->device, s->pend, s->n_abs, NULL,
+                             NULL, M, K, C, &ctx))
+        fail_msg("%s", dva_ctx_message(&ctx));
     gsl_matrix_complex *A = gsl_matrix_complex_alloc(n, n);
     gsl_vector_complex *b = gsl_vector_complex_alloc(n), *g = gsl_vector_complex_alloc(n);
     gsl_permutation *perm = gsl_permutation_alloc(n);
@@ -867,6 +873,41 @@ static void test_reduced_matches_full_rigid_body(void **state)
             assert_true(cabs(x[r] - g[r]) <= 1e-12 * cabs(g[r]) + 1e-300);
     }
     dva_eval_destroy(ev);
+    free(s);
+}
+
+/* The same system in a vertical plane, gravity along three directions:
+ * the absorbers about their sags, coupled to the arm by gravity's
+ * stiffness, the device's gravity stiffness on the arm (the evaluator's
+ * dense route), against GSL's LU of the system assembled about them. */
+static void test_reduced_matches_full_gravity(void **state)
+{
+    (void)state;
+    dva_system *s = malloc(sizeof *s);
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    for (int d = 0; d < 3; d++) {
+        rigid4_system(s);
+        s->arm.gravity = (dva_gravity){1, (-60.0 + 75.0 * d) * PI / 180, 9.81};
+        dva_eval *ev = tu_make_eval(s);
+        for (int m = 0; m < 60; m++) {
+            double w = 2 * PI * 0.2 * pow(200.0, m / 59.0);
+            double complex x[DVA_MAX_DOF], g[DVA_MAX_DOF];
+            assert_int_equal(dva_eval_solve(ev, w, s->exc.force[0], NULL, x,
+                                            &ctx), DVA_OK);
+            gsl_full_solve(s, w, g);
+            for (int r = 0; r < 7; r++)
+                assert_true(cabs(x[r] - g[r]) <= 1e-12 * cabs(g[r]) + 1e-300);
+        }
+        /* and the gravity terms matter: the horizontal system differs */
+        double complex x[DVA_MAX_DOF], g[DVA_MAX_DOF];
+        assert_int_equal(dva_eval_solve(ev, s->exc.omega[0], s->exc.force[0],
+                                        NULL, x, &ctx), DVA_OK);
+        s->arm.gravity.present = 0;
+        gsl_full_solve(s, s->exc.omega[0], g);
+        assert_true(cabs(x[4] - g[4]) > 1e-6 * cabs(g[4]));
+        dva_eval_destroy(ev);
+    }
     free(s);
 }
 
@@ -980,6 +1021,7 @@ int main(void)
         cmocka_unit_test(test_phase_rotates_only),
         cmocka_unit_test(test_eval_create_rejects_bad_systems),
         cmocka_unit_test(test_reduced_matches_full_rigid_body),
+        cmocka_unit_test(test_reduced_matches_full_gravity),
         cmocka_unit_test(test_derivative_matches_differences),
         cmocka_unit_test(test_reduced_tuned_and_singular),
     };

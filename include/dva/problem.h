@@ -1,5 +1,6 @@
 /* Problem files (libconfig): parsing, validation and the system they
- * describe. The format is documented in README.md. Every key is validated;
+ * describe. The keys are problem_keys.h's table (the reference
+ * docs/problem-format.md is generated from it). Every key is validated;
  * an error names the file, line and key path, what was expected and what
  * was found. */
 #ifndef DVA_PROBLEM_H
@@ -24,6 +25,10 @@
  * tremor assumed present whenever it is worn. */
 #define DVA_DEFAULT_DESIGN_LIFE_HOURS 20000.0
 #define DVA_PATH_MAX 1024
+/* stiffness_model of a beam-form absorber when absent: the FE beam and
+ * block as built (beam.h); "euler-bernoulli" and "gebai2016" are the
+ * closed forms. */
+#define DVA_DEFAULT_STIFFNESS_MODEL "fe"
 
 /* One harmonic joint moment. mode > 0 means "the mode-th natural frequency
  * of the arm alone"; otherwise freq_hz is used. */
@@ -53,6 +58,10 @@ typedef enum { DVA_MEASURE_PEAK, DVA_MEASURE_RMS, DVA_MEASURE_BAND } dva_measure
 /* "peak", "rms", "band"; and the measure of a name, or -1. */
 const char *dva_measure_name(dva_measure m);
 int dva_measure_find(const char *name);
+
+/* The i-th NLopt algorithm optimize.algorithm accepts ("auto" first), NULL
+ * past the last. */
+const char *dva_algorithm_name(int i);
 
 /* The limits a Pareto sweep can move, by their problem-file keys. */
 typedef enum {

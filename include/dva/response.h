@@ -88,6 +88,9 @@ typedef struct {
     double peak0[DVA_MAX_SEGMENTS], envmin0[DVA_MAX_SEGMENTS],
         rms0[DVA_MAX_SEGMENTS];
     double reduction[DVA_MAX_SEGMENTS]; /* eq. (39) on peaks, percent */
+    /* each absorber's static deflection under gravity (gravity.h), rad
+     * from its host, the angle the response is about; 0 without gravity */
+    double static_angle[DVA_MAX_ABSORBERS];
     double mom[DVA_MAX_DOF][4], mom0[DVA_MAX_SEGMENTS][4]; /* random only */
 } dva_response;
 
@@ -128,7 +131,9 @@ dva_status dva_eval_solve_last(dva_eval *ev, double omega,
  * damping, position) along it (segment ignored). Fills dX[k][0..n_dof-1]
  * for every excitation frequency: dX = -A^-1 (dA) X, reusing the run's
  * factorisation (tone responses; r->X, not the random moments). No
- * allocation; cannot fail after a successful run. */
+ * allocation; cannot fail after a successful run, except under gravity
+ * (DVA_EINPUT: the sag's dependence on the parameters is not held; central
+ * differences of dva_eval_run instead). */
 dva_status dva_eval_derivative(dva_eval *ev, int i, const dva_pendulum *dp,
                                const dva_response *r,
                                double complex (*dX)[DVA_MAX_DOF]);
