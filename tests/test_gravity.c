@@ -13,8 +13,6 @@
 #include <string.h>
 
 #include <complex.h>
-#include <gsl/gsl_complex_math.h>
-#include <gsl/gsl_linalg.h>
 
 #include "dva/analysis.h"
 #include "dva/gravity.h"
@@ -450,44 +448,6 @@ static void test_evaluator_no_allocation(void **state)
     dva_problem_destroy(p);
 }
 
-/* x = A^-1 F by GSL's complex LU of the whole system assembled about its
- * sags (dva_gravity_assemble), A = K - w^2 M + j w C: the reference the
- * evaluator's run must equal whatever route it takes. */
-static void reference_solve(const dva_system *s, double w,
-                            const double complex *F, double complex *x)
-{
-    int n = s->arm.n_segments + s->n_abs;
-    double M[DVA_MAX_DOF * DVA_MAX_DOF], K[DVA_MAX_DOF * DVA_MAX_DOF],
-        C[DVA_MAX_DOF * DVA_MAX_DOF];
-    dva_ctx ctx;
-    dva_ctx_init(&ctx);
-    if (dva_gravity_assemble(&s->arm, &s->device, s->pend, s->n_abs, NULL,
-                             NULL, M, K, C, &ctx))
-        fail_msg("%s", dva_ctx_message(&ctx));
-    gsl_matrix_complex *A = gsl_matrix_complex_alloc(n, n);
-    gsl_vector_complex *b = gsl_vector_complex_alloc(n),
-                       *g = gsl_vector_complex_alloc(n);
-    gsl_permutation *perm = gsl_permutation_alloc(n);
-    int sig;
-    for (int r = 0; r < n; r++) {
-        for (int c = 0; c < n; c++)
-            gsl_matrix_complex_set(A, r, c, gsl_complex_rect(
-                K[r * n + c] - w * w * M[r * n + c], w * C[r * n + c]));
-        double complex f = r < s->arm.n_segments ? F[r] : 0;
-        gsl_vector_complex_set(b, r, gsl_complex_rect(creal(f), cimag(f)));
-    }
-    assert_int_equal(gsl_linalg_complex_LU_decomp(A, perm, &sig), GSL_SUCCESS);
-    assert_int_equal(gsl_linalg_complex_LU_solve(A, perm, b, g), GSL_SUCCESS);
-    for (int r = 0; r < n; r++) {
-        gsl_complex z = gsl_vector_complex_get(g, r);
-        x[r] = GSL_REAL(z) + I * GSL_IMAG(z);
-    }
-    gsl_permutation_free(perm);
-    gsl_vector_complex_free(g);
-    gsl_vector_complex_free(b);
-    gsl_matrix_complex_free(A);
-}
-
 /* The evaluator's response under gravity (the absorbers about their sags,
  * the device's and the sag's gravity stiffness) equals GSL's LU of the
  * whole system, at the problem's tones and after the pendulums change;
@@ -507,7 +467,7 @@ static void test_evaluator_matches_full_solve(void **state)
         assert_int_equal(dva_eval_run(ev, r, &ctx), DVA_OK);
         for (int k = 0; k < s->exc.n_freq; k++) {
             double complex g[DVA_MAX_DOF];
-            reference_solve(es, s->exc.omega[k], s->exc.force[k], g);
+            tu_full_solve(es, s->exc.omega[k], s->exc.force[k], g);
             for (int j = 0; j < r->n_dof; j++)
                 if (!(cabs(r->X[k][j] - g[j]) <= 1e-10 * cabs(g[j]) + 1e-300))
                     fail_msg("pass %d tone %d dof %d: %g%+gi, reference "

@@ -194,35 +194,43 @@ static void test_rigid_body_gradients_match_fd(void **state)
     free(p);
 }
 
+/* The design problem changed by change takes central differences though
+ * analytic gradients are asked, and without it analytic ones. */
+static void assert_falls_back(void (*change)(dva_problem *))
+{
+    dva_problem *p = tu_load_problem(DESIGN);
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    for (int changed = 0; changed < 2; changed++) {
+        if (changed)
+            change(p);
+        dva_objective *w = dva_objective_create(p, &ctx);
+        assert_non_null(w);
+        assert_int_equal(w->analytic, !changed);
+        dva_objective_destroy(w);
+    }
+    free(p);
+}
+
+static void band_measure(dva_problem *p) { p->opt.measure = DVA_MEASURE_BAND; }
+
+/* Under gravity dva_eval_derivative holds no sag terms. */
+static void vertical_plane(dva_problem *p)
+{
+    p->arm.gravity = (dva_gravity){1, 0.0, 9.81};
+}
+
 /* The band measure and random problems take central differences. */
 static void test_band_falls_back_to_fd(void **state)
 {
     (void)state;
-    dva_problem *p = tu_load_problem(DESIGN);
-    p->opt.measure = DVA_MEASURE_BAND;
-    dva_ctx ctx;
-    dva_ctx_init(&ctx);
-    dva_objective *w = dva_objective_create(p, &ctx);
-    assert_non_null(w);
-    assert_false(w->analytic);
-    dva_objective_destroy(w);
-    free(p);
+    assert_falls_back(band_measure);
 }
 
-/* Under gravity (dva_eval_derivative holds no sag terms) the optimiser
- * takes central differences even when analytic gradients are asked. */
 static void test_gravity_falls_back_to_fd(void **state)
 {
     (void)state;
-    dva_problem *p = tu_load_problem(DESIGN);
-    p->arm.gravity = (dva_gravity){1, 0.0, 9.81};
-    dva_ctx ctx;
-    dva_ctx_init(&ctx);
-    dva_objective *w = dva_objective_create(p, &ctx);
-    assert_non_null(w);
-    assert_false(w->analytic);
-    dva_objective_destroy(w);
-    free(p);
+    assert_falls_back(vertical_plane);
 }
 
 /* optimize.gradient: parsed, refused when unknown, written back when it is

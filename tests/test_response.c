@@ -816,42 +816,6 @@ static void rigid4_system(dva_system *s)
     s->exc.force[0][3] = -0.75;
 }
 
-/* x = A^-1 F by GSL's complex LU, A = K - w^2 M + j w C of size n, the
- * system assembled about its sags (dva_gravity_assemble; without gravity
- * dva_model_assemble). */
-static void gsl_full_solve(const dva_system *s, double w, double complex *x)
-{
-    int n = s->arm.n_segments + s->n_abs;
-    double M[DVA_MAX_DOF * DVA_MAX_DOF], K[DVA_MAX_DOF * DVA_MAX_DOF],
-        C[DVA_MAX_DOF * DVA_MAX_DOF];
-    dva_ctx ctx;
-    dva_ctx_init(&ctx);
-    if (dva_gravity_assemble(&s->arm, &s->device, s->pend, s->n_abs, NULL,
-                             NULL, M, K, C, &ctx))
-        fail_msg("%s", dva_ctx_message(&ctx));
-    gsl_matrix_complex *A = gsl_matrix_complex_alloc(n, n);
-    gsl_vector_complex *b = gsl_vector_complex_alloc(n), *g = gsl_vector_complex_alloc(n);
-    gsl_permutation *perm = gsl_permutation_alloc(n);
-    int sig;
-    for (int r = 0; r < n; r++) {
-        for (int c = 0; c < n; c++)
-            gsl_matrix_complex_set(A, r, c, gsl_complex_rect(
-                K[r * n + c] - w * w * M[r * n + c], w * C[r * n + c]));
-        double complex f = r < s->arm.n_segments ? s->exc.force[0][r] : 0;
-        gsl_vector_complex_set(b, r, gsl_complex_rect(creal(f), cimag(f)));
-    }
-    assert_int_equal(gsl_linalg_complex_LU_decomp(A, perm, &sig), GSL_SUCCESS);
-    assert_int_equal(gsl_linalg_complex_LU_solve(A, perm, b, g), GSL_SUCCESS);
-    for (int r = 0; r < n; r++) {
-        gsl_complex z = gsl_vector_complex_get(g, r);
-        x[r] = GSL_REAL(z) + I * GSL_IMAG(z);
-    }
-    gsl_permutation_free(perm);
-    gsl_vector_complex_free(g);
-    gsl_vector_complex_free(b);
-    gsl_matrix_complex_free(A);
-}
-
 /* Regression (the first reduced solver applied its row swaps interleaved
  * with the forward substitution, wrong whenever a later step pivoted):
  * 200 frequencies from 0.2 to 40 Hz make the LU pivot. */
@@ -868,7 +832,7 @@ static void test_reduced_matches_full_rigid_body(void **state)
         double complex x[DVA_MAX_DOF], g[DVA_MAX_DOF];
         assert_int_equal(dva_eval_solve(ev, w, s->exc.force[0], NULL, x, &ctx),
                          DVA_OK);
-        gsl_full_solve(s, w, g);
+        tu_full_solve(s, w, s->exc.force[0], g);
         for (int r = 0; r < 7; r++)
             assert_true(cabs(x[r] - g[r]) <= 1e-12 * cabs(g[r]) + 1e-300);
     }
@@ -895,7 +859,7 @@ static void test_reduced_matches_full_gravity(void **state)
             double complex x[DVA_MAX_DOF], g[DVA_MAX_DOF];
             assert_int_equal(dva_eval_solve(ev, w, s->exc.force[0], NULL, x,
                                             &ctx), DVA_OK);
-            gsl_full_solve(s, w, g);
+            tu_full_solve(s, w, s->exc.force[0], g);
             for (int r = 0; r < 7; r++)
                 assert_true(cabs(x[r] - g[r]) <= 1e-12 * cabs(g[r]) + 1e-300);
         }
@@ -904,7 +868,7 @@ static void test_reduced_matches_full_gravity(void **state)
         assert_int_equal(dva_eval_solve(ev, s->exc.omega[0], s->exc.force[0],
                                         NULL, x, &ctx), DVA_OK);
         s->arm.gravity.present = 0;
-        gsl_full_solve(s, s->exc.omega[0], g);
+        tu_full_solve(s, s->exc.omega[0], s->exc.force[0], g);
         assert_true(cabs(x[4] - g[4]) > 1e-6 * cabs(g[4]));
         dva_eval_destroy(ev);
     }
@@ -931,7 +895,7 @@ static void test_reduced_tuned_and_singular(void **state)
     double complex x[DVA_MAX_DOF], g[DVA_MAX_DOF];
     assert_int_equal(dva_eval_solve(ev, s->exc.omega[0], s->exc.force[0], NULL,
                                     x, &ctx), DVA_OK);
-    gsl_full_solve(s, s->exc.omega[0], g);
+    tu_full_solve(s, s->exc.omega[0], s->exc.force[0], g);
     for (int r = 0; r < 7; r++)
         assert_true(cabs(x[r] - g[r]) <= 1e-9 * cabs(g[r]) + 1e-300);
     dva_eval_destroy(ev);
@@ -985,9 +949,9 @@ static void test_derivative_matches_differences(void **state)
             g[3] = &pt->inertia; g[4] = &pt->stiffness; g[5] = &pt->damping;
             double h = 1e-5 * *g[q];
             *g[q] += h;
-            gsl_full_solve(t, s->exc.omega[0], xp);
+            tu_full_solve(t, s->exc.omega[0], t->exc.force[0], xp);
             *g[q] -= 2 * h;
-            gsl_full_solve(t, s->exc.omega[0], xm);
+            tu_full_solve(t, s->exc.omega[0], t->exc.force[0], xm);
             double scale = 0.0;
             for (int j = 0; j < 7; j++)
                 scale = fmax(scale, cabs(xp[j] - xm[j]) / (2 * h));

@@ -14,6 +14,9 @@
 #include <string.h>
 #include <unistd.h>
 
+#include <gsl/gsl_complex_math.h>
+#include <gsl/gsl_linalg.h>
+
 #include "testutil.h"
 
 /* ---- allocation counter: tests/meson.build links every test program with
@@ -119,6 +122,42 @@ dva_eval *tu_make_eval(const dva_system *s)
     if (!ev)
         fail_msg("dva_eval_create: %s", dva_ctx_message(&ctx));
     return ev;
+}
+
+void tu_full_solve(const dva_system *s, double w, const double complex *F,
+                   double complex *x)
+{
+    int n = s->arm.n_segments + s->n_abs;
+    double M[DVA_MAX_DOF * DVA_MAX_DOF], K[DVA_MAX_DOF * DVA_MAX_DOF],
+        C[DVA_MAX_DOF * DVA_MAX_DOF];
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    if (dva_gravity_assemble(&s->arm, &s->device, s->pend, s->n_abs, NULL,
+                             NULL, M, K, C, &ctx))
+        fail_msg("%s", dva_ctx_message(&ctx));
+    gsl_matrix_complex *A = gsl_matrix_complex_alloc(n, n);
+    gsl_vector_complex *b = gsl_vector_complex_alloc(n),
+                       *g = gsl_vector_complex_alloc(n);
+    gsl_permutation *perm = gsl_permutation_alloc(n);
+    int sig;
+    assert_true(A && b && g && perm);
+    for (int r = 0; r < n; r++) {
+        for (int c = 0; c < n; c++)
+            gsl_matrix_complex_set(A, r, c, gsl_complex_rect(
+                K[r * n + c] - w * w * M[r * n + c], w * C[r * n + c]));
+        double complex f = r < s->arm.n_segments ? F[r] : 0;
+        gsl_vector_complex_set(b, r, gsl_complex_rect(creal(f), cimag(f)));
+    }
+    assert_int_equal(gsl_linalg_complex_LU_decomp(A, perm, &sig), GSL_SUCCESS);
+    assert_int_equal(gsl_linalg_complex_LU_solve(A, perm, b, g), GSL_SUCCESS);
+    for (int r = 0; r < n; r++) {
+        gsl_complex z = gsl_vector_complex_get(g, r);
+        x[r] = GSL_REAL(z) + I * GSL_IMAG(z);
+    }
+    gsl_permutation_free(perm);
+    gsl_vector_complex_free(g);
+    gsl_vector_complex_free(b);
+    gsl_matrix_complex_free(A);
 }
 
 dva_analysis *tu_analyse(const dva_problem *p)
