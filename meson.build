@@ -35,6 +35,7 @@ libdva_sources = files(
   'src/io.c',
   'src/problem_write.c',
   'src/problem_keys.c',
+  'src/objective.c',
   'src/optimise.c',
   'src/plot.c',
   'src/study.c',

@@ -350,6 +350,12 @@ static const dva_key keys[] = {
      1, 2000000000, "", NULL, NULL, "evaluations per start at most"},
     {"optimize", "xtol_rel", DVA_KEY_REAL, "", "1e-8", POS, 0, INF, "", NULL,
      NULL, "relative tolerance on the design variables"},
+    {"optimize", "gradient", DVA_KEY_CHOICE, "", "analytic", 0, 0, 0,
+     "one of analytic, fd", NULL, NULL,
+     "the gradient-based algorithms' gradients: analytic (exact derivatives "
+     "of the response, central differences where dva has none: band "
+     "measure, random excitation, gravity) or fd (central differences "
+     "throughout)"},
 
     /* optimize.objective */
     {"optimize.objective", "joint", DVA_KEY_REF, "", NULL, REQ, 0, 0,

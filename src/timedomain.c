@@ -151,6 +151,19 @@ static dva_status minus_minv(const gsl_matrix *L, gsl_vector *x,
 
 /* ---- modes ------------------------------------------------------------ */
 
+/* |z| and 1 / z without the care of hypot and of C's complex division
+ * (Annex G): the modal quantities here are far from overflow, and these
+ * sit in the warm start's inner loops. */
+static double zabs(double complex z)
+{
+    return sqrt(creal(z) * creal(z) + cimag(z) * cimag(z));
+}
+
+static double complex zinv(double complex z)
+{
+    return conj(z) / (creal(z) * creal(z) + cimag(z) * cimag(z));
+}
+
 /* x^T A y with A n x n row-major (no conjugation). */
 static double complex bilinear(const double complex *x, const double *A,
                                const double complex *y, int n)
@@ -211,44 +224,6 @@ static dva_status state_modes(dva_timedomain *td, const dva_td_linear *s,
 
 /* ---- warm start ---------------------------------------------------------- */
 
-/* b = A^-1 b in place (A n x n, destroyed) by Gaussian elimination with
- * partial pivoting (Golub & Van Loan alg. 3.4.1); -1 on a zero pivot. */
-static int small_solve(double complex *A, double complex *b, int n)
-{
-    for (int k = 0; k < n; k++) {
-        int p = k;
-        for (int i = k + 1; i < n; i++) /* pivot on |re| + |im|: no hypot */
-            if (fabs(creal(A[i * n + k])) + fabs(cimag(A[i * n + k]))
-                > fabs(creal(A[p * n + k])) + fabs(cimag(A[p * n + k])))
-                p = i;
-        double complex piv = A[p * n + k];
-        double m2 = creal(piv) * creal(piv) + cimag(piv) * cimag(piv);
-        if (m2 == 0)
-            return -1;
-        for (int j = 0; p != k && j < n; j++) {
-            double complex t = A[k * n + j];
-            A[k * n + j] = A[p * n + j];
-            A[p * n + j] = t;
-        }
-        double complex t = b[k];
-        b[k] = b[p];
-        b[p] = t;
-        A[k * n + k] = conj(piv) / m2; /* 1 / pivot, kept */
-        for (int i = k + 1; i < n; i++) {
-            double complex l = A[i * n + k] * A[k * n + k];
-            for (int j = k + 1; j < n; j++)
-                A[i * n + j] -= l * A[k * n + j];
-            b[i] -= l * b[k];
-        }
-    }
-    for (int i = n - 1; i >= 0; i--) {
-        for (int j = i + 1; j < n; j++)
-            b[i] -= A[i * n + j] * b[j];
-        b[i] *= A[i * n + i];
-    }
-    return 0;
-}
-
 /* Q(lam) = lam^2 M + lam C + K into A; Q'(lam) phi = (2 lam M + C) phi
  * into b (when b is not NULL). */
 static void quadratic(const dva_td_linear *s, double complex lam,
@@ -286,29 +261,32 @@ static int refine_mode(const dva_td_linear *s, double complex *lam,
         phi[j] = u[j];
     for (int it = 0; it < 12; it++) {
         quadratic(s, *lam, phi, A, x);
-        if (small_solve(A, x, n))
+        if (dva_complex_solve(A, x, n, NULL))
             break; /* Q(lam) exactly singular: lam is exact */
         double complex ux = 0;
         for (int j = 0; j < n; j++)
             ux += conj(u[j]) * x[j];
         if (ux == 0)
             return -1;
-        *lam -= 1.0 / ux;
+        double complex step = zinv(ux);
+        *lam -= step;
         for (int j = 0; j < n; j++)
-            phi[j] = x[j] / ux;
-        if (cabs(1.0 / ux) <= 1e-14 * cabs(*lam))
+            phi[j] = x[j] * step;
+        if (zabs(step) <= 1e-14 * zabs(*lam))
             break;
     }
     quadratic(s, *lam, phi, A, NULL);
-    double l = cabs(*lam);
+    double l = zabs(*lam), pa[DVA_MAX_DOF];
+    for (int c = 0; c < n; c++)
+        pa[c] = zabs(phi[c]);
     for (int r = 0; r < n; r++) {
         double complex q = 0;
         for (int c = 0; c < n; c++) {
             q += A[r * n + c] * phi[c];
             scale = fmax(scale, (l * l * fabs(s->M[r * n + c]) + l * fabs(s->C[r * n + c])
-                                 + fabs(s->K[r * n + c])) * cabs(phi[c]));
+                                 + fabs(s->K[r * n + c])) * pa[c]);
         }
-        res = fmax(res, cabs(q));
+        res = fmax(res, zabs(q));
     }
     return res <= 1e-10 * scale ? 0 : -1;
 }
@@ -377,7 +355,8 @@ static void modal_state(const dva_timedomain *td, const double *q,
     for (int m = 0; m < td->N; m++)
         eta[m] = (bilinear(td->phi[m], td->C, qc, n)
                   + bilinear(td->phi[m], td->M, vc, n)
-                  + td->lam[m] * bilinear(td->phi[m], td->M, qc, n)) / td->a[m];
+                  + td->lam[m] * bilinear(td->phi[m], td->M, qc, n))
+               * zinv(td->a[m]);
 }
 
 /* The modes rebuild a probe state (1, 2, ..., n; -1, ..., -n) from its
@@ -871,9 +850,9 @@ static void scan(const dva_timedomain *td, int first, int count, double h,
     }
 }
 
-dva_status dva_timedomain_transient_peak(const dva_timedomain *td, int first,
-                                         int count, double *peak,
-                                         double *time, dva_ctx *ctx)
+/* A start-up peak's DOF range, and a start-up that ends. */
+static dva_status peak_args(const dva_timedomain *td, int first, int count,
+                            dva_ctx *ctx)
 {
     if (first < 0 || count < 1 || first + count > td->n)
         return dva_fail(ctx, DVA_EINPUT, "time domain: DOFs %d to %d of %d",
@@ -881,6 +860,16 @@ dva_status dva_timedomain_transient_peak(const dva_timedomain *td, int first,
     if (!isfinite(td->tau))
         return dva_fail(ctx, DVA_ECOMPUTE, "time domain: an undamped mode: "
                         "the start-up transient never decays");
+    return DVA_OK;
+}
+
+dva_status dva_timedomain_transient_peak(const dva_timedomain *td, int first,
+                                         int count, double *peak,
+                                         double *time, dva_ctx *ctx)
+{
+    dva_status st = peak_args(td, first, count, ctx);
+    if (st)
+        return st;
     double h = INFINITY, scale[DVA_MAX_DOF] = {0}, q4[DVA_MAX_DOF] = {0},
            err[DVA_MAX_DOF] = {0}, t_max = 0.0;
     cands c[DVA_MAX_DOF];
@@ -918,24 +907,69 @@ dva_status dva_timedomain_transient_peak(const dva_timedomain *td, int first,
     return DVA_OK;
 }
 
-dva_status dva_timedomain_absorber_peaks(dva_timedomain *td,
-                                         const dva_system *sys, double *peak,
-                                         double *time, dva_ctx *ctx)
+/* The largest rate |j w_k| or |lam_r| of the last piece: Newton's step
+ * limit below is a small fraction of the fastest term's radian period. */
+static double fastest_rate(const dva_timedomain *td)
+{
+    const piece *p = &td->pc[td->n_piece - 1];
+    double r = 0.0;
+    for (int i = 0; i < p->n_harm + td->n_red; i++)
+        r = fmax(r, cabs(rate(td, p, i)));
+    return r;
+}
+
+dva_status dva_timedomain_transient_peak_near(const dva_timedomain *td,
+                                              int first, int count,
+                                              const double *t0, double *peak,
+                                              double *time, dva_ctx *ctx)
+{
+    dva_status st = peak_args(td, first, count, ctx);
+    if (st)
+        return st;
+    double r = fastest_rate(td), h = r > 0 ? 0.1 / r : 1.0;
+    for (int d = 0; d < count; d++)
+        peak[d] = refine(td, first + d, t0[d], h, &time[d]);
+    return DVA_OK;
+}
+
+/* sys's full matrices into td (dva_timedomain_set). */
+static dva_status set_system(dva_timedomain *td, const dva_system *sys,
+                             dva_ctx *ctx)
 {
     double M[DVA_MAX_DOF * DVA_MAX_DOF], K[DVA_MAX_DOF * DVA_MAX_DOF],
         C[DVA_MAX_DOF * DVA_MAX_DOF];
     int n = sys->arm.n_segments, nd = n + sys->n_abs;
-    if (sys->n_abs < 1)
-        return DVA_OK;
     dva_status st = dva_gravity_assemble(&sys->arm, &sys->device, sys->pend,
                                          sys->n_abs, td->grav, NULL, M, K, C,
                                          ctx);
     if (st)
         return st;
     dva_td_linear s = {nd, M, K, C, &sys->exc, n, 0.0, NULL, NULL};
-    st = dva_timedomain_set(td, &s, ctx);
-    return st ? st : dva_timedomain_transient_peak(td, n, sys->n_abs, peak,
-                                                   time, ctx);
+    return dva_timedomain_set(td, &s, ctx);
+}
+
+dva_status dva_timedomain_absorber_peaks_near(dva_timedomain *td,
+                                              const dva_system *sys,
+                                              const double *t0, double *peak,
+                                              double *time, dva_ctx *ctx)
+{
+    if (sys->n_abs < 1)
+        return DVA_OK;
+    dva_status st = set_system(td, sys, ctx);
+    return st ? st : dva_timedomain_transient_peak_near(td, sys->arm.n_segments,
+                                                        sys->n_abs, t0, peak,
+                                                        time, ctx);
+}
+
+dva_status dva_timedomain_absorber_peaks(dva_timedomain *td,
+                                         const dva_system *sys, double *peak,
+                                         double *time, dva_ctx *ctx)
+{
+    if (sys->n_abs < 1)
+        return DVA_OK;
+    dva_status st = set_system(td, sys, ctx);
+    return st ? st : dva_timedomain_transient_peak(td, sys->arm.n_segments,
+                                                   sys->n_abs, peak, time, ctx);
 }
 
 /* ---- integration -------------------------------------------------------- */
@@ -1113,7 +1147,7 @@ static int line_response(const dva_td_linear *s, const dva_synth_lines *l,
         A[i] = s->K[i] - w * w * s->M[i] + I * w * s->C[i];
     for (int j = 0; j < n; j++)
         c[j] = j < s->n_force ? s->exc->force[k][j] * l->a[m] : 0.0;
-    if (small_solve(A, c, n))
+    if (dva_complex_solve(A, c, n, NULL))
         return -1;
     for (int j = 0; j < n; j++) {
         q0[j] -= creal(c[j]);

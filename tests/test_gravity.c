@@ -12,10 +12,13 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <complex.h>
+
 #include "dva/analysis.h"
 #include "dva/gravity.h"
 #include "dva/model.h"
 #include "dva/problem.h"
+#include "dva/response.h"
 #include "testutil.h"
 
 #define G 9.81
@@ -445,6 +448,53 @@ static void test_evaluator_no_allocation(void **state)
     dva_problem_destroy(p);
 }
 
+/* The evaluator's response under gravity (the absorbers about their sags,
+ * the device's and the sag's gravity stiffness) equals GSL's LU of the
+ * whole system, at the problem's tones and after the pendulums change;
+ * the parameter derivative, which holds no gravity terms, refuses. */
+static void test_evaluator_matches_full_solve(void **state)
+{
+    (void)state;
+    dva_problem *p = tu_load_problem(VERTICAL);
+    dva_system *s = tu_problem_system(p);
+    dva_eval *ev = tu_make_eval(s);
+    dva_system *es = dva_eval_system(ev);
+    dva_response *r = malloc(sizeof *r);
+    assert_non_null(r);
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    for (int pass = 0; pass < 2; pass++) {
+        assert_int_equal(dva_eval_run(ev, r, &ctx), DVA_OK);
+        for (int k = 0; k < s->exc.n_freq; k++) {
+            double complex g[DVA_MAX_DOF];
+            tu_full_solve(es, s->exc.omega[k], s->exc.force[k], g);
+            for (int j = 0; j < r->n_dof; j++)
+                if (!(cabs(r->X[k][j] - g[j]) <= 1e-10 * cabs(g[j]) + 1e-300))
+                    fail_msg("pass %d tone %d dof %d: %g%+gi, reference "
+                             "%g%+gi", pass, k, j, creal(r->X[k][j]),
+                             cimag(r->X[k][j]), creal(g[j]), cimag(g[j]));
+        }
+        double rest[DVA_MAX_ABSORBERS];
+        assert_int_equal(dva_gravity_rest_angles(&es->arm, es->pend, es->n_abs,
+                                                 NULL, rest, &ctx), DVA_OK);
+        for (int i = 0; i < es->n_abs; i++) {
+            assert_true(rest[i] != 0.0);
+            assert_true(r->static_angle[i] == rest[i]);
+        }
+        for (int i = 0; i < es->n_abs; i++) {
+            es->pend[i].stiffness *= 1.3;
+            es->pend[i].mass *= 0.8;
+        }
+    }
+    double complex dX[DVA_MAX_FREQ][DVA_MAX_DOF];
+    dva_pendulum dp = {.stiffness = 1.0};
+    assert_int_equal(dva_eval_derivative(ev, 0, &dp, r, dX), DVA_EINPUT);
+    free(r);
+    dva_eval_destroy(ev);
+    free(s);
+    dva_problem_destroy(p);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -455,6 +505,7 @@ int main(void)
         cmocka_unit_test(test_absent_is_unchanged),
         cmocka_unit_test(test_vertical_mean_stress),
         cmocka_unit_test(test_evaluator_no_allocation),
+        cmocka_unit_test(test_evaluator_matches_full_solve),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
