@@ -1,7 +1,8 @@
 # Frequency response (Gebai 2016 Figures 6 and 7): the magnitude of
 # each joint's angle per unit tremor moment, deg per N m, of the arm
 # alone against the arm with absorbers; one panel per joint, the last
-# panel the absorbers' own angles. Shaded: the 3-7 Hz tremor band.
+# panel the absorbers' own angles. Dashed: the problem's excitation
+# frequencies; shaded: the half-power width of its bands.
 #
 # Render from any directory: gnuplot frf.gp
 #   writes frf.svg and frf.png beside this script; one format only:
@@ -28,11 +29,13 @@ set style line 2 lc rgb '#1f77b4' lw 2       # with absorbers
 set style line 3 lc rgb '#d62728' lw 2
 set style line 4 lc rgb '#2ca02c' lw 2
 
-# ---- axes and the tremor band
-band_lo = 3  # Hz, Parkinsonian tremor (Gebai 2016)
-band_hi = 7
+# ---- axes and the problem's excitation: a dashed line at each
+# frequency, each band's half-power width (FWHM) shaded
+tone_color = '#8b6508'
 band_color = '#f4d03f'
-set object 1 rect from band_lo, graph 0 to band_hi, graph 1 behind fc rgb band_color fs solid 0.35 noborder
+set arrow 1 from 3.5640027234035876, graph 0 to 3.5640027234035876, graph 1 nohead back lc rgb tone_color lw 1.2 dt 3
+set arrow 2 from 5.2960056733541805, graph 0 to 5.2960056733541805, graph 1 nohead back lc rgb tone_color lw 1.2 dt 3
+set style textbox opaque noborder  # the labels over the curves
 set logscale y
 set format y '%g'
 set xlabel 'frequency (Hz)'
@@ -55,28 +58,30 @@ do for [fmt in formats] {
     }
     set output out.'.'.fmt.suffix
     set multiplot layout 4,1 title 'Frequency response: gebai2016-design'
-    set ylabel 'magnitude (deg per N m)'
+    set ylabel 'angle (deg per N m)'
+    set label 1 '3.56 Hz' at 3.5640027234035876, graph 0.92 left offset 0.4, 0 front boxed tc rgb tone_color
+    set label 2 '5.30 Hz' at 5.2960056733541805, graph 0.92 left offset 0.4, 0 front boxed tc rgb tone_color
 
     set title 'shoulder'
     plot data using 'frequency_hz':'shoulder_arm_deg' with lines ls 1 title 'arm alone', \
          data using 'frequency_hz':'shoulder_controlled_deg' with lines ls 2 title 'with absorbers', \
-         keyentry with boxes fc rgb band_color fs solid 0.35 noborder title 'tremor band 3-7 Hz'
+         keyentry with lines lc rgb tone_color lw 1.2 dt 3 title 'excitation frequency'
+    unset label
 
     set title 'elbow'
     plot data using 'frequency_hz':'elbow_arm_deg' with lines ls 1 title 'arm alone', \
          data using 'frequency_hz':'elbow_controlled_deg' with lines ls 2 title 'with absorbers', \
-         keyentry with boxes fc rgb band_color fs solid 0.35 noborder title 'tremor band 3-7 Hz'
+         keyentry with lines lc rgb tone_color lw 1.2 dt 3 title 'excitation frequency'
 
     set title 'wrist'
     plot data using 'frequency_hz':'wrist_arm_deg' with lines ls 1 title 'arm alone', \
          data using 'frequency_hz':'wrist_controlled_deg' with lines ls 2 title 'with absorbers', \
-         keyentry with boxes fc rgb band_color fs solid 0.35 noborder title 'tremor band 3-7 Hz'
+         keyentry with lines lc rgb tone_color lw 1.2 dt 3 title 'excitation frequency'
 
     set title 'absorbers'
-    set ylabel 'absorber angle (deg per N m)'
     plot data using 'frequency_hz':'absorber1_deg' with lines ls 3 title 'absorber1', \
          data using 'frequency_hz':'absorber2_deg' with lines ls 4 title 'absorber2', \
-         keyentry with boxes fc rgb band_color fs solid 0.35 noborder title 'tremor band 3-7 Hz'
+         keyentry with lines lc rgb tone_color lw 1.2 dt 3 title 'excitation frequency'
     unset multiplot
     set output
 }

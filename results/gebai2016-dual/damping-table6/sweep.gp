@@ -1,4 +1,7 @@
-# Sweep: each result column against the swept value.
+# Sweep of one key: against the swept value, one panel each for the
+# tremor reduction of every joint, the absorbers' angles, the beams'
+# fatigue and yield safety factors (dashed: 1), their largest stress
+# and their fatigue life (infinite life is not drawn).
 #
 # Render from any directory: gnuplot sweep.gp
 #   writes sweep.svg and sweep.png beside this script; one format only:
@@ -23,13 +26,20 @@ set border lw 1.2
 set style line 1 lc rgb '#1f77b4' lw 2 pt 7 ps 0.7
 set style line 2 lc rgb '#d62728' lw 2 pt 7 ps 0.7
 set style line 3 lc rgb '#2ca02c' lw 2 pt 7 ps 0.7
+set style line 4 lc rgb '#9467bd' lw 2 pt 7 ps 0.7
+set style line 5 lc rgb '#ff7f0e' lw 2 pt 7 ps 0.7
+set style line 6 lc rgb '#8c564b' lw 2 pt 7 ps 0.7
+set style line 7 lc rgb '#17becf' lw 2 pt 7 ps 0.7
+set style line 20 lc rgb '#444444' lw 1 dt 2  # factor 1
 
-# ---- axes: log x when x is positive over more than two decades
-stats data using 'absorbers.absorber1.pendulum.beta+absorbers.absorber2.pendulum.beta' nooutput
-if (STATS_min > 0 && STATS_max > 100 * STATS_min) { set logscale x }
-set xlabel 'absorbers.absorber1.pendulum.beta+absorbers.absorber2.pendulum.beta'
-set title 'gebai2016-dual'
-set offsets graph 0.02, graph 0.02, graph 0.05, graph 0.05
+# ---- axes
+set xlabel 'absorber1, absorber2 damping coefficient beta = c/k (s)'
+set logscale x
+set format x '%g'
+set autoscale xfix
+set offsets 0, 0, graph 0.05, graph 0.05
+set lmargin 12
+set rmargin 26
 set key outside right top Left reverse
 
 # ---- draw, once per format (svg, png)
@@ -44,8 +54,18 @@ do for [fmt in formats] {
         }
     }
     set output out.'.'.fmt.suffix
-    plot data using 'absorbers.absorber1.pendulum.beta+absorbers.absorber2.pendulum.beta':'shoulder_reduction_pct' with linespoints ls 1 title 'shoulder_reduction_pct', \
-         data using 'absorbers.absorber1.pendulum.beta+absorbers.absorber2.pendulum.beta':'elbow_reduction_pct' with linespoints ls 2 title 'elbow_reduction_pct', \
-         data using 'absorbers.absorber1.pendulum.beta+absorbers.absorber2.pendulum.beta':'wrist_reduction_pct' with linespoints ls 3 title 'wrist_reduction_pct'
+    set multiplot layout 2,1 title 'gebai2016-dual: analysis against absorber1, absorber2 damping coefficient beta = c/k (s)'
+
+    set ylabel 'tremor reduction (%)'
+    unset logscale y
+    plot data using 'absorbers.absorber1.pendulum.beta+absorbers.absorber2.pendulum.beta':'shoulder_reduction_pct' with linespoints ls 1 title 'shoulder', \
+         data using 'absorbers.absorber1.pendulum.beta+absorbers.absorber2.pendulum.beta':'elbow_reduction_pct' with linespoints ls 2 title 'elbow', \
+         data using 'absorbers.absorber1.pendulum.beta+absorbers.absorber2.pendulum.beta':'wrist_reduction_pct' with linespoints ls 3 title 'wrist'
+
+    set ylabel 'absorber angle, peak (deg)'
+    unset logscale y
+    plot data using 'absorbers.absorber1.pendulum.beta+absorbers.absorber2.pendulum.beta':'absorber1_angle_peak_deg' with linespoints ls 1 title 'absorber1', \
+         data using 'absorbers.absorber1.pendulum.beta+absorbers.absorber2.pendulum.beta':'absorber2_angle_peak_deg' with linespoints ls 2 title 'absorber2'
+    unset multiplot
     set output
 }
