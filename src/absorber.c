@@ -204,6 +204,24 @@ void dva_absorber_large_deflection(const dva_absorber *abs,
     out->envelope = across + half * sin(rot) + h / 2 + sp.block_offset;
 }
 
+void dva_absorber_large_deflection_bounded(const dva_absorber *abs,
+                                           const dva_material *mats,
+                                           dva_beam_workspace *ws, double phi,
+                                           double limit_pct,
+                                           dva_absorber_deflection *out)
+{
+    double edge = DVA_ELASTICA_PHI_MAX;
+    phi = fabs(phi);
+    if (phi > edge) {
+        dva_absorber_large_deflection(abs, mats, ws, edge, out);
+        if (out->exact && fabs(out->linearity_error_pct) > limit_pct) {
+            out->linearity_error_pct *= (phi / edge) * (phi / edge);
+            return;
+        }
+    }
+    dva_absorber_large_deflection(abs, mats, ws, phi, out);
+}
+
 double dva_absorber_beam_mass(const dva_absorber *abs, const dva_material *mats)
 {
     return mats[abs->beam_material].density * abs->beam_length * abs->beam_width

@@ -330,9 +330,12 @@ dva_status dva_analysis_absorber_beam(const dva_problem *p, int i,
         return dva_fail(ctx, st, "%s: %s", a->name, quiet.msg);
     /* under gravity the beam swings about its sag: its largest bend is the
      * static deflection plus the swing (+ 0 without gravity) */
-    dva_absorber_large_deflection(a, p->mat, ws,
-                                  out->angle_peak + fabs(out->static_angle),
-                                  &d);
+    double bend = out->angle_peak + fabs(out->static_angle);
+    if (words) /* a report: the exact figures */
+        dva_absorber_large_deflection(a, p->mat, ws, bend, &d);
+    else
+        dva_absorber_large_deflection_bounded(a, p->mat, ws, bend,
+                                              linearity_limit(p), &d);
     out->fixed_base_hz[0] = st ? NAN : md.freq_hz[0];
     out->fixed_base_hz[1] = st ? NAN : md.freq_hz[1];
     out->linearity_error_pct = d.linearity_error_pct;

@@ -672,6 +672,41 @@ static void test_fe_dunkerley_is_mode_1(void **state)
     free(p);
 }
 
+/* The optimiser's bounded linearity figure: the exact one inside the
+ * elastica table; beyond it, when the table's edge already breaks the
+ * limit, above the limit and growing (a swing there is infeasible either
+ * way); when the limit is looser than the edge's error, the exact one. */
+static void test_large_deflection_bounded(void **state)
+{
+    (void)state;
+    dva_problem *p = tu_load_problem_eb(PHYSICAL);
+    const dva_absorber *a = &p->abs[0];
+    dva_beam_workspace *ws = dva_beam_alloc(DVA_BEAM_ELEMENTS,
+                                            DVA_BEAM_OVERHANG_ELEMENTS);
+    assert_non_null(ws);
+    dva_absorber_deflection ex, bd, edge;
+    dva_absorber_large_deflection(a, p->mat, ws, 0.5, &ex);
+    dva_absorber_large_deflection_bounded(a, p->mat, ws, 0.5, 5.0, &bd);
+    assert_true(ex.linearity_error_pct == bd.linearity_error_pct
+                && ex.envelope == bd.envelope);
+    dva_absorber_large_deflection(a, p->mat, ws, DVA_ELASTICA_PHI_MAX, &edge);
+    assert_true(edge.exact && fabs(edge.linearity_error_pct) > 5.0);
+    double prev = fabs(edge.linearity_error_pct);
+    for (double phi = 0.85; phi < 1.5; phi += 0.1) {
+        dva_absorber_large_deflection_bounded(a, p->mat, ws, phi, 5.0, &bd);
+        assert_true(fabs(bd.linearity_error_pct) > prev);
+        prev = fabs(bd.linearity_error_pct);
+    }
+    double loose = 2 * fabs(edge.linearity_error_pct);
+    dva_absorber_large_deflection(a, p->mat, ws, 0.85, &ex);
+    dva_absorber_large_deflection_bounded(a, p->mat, ws, 0.85, loose, &bd);
+    assert_true(ex.exact == bd.exact && (ex.linearity_error_pct
+                == bd.linearity_error_pct || (isnan(ex.linearity_error_pct)
+                && isnan(bd.linearity_error_pct))));
+    dva_beam_free(ws);
+    free(p);
+}
+
 /* tip.mount = "face" puts the block's centroid (h + t)/2 off the axis:
  * 3.80 Hz for absorber 1 (docs/MODEL.md, within 1 %); a mount that is
  * neither is refused, naming both. */
@@ -775,6 +810,7 @@ int main(void)
         cmocka_unit_test(test_fe_pendulum),
         cmocka_unit_test(test_fe_mount),
         cmocka_unit_test(test_fe_dunkerley_is_mode_1),
+        cmocka_unit_test(test_large_deflection_bounded),
         cmocka_unit_test(test_fe_outside_geometry),
         cmocka_unit_test(test_large_deflection),
         cmocka_unit_test(test_field_pendulum),

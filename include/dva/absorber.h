@@ -109,6 +109,18 @@ void dva_absorber_large_deflection(const dva_absorber *abs,
                                    dva_beam_workspace *ws, double phi,
                                    dva_absorber_deflection *out);
 
+/* dva_absorber_large_deflection for an optimiser's constraint at limit_pct:
+ * a swing beyond the elastica table (DVA_ELASTICA_PHI_MAX) whose error at
+ * the table's edge already exceeds the limit is infeasible whatever the
+ * exact figure, so it gets the edge's figures with the error continued as
+ * phi^2 (monotone, continuous at the edge) instead of the ODE route, which
+ * costs up to milliseconds. Anything else: the exact route. */
+void dva_absorber_large_deflection_bounded(const dva_absorber *abs,
+                                           const dva_material *mats,
+                                           dva_beam_workspace *ws, double phi,
+                                           double limit_pct,
+                                           dva_absorber_deflection *out);
+
 /* The numeric design field of abs named by its problem-file key
  * ("beam.length", "mass_position", "beta", "pendulum.stiffness", ...), or
  * NULL when abs's form has no such key (or beta/damping is not the one it
