@@ -325,7 +325,10 @@ dva_status dva_analysis_absorber_beam(const dva_problem *p, int i,
      * reject it) has no FE figures */
     dva_ctx quiet;
     dva_ctx_init(&quiet);
-    dva_status st = dva_beam_solve(ws, &sp, &md, &quiet);
+    /* the optimiser reads FE figures only of an "fe" beam (its beam mode);
+     * of the closed forms they are for the report */
+    dva_status st = words || dva_absorber_is_fe(a)
+        ? dva_beam_solve(ws, &sp, &md, &quiet) : DVA_EINPUT;
     if (st && st != DVA_EINPUT)
         return dva_fail(ctx, st, "%s: %s", a->name, quiet.msg);
     /* under gravity the beam swings about its sag: its largest bend is the
