@@ -5,6 +5,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "dva/gravity.h"
+#include "dva/model.h"
 #include "dva/rainflow.h"
 #include "dva/random.h"
 #include "dva/specfatigue.h"
@@ -259,6 +261,25 @@ static void beam_as_built(const dva_problem *p, int i, double top_hz,
     dva_beam_free(ws);
 }
 
+/* The pendulum's own frequency about its rest angle: under gravity its
+ * stiffness is the potential's curvature there, k + m g a cos(theta0 +
+ * psi0) (gravity.h), against the same inertia m a^2 + J. */
+static double own_frequency_hz(const dva_problem *p, const dva_pendulum *q,
+                               double rest)
+{
+    const dva_gravity *g = &p->arm.gravity;
+    if (!dva_gravity_acts(g))
+        return dva_pendulum_frequency_hz(q);
+    double V, dV, d2V;
+    double theta0 = dva_gravity_theta0(g, dva_model_segment_angle(&p->arm,
+                                                                  q->segment));
+    dva_gravity_pendulum_potential(q->stiffness, q->mass * g->g * q->arm,
+                                   theta0, rest, &V, &dV, &d2V);
+    dva_pendulum lin = *q;
+    lin.stiffness = d2V;
+    return dva_pendulum_frequency_hz(&lin);
+}
+
 static void judge(const dva_problem *p, int i, const dva_pendulum *pend,
                   double angle_peak, double angle_envmin, double dominant_hz,
                   double top_hz, const double *mom, double rest, int words,
@@ -271,7 +292,7 @@ static void judge(const dva_problem *p, int i, const dva_pendulum *pend,
     out->random = mom != NULL;
     out->angle_rms = mom ? sqrt(mom[0]) : NAN;
     out->stress_rms = out->damage_per_hour = NAN;
-    out->frequency_hz = dva_pendulum_frequency_hz(&q);
+    out->frequency_hz = own_frequency_hz(p, &q, rest);
     out->angle_peak = angle_peak;
     out->angle_envmin = angle_envmin;
     out->dominant_hz = dominant_hz;

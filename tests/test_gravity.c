@@ -419,6 +419,31 @@ static void test_vertical_mean_stress(void **state)
     }
 }
 
+/* The forearm held out horizontally puts each pendulum's rest direction
+ * at 90 deg to gravity: the sag psi0 solves k psi0 + m g a cos psi0 = 0,
+ * and the reported own frequency is about it, with the stiffness
+ * k - m g a sin psi0 (the potential's curvature) over m a^2 + J. */
+static void test_vertical_own_frequency(void **state)
+{
+    (void)state;
+    dva_problem *p = tu_load_problem(VERTICAL);
+    dva_analysis *a = tu_analyse(p);
+    for (int i = 0; i < p->n_abs; i++) {
+        const dva_absorber_result *r = &a->abs[i];
+        const dva_pendulum *q = &r->pend;
+        double k = q->stiffness, mga = q->mass * G * q->arm;
+        double psi = r->static_angle;
+        tu_assert_close(k * psi + mga * cos(psi), 0.0, 1e-12 * k,
+                        "sag at 90 deg to gravity");
+        double f = sqrt((k - mga * sin(psi))
+                        / (q->mass * q->arm * q->arm + q->inertia)) / (2 * M_PI);
+        tu_assert_rel(r->frequency_hz, f, 1e-12, "own frequency about the sag");
+        assert_true(r->frequency_hz > dva_pendulum_frequency_hz(q));
+    }
+    dva_analysis_destroy(a);
+    dva_problem_destroy(p);
+}
+
 /* Under gravity the evaluator finds the sags on every run with its own
  * solver: nothing allocated per run (the optimiser's loop), and the
  * response holds the sags the analysis reports. */
@@ -504,6 +529,7 @@ int main(void)
         cmocka_unit_test(test_chain_against_energy),
         cmocka_unit_test(test_absent_is_unchanged),
         cmocka_unit_test(test_vertical_mean_stress),
+        cmocka_unit_test(test_vertical_own_frequency),
         cmocka_unit_test(test_evaluator_no_allocation),
         cmocka_unit_test(test_evaluator_matches_full_solve),
     };
