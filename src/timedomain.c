@@ -948,28 +948,37 @@ static dva_status set_system(dva_timedomain *td, const dva_system *sys,
     return dva_timedomain_set(td, &s, ctx);
 }
 
+/* Every absorber's start-up peak of sys: searched afresh (t0 NULL) or
+ * refined from times t0. */
+static dva_status absorber_peaks(dva_timedomain *td, const dva_system *sys,
+                                 const double *t0, double *peak, double *time,
+                                 dva_ctx *ctx)
+{
+    if (sys->n_abs < 1)
+        return DVA_OK;
+    dva_status st = set_system(td, sys, ctx);
+    int first = sys->arm.n_segments, count = sys->n_abs;
+    if (st)
+        return st;
+    return t0 ? dva_timedomain_transient_peak_near(td, first, count, t0, peak,
+                                                   time, ctx)
+              : dva_timedomain_transient_peak(td, first, count, peak, time,
+                                              ctx);
+}
+
 dva_status dva_timedomain_absorber_peaks_near(dva_timedomain *td,
                                               const dva_system *sys,
                                               const double *t0, double *peak,
                                               double *time, dva_ctx *ctx)
 {
-    if (sys->n_abs < 1)
-        return DVA_OK;
-    dva_status st = set_system(td, sys, ctx);
-    return st ? st : dva_timedomain_transient_peak_near(td, sys->arm.n_segments,
-                                                        sys->n_abs, t0, peak,
-                                                        time, ctx);
+    return absorber_peaks(td, sys, t0, peak, time, ctx);
 }
 
 dva_status dva_timedomain_absorber_peaks(dva_timedomain *td,
                                          const dva_system *sys, double *peak,
                                          double *time, dva_ctx *ctx)
 {
-    if (sys->n_abs < 1)
-        return DVA_OK;
-    dva_status st = set_system(td, sys, ctx);
-    return st ? st : dva_timedomain_transient_peak(td, sys->arm.n_segments,
-                                                   sys->n_abs, peak, time, ctx);
+    return absorber_peaks(td, sys, NULL, peak, time, ctx);
 }
 
 /* ---- integration -------------------------------------------------------- */
