@@ -6,7 +6,6 @@
 #include <string.h>
 
 #include "dva/gravity.h"
-#include "dva/model.h"
 #include "dva/rainflow.h"
 #include "dva/random.h"
 #include "dva/specfatigue.h"
@@ -271,10 +270,9 @@ static double own_frequency_hz(const dva_problem *p, const dva_pendulum *q,
     if (!dva_gravity_acts(g))
         return dva_pendulum_frequency_hz(q);
     double V, dV, d2V;
-    double theta0 = dva_gravity_theta0(g, dva_model_segment_angle(&p->arm,
-                                                                  q->segment));
     dva_gravity_pendulum_potential(q->stiffness, q->mass * g->g * q->arm,
-                                   theta0, rest, &V, &dV, &d2V);
+                                   dva_gravity_pendulum_theta0(&p->arm, q),
+                                   rest, &V, &dV, &d2V);
     dva_pendulum lin = *q;
     lin.stiffness = d2V;
     return dva_pendulum_frequency_hz(&lin);

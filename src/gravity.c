@@ -40,6 +40,12 @@ double dva_gravity_theta0(const dva_gravity *g, double phi)
     return phi - g->direction;
 }
 
+double dva_gravity_pendulum_theta0(const dva_arm *arm, const dva_pendulum *p)
+{
+    return dva_gravity_theta0(&arm->gravity,
+                              dva_model_segment_angle(arm, p->segment));
+}
+
 void dva_gravity_pendulum_potential(double k, double mga, double theta0,
                                     double psi, double *V, double *dV,
                                     double *d2V)
@@ -125,12 +131,12 @@ dva_status dva_gravity_rest_angles(const dva_arm *arm, const dva_pendulum *pend,
                              : dva_fail(ctx, DVA_ENOMEM, "out of memory");
     for (int i = 0; !st && i < n_abs; i++) {
         const dva_pendulum *p = &pend[i];
-        double phi = dva_model_segment_angle(arm, p->segment), k_lin;
+        double k_lin;
         dva_ctx local;
         dva_ctx_init(&local);
         st = dva_gravity_pendulum_equilibrium(s ? s : own, p->stiffness,
                                               p->mass * g->g * p->arm,
-                                              dva_gravity_theta0(g, phi),
+                                              dva_gravity_pendulum_theta0(arm, p),
                                               &rest[i], &k_lin, &local);
         if (st)
             dva_fail(ctx, st, "absorber %d: %s", i + 1, local.msg);

@@ -65,6 +65,9 @@ double dva_gravity_theta0(const dva_gravity *g, double phi);
  * naming the absorber. No heap allocation when s is given. */
 struct dva_arm;
 struct dva_pendulum;
+/* dva_gravity_theta0 of pendulum p's host segment at arm's posture. */
+double dva_gravity_pendulum_theta0(const struct dva_arm *arm,
+                                   const struct dva_pendulum *p);
 dva_status dva_gravity_rest_angles(const struct dva_arm *arm,
                                    const struct dva_pendulum *pend, int n_abs,
                                    dva_gravity_solver *s, double *rest,
