@@ -239,7 +239,8 @@ void dva_absorber_beam_modes(const dva_absorber *abs, const dva_material *mats,
                                  abs->beam_length, &wb);
     dva_strength_dunkerley(wb, 2 * M_PI * pend_hz, &w);
     *beam_hz = wb / (2 * M_PI);
-    /* the FE first mode is what eq. (21) estimates (see above) */
+    /* under "fe" the first mode already holds the beam's own mass, which
+     * Dunkerley's eq. (21) only approximates: the estimate is that mode */
     *dunkerley_hz = dva_absorber_is_fe(abs) ? pend_hz : w / (2 * M_PI);
 }
 
@@ -260,9 +261,7 @@ double dva_absorber_frequency_hz(const dva_absorber *abs,
     double beam_hz, dunkerley_hz;
     dva_absorber_pendulum(abs, mats, &p);
     double f = dva_pendulum_frequency_hz(&p);
-    /* under "fe" the first mode already holds the beam's own mass, which
-     * Dunkerley's eq. (21) only approximates: both kinds are that mode */
-    if (kind == DVA_TUNE_PENDULUM || dva_absorber_is_fe(abs))
+    if (kind == DVA_TUNE_PENDULUM)
         return f;
     dva_absorber_beam_modes(abs, mats, f, &beam_hz, &dunkerley_hz);
     return dunkerley_hz;
