@@ -45,7 +45,6 @@ typedef struct {
     dva_ctx ctx;
     dva_status st;
     dva_problem *level; /* 2 scratch problems: a level's, its design */
-    char *written;      /* levels/<level>.cfg written by this run */
     int begun; /* the set's manifest withdrawn (dva_manifest_begin) */
 } pareto_out;
 
@@ -103,7 +102,7 @@ static dva_status w_problem(FILE *f, void *a, dva_ctx *c)
 
 /* DIR/levels/<level>.cfg: each optimal level's design as a problem file
  * (the level's limit set, the design variables at the row's optimum), for
- * `dva analyze` and the rest; each written once a run, atomically. */
+ * `dva analyze` and the rest; written atomically once the front is done. */
 static dva_status write_levels(pareto_out *o, const dva_pareto_row *rows,
                                int n, dva_ctx *ctx)
 {
@@ -111,7 +110,7 @@ static dva_status write_levels(pareto_out *o, const dva_pareto_row *rows,
     cli_path(dir, sizeof dir, o->dir, "levels");
     dva_status st = DVA_OK;
     for (int k = 0; k < n && !st; k++) {
-        if (rows[k].status != DVA_ROW_OPTIMAL || o->written[k])
+        if (rows[k].status != DVA_ROW_OPTIMAL)
             continue;
         dva_pareto_level_problem(o->p, rows[k].level, &o->level[0]);
         dva_optimise_apply(&o->level[0], rows[k].x, &o->level[1]);
@@ -120,7 +119,6 @@ static dva_status write_levels(pareto_out *o, const dva_pareto_row *rows,
         st = dva_mkdirs(dir, ctx);
         if (!st)
             st = dva_write_atomic(path, w_problem, &o->level[1], ctx);
-        o->written[k] = !st;
     }
     return st;
 }
@@ -222,7 +220,7 @@ int cmd_pareto(int argc, char **argv)
         return rc;
     dva_problem *p = malloc(sizeof *p);
     dva_pareto_row *rows = NULL;
-    pareto_out out = {p, dir, {0}, {0}, DVA_OK, malloc(2 * sizeof *p), NULL, 0};
+    pareto_out out = {p, dir, {0}, {0}, DVA_OK, malloc(2 * sizeof *p), 0};
     dva_ctx ctx;
     dva_ctx_init(&ctx);
     dva_ctx_init(&out.ctx);
@@ -238,8 +236,7 @@ int cmd_pareto(int argc, char **argv)
     if ((rc = cli_output_dir(p, a.dir, dir, sizeof dir)))
         goto done;
     rows = calloc(p->pareto.points, sizeof *rows);
-    out.written = calloc(p->pareto.points, 1);
-    if (!rows || !out.level || !out.written) {
+    if (!rows || !out.level) {
         cli_error("out of memory");
         rc = CLI_FAIL;
         goto done;
@@ -278,7 +275,6 @@ int cmd_pareto(int argc, char **argv)
              "levels/<level>.cfg", dir);
     rc = finish(p, rows, dir);
 done:
-    free(out.written);
     free(out.level);
     free(rows);
     free(p);
