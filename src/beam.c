@@ -791,17 +791,19 @@ dva_status dva_beam_elastica_swing_ode(dva_beam_workspace *ws, double phi,
     return DVA_OK;
 }
 
-/* sum_jk c[j][k] T_j(x) T_k(y) for |x|, |y| <= 1 */
+/* sum_jk c[j][k] T_j(x) T_k(y) for |x|, |y| <= 1, summed over j first:
+ * the inner loop is then an axpy over k that the compiler vectorises (a
+ * dot product would be one chain of dependent additions), and this sits
+ * inside every linearity constraint. */
 static double cheb2(const double c[DVA_ELASTICA_NPHI][DVA_ELASTICA_NEXT],
                     const double *tx, const double *ty)
 {
-    double s = 0;
-    for (int j = 0; j < DVA_ELASTICA_NPHI; j++) {
-        double r = 0;
+    double u[DVA_ELASTICA_NEXT] = {0}, s = 0;
+    for (int j = 0; j < DVA_ELASTICA_NPHI; j++)
         for (int k = 0; k < DVA_ELASTICA_NEXT; k++)
-            r += c[j][k] * ty[k];
-        s += r * tx[j];
-    }
+            u[k] += tx[j] * c[j][k];
+    for (int k = 0; k < DVA_ELASTICA_NEXT; k++)
+        s += u[k] * ty[k];
     return s;
 }
 
