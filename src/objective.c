@@ -421,19 +421,13 @@ static dva_status swing_partials(ws *w, int b, double *pp, double *pe)
     return st;
 }
 
-/* The start-up constraints at the workspace's design and pendulums, a
- * step from the evaluated design, into c: every absorber's peak moves with
- * any one's pendulum, each from its maximum's time at the evaluated design
- * (dva_timedomain_absorber_peaks_near: no new search for a step this
- * small). */
-static dva_status transient_at(ws *w, double *c)
+/* The start-up constraints into c at the workspace's design and pendulums
+ * with the start-up peaks peak[] (the evaluated design's moved to first
+ * order along the step). */
+static void transient_at(ws *w, const double *peak, double *c)
 {
-    double peak[DVA_MAX_ABSORBERS], time[DVA_MAX_ABSORBERS];
-    dva_status st = dva_timedomain_absorber_peaks_near(w->td, w->sys,
-                                                       w->td_time, peak, time,
-                                                       &w->ctx);
     const dva_limits *L = &w->p.opt.limits;
-    for (int k = 0; !st && k < w->n_con; k++) {
+    for (int k = 0; k < w->n_con; k++) {
         int b = w->cons[k].absorber;
         if (w->cons[k].kind != DVA_CON_TRANSIENT_YIELD)
             continue;
@@ -445,7 +439,34 @@ static dva_status transient_at(ws *w, double *c)
         dva_analysis_transient(&w->p, b, peak[b], &t);
         c[k] = L->transient_yield_sf_min / t.transient_yield_sf - 1.0;
     }
-    return st;
+}
+
+/* Every absorber's start-up peak slope along a step of absorber a's
+ * pendulum from pminus to pplus (over du): the system's matrices moved by
+ * their central difference (the assembly alone, no solve), through the
+ * evaluated design's modes (dva_timedomain_peak_slopes). */
+static dva_status transient_slopes(ws *w, int a, const dva_pendulum *pplus,
+                                   const dva_pendulum *pminus, double du,
+                                   double *slope)
+{
+    enum { NN = DVA_MAX_DOF * DVA_MAX_DOF };
+    double M[2][NN], K[2][NN], C[2][NN], dM[NN], dK[NN], dC[NN];
+    dva_system *sys = w->sys;
+    dva_pendulum p0 = sys->pend[a];
+    int n = sys->arm.n_segments + sys->n_abs;
+    for (int s = 0; s < 2; s++) {
+        sys->pend[a] = s ? *pminus : *pplus;
+        dva_model_assemble(&sys->arm, &sys->device, sys->pend, sys->n_abs,
+                           M[s], K[s], C[s]);
+    }
+    sys->pend[a] = p0;
+    for (int e = 0; e < n * n; e++) {
+        dM[e] = (M[0][e] - M[1][e]) / du;
+        dK[e] = (K[0][e] - K[1][e]) / du;
+        dC[e] = (C[0][e] - C[1][e]) / du;
+    }
+    return dva_timedomain_peak_slopes(w->td, dM, dC, dK, sys->arm.n_segments,
+                                      sys->n_abs, w->td_time, slope, &w->ctx);
 }
 
 /* Gradients in u at u, whose response w->r holds. The receptance's
@@ -460,7 +481,9 @@ static dva_status transient_at(ws *w, double *c)
  * differences of the solve-free chain (design -> pendulum -> strength,
  * geometry, elastica) along the step, its swing moved to first order with
  * it. The start-up limits couple every absorber through the time-domain
- * solution: central differences of that constraint alone. */
+ * solution: each peak's slope from the evaluated design's modes
+ * (transient_slopes), the peak moved to first order along the step like
+ * the swings. */
 static dva_status analytic_gradient(ws *w, const double *u)
 {
     int n = w->n, n_abs = w->p.n_abs, na = w->r.n_arm, j = w->p.opt.joint;
@@ -495,6 +518,9 @@ static dva_status analytic_gradient(ws *w, const double *u)
             summary_slopes(&w->r, dX, na + b, &dpk[b], &den[b], &drms);
         }
         /* the moved absorber's own constraints, the mass, the start-up */
+        double dtp[DVA_MAX_ABSORBERS], tp[DVA_MAX_ABSORBERS];
+        if (!st && w->td)
+            st = transient_slopes(w, a, &pplus, &pminus, hi - lo, dtp);
         up[i] = hi;
         set_unit_design(w, up);
         w->sys->pend[a] = pplus;
@@ -502,8 +528,10 @@ static dva_status analytic_gradient(ws *w, const double *u)
             st = judge_at(w, a, w->r.peak[dof] + (hi - u[i]) * dpk[a],
                           fmax(0.0, w->r.envmin[dof] + (hi - u[i]) * den[a]),
                           1, cp);
+        for (int b = 0; w->td && b < n_abs; b++)
+            tp[b] = ar0[b].transient_peak + (hi - u[i]) * dtp[b];
         if (!st && w->td)
-            st = transient_at(w, cp);
+            transient_at(w, tp, cp);
         up[i] = lo;
         set_unit_design(w, up);
         w->sys->pend[a] = pminus;
@@ -511,8 +539,10 @@ static dva_status analytic_gradient(ws *w, const double *u)
             st = judge_at(w, a, w->r.peak[dof] + (lo - u[i]) * dpk[a],
                           fmax(0.0, w->r.envmin[dof] + (lo - u[i]) * den[a]),
                           1, cm);
+        for (int b = 0; w->td && b < n_abs; b++)
+            tp[b] = ar0[b].transient_peak + (lo - u[i]) * dtp[b];
         if (!st && w->td)
-            st = transient_at(w, cm);
+            transient_at(w, tp, cm);
         up[i] = u[i];
         w->sys->pend[a] = p0;
         w->cg[i] = w->p.opt.measure == DVA_MEASURE_RMS

@@ -14,6 +14,7 @@
 #define TD_MAX_STATE (2 * DVA_MAX_DOF)
 /* a ramped piece carries three harmonics per excitation frequency */
 #define TD_MAX_HARM (3 * DVA_MAX_FREQ)
+#define TD_MAX_TERMS (TD_MAX_HARM + TD_MAX_STATE)
 /* the exponentials of a recurrence are recomputed this often (samples) */
 #define REANCHOR 256
 /* the start-up peak's interpolation error, relative to the steady peak */
@@ -65,6 +66,7 @@ struct dva_timedomain {
     double complex phi[TD_MAX_STATE][DVA_MAX_DOF];
     int red[TD_MAX_STATE], partner[TD_MAX_STATE]; /* reduced mode -> modes */
     int warm; /* the last modes are all underdamped pairs: a warm start */
+    int from_rest; /* q0 = v0 = 0 (dva_timedomain_peak_slopes) */
     dva_gravity_solver *grav; /* the absorbers' sag under gravity */
     int n_piece;
     piece pc[2];
@@ -485,6 +487,10 @@ dva_status dva_timedomain_set(dva_timedomain *td, const dva_td_linear *s,
     for (int r = 0; r < td->n_red; r++)
         td->warm = td->warm && td->partner[r] >= 0;
     double complex eta[TD_MAX_STATE];
+    td->from_rest = 1;
+    for (int j = 0; j < n; j++)
+        td->from_rest = td->from_rest && !(s->q0 && s->q0[j] != 0)
+                     && !(s->v0 && s->v0[j] != 0);
     modal_state(td, s->q0, s->v0, eta);
     int ramped = s->ramp_s > 0 && s->exc && s->exc->n_freq > 0;
     td->n_piece = ramped ? 2 : 1;
@@ -712,6 +718,16 @@ static double hermite_max(double q0, double m0, double q1, double m1, double h,
     return best;
 }
 
+/* A bound on hermite_max without its roots: the interpolant is
+ * q0 H00 + q1 H01 + h m0 H10 + h m1 H11, H00 + H01 = 1 (both in [0, 1])
+ * and |H10|, |H11| <= 4/27 on [0, 1]. Most intervals of a scan are far
+ * below the best maximum met, and this rules them out. */
+static double hermite_bound(double q0, double m0, double q1, double m1,
+                            double h)
+{
+    return fmax(fabs(q0), fabs(q1)) + 4.0 / 27.0 * h * (fabs(m0) + fabs(m1));
+}
+
 /* Newton on q'(t) = 0 from an interpolated maximum at t (step h): |q(t)|
  * at the best point met, its time in *t_out. */
 static double refine(const dva_timedomain *td, int j, double t, double h,
@@ -743,7 +759,6 @@ static double refine(const dva_timedomain *td, int j, double t, double h,
 
 /* The scan's recurrence in real arithmetic, for the scanned DOFs only:
  * q_d = sum_i Re(c z), q_d' = sum_i Re(rate c z), z <- z * step. */
-#define TD_MAX_TERMS (TD_MAX_HARM + TD_MAX_STATE)
 typedef struct {
     const piece *p;
     int n_terms;
@@ -833,7 +848,8 @@ static void scan(const dva_timedomain *td, int first, int count, double h,
                 if (c[d].done)
                     continue;
                 fast_value(&f, d, &q, &q1);
-                if (i > 0) {
+                if (i > 0 && hermite_bound(prev[d][0], prev[d][1], q, q1, h)
+                                 >= c[d].best - 2 * err[d]) {
                     double v = hermite_max(prev[d][0], prev[d][1], q, q1, h, &s);
                     if (v >= c[d].best - 2 * err[d])
                         cand_add(&c[d], (i - 1 + s) * h, v, h);
@@ -929,6 +945,83 @@ dva_status dva_timedomain_transient_peak_near(const dva_timedomain *td,
     double r = fastest_rate(td), h = r > 0 ? 0.1 / r : 1.0;
     for (int d = 0; d < count; d++)
         peak[d] = refine(td, first + d, t0[d], h, &time[d]);
+    return DVA_OK;
+}
+
+/* ---- the start-up peak's slope ------------------------------------------ */
+
+/* (e^{mu t} - e^{lam t}) / (mu - lam), the Duhamel integral from 0 to t of
+ * e^{lam (t - s)} e^{mu s}; t e^{lam t} where mu = lam. Near there it is
+ * e^{lam t} t (e^z - 1) / z, z = (mu - lam) t, with e^z - 1 from expm1
+ * (no cancellation); far from it the difference, whose e^z alone could
+ * overflow. emu, elam: e^{mu t}, e^{lam t}. */
+static double complex duhamel(double complex mu, double complex lam,
+                              double complex emu, double complex elam,
+                              double t)
+{
+    double complex z = (mu - lam) * t;
+    if (zabs(z) > 1.0)
+        return (emu - elam) / (mu - lam);
+    if (z == 0)
+        return elam * t;
+    double x = creal(z), y = cimag(z), sy = sin(0.5 * y);
+    double complex em1 = expm1(x) * cos(y) - 2 * sy * sy + I * exp(x) * sin(y);
+    return elam * t * em1 / z;
+}
+
+dva_status dva_timedomain_peak_slopes(const dva_timedomain *td,
+                                      const double *dM, const double *dC,
+                                      const double *dK, int first, int count,
+                                      const double *t, double *slope,
+                                      dva_ctx *ctx)
+{
+    dva_status st = peak_args(td, first, count, ctx);
+    if (st)
+        return st;
+    if (td->n_piece != 1 || !td->from_rest)
+        return dva_fail(ctx, DVA_EINPUT, "time domain: a peak's slope needs "
+                        "a start-up from rest without a ramp");
+    const piece *p = &td->pc[0];
+    int n = td->n, N = td->N, T = p->n_harm + td->n_red;
+    /* g[i][m]: mode m's share of the forcing term -dQ(mu_i) c_i e^{mu_i t},
+     * dQ(mu) = mu^2 dM + mu dC + dK (each term of q = Re sum c_i e^{mu_i t}
+     * forces the sensitivity; Re commutes with the real system) */
+    double complex g[TD_MAX_TERMS][TD_MAX_STATE];
+    for (int i = 0; i < T; i++) {
+        double complex mu = rate(td, p, i), b[DVA_MAX_DOF];
+        for (int r = 0; r < n; r++) {
+            b[r] = 0;
+            for (int c = 0; c < n; c++) {
+                int k = r * n + c;
+                b[r] -= (mu * mu * dM[k] + mu * dC[k] + dK[k]) * coef(p, i, c);
+            }
+        }
+        for (int m = 0; m < N; m++) {
+            double complex pb = 0;
+            for (int r = 0; r < n; r++)
+                pb += td->phi[m][r] * b[r];
+            g[i][m] = pb * zinv(td->a[m]);
+        }
+    }
+    for (int d = 0; d < count; d++) {
+        int j = first + d;
+        double complex z[TD_MAX_TERMS], el[TD_MAX_STATE], sj = 0;
+        double q;
+        exponentials(td, p, t[d], z);
+        dof_value(td, p, z, j, &q, NULL, NULL);
+        for (int m = 0; m < N; m++)
+            el[m] = cexp(td->lam[m] * t[d]);
+        /* from rest every modal coordinate starts at 0: eta_m(t) =
+         * sum_i g_im duhamel(mu_i, lam_m, t), s_j = Re sum_m phi_m[j] eta_m */
+        for (int m = 0; m < N; m++) {
+            double complex eta = 0;
+            for (int i = 0; i < T; i++)
+                eta += g[i][m] * duhamel(rate(td, p, i), td->lam[m], z[i],
+                                         el[m], t[d]);
+            sj += td->phi[m][j] * eta;
+        }
+        slope[d] = q < 0 ? -creal(sj) : creal(sj);
+    }
     return DVA_OK;
 }
 

@@ -489,6 +489,72 @@ static void test_peak_near_matches_full_search(void **state)
     }
 }
 
+/* Pendulum i's parameter k of sys (mass, inertia, arm, stiffness, damping). */
+static double *pendulum_param(dva_system *sys, int i, int k)
+{
+    dva_pendulum *p = &sys->pend[i];
+    double *f[] = {&p->mass, &p->inertia, &p->arm, &p->stiffness, &p->damping};
+    return f[k];
+}
+
+/* The start-up peaks' slopes in each parameter of each pendulum, from the
+ * modes' Duhamel integrals (dva_timedomain_peak_slopes, the system's
+ * matrices moved by their derivative: central differences of the assembly,
+ * exact to 1e-10 here), against central differences of two full searches
+ * (relative step 1e-5: their error about 1e-8), to 1e-6 of the peak's
+ * scale (peak over parameter). */
+static void test_peak_slopes_match_full_search(void **state)
+{
+    (void)state;
+    const char *files[] = {DUAL, PHYSICAL};
+    for (int k = 0; k < 2; k++) {
+        fixture *f = load(files[k]);
+        dva_system *sys = f->sys;
+        int n = sys->arm.n_segments + sys->n_abs, na = sys->n_abs;
+        double pk[DVA_MAX_ABSORBERS], tm[DVA_MAX_ABSORBERS];
+        dva_ctx ctx;
+        dva_ctx_init(&ctx);
+        for (int i = 0; i < na; i++)
+            for (int q = 0; q < 5; q++) {
+                double *v = pendulum_param(sys, i, q), v0 = *v, h = 1e-5 * v0;
+                if (v0 == 0)
+                    continue; /* a point mass's inertia */
+                double M[2][DVA_MAX_DOF * DVA_MAX_DOF], K[2][DVA_MAX_DOF * DVA_MAX_DOF],
+                    C[2][DVA_MAX_DOF * DVA_MAX_DOF], dM[DVA_MAX_DOF * DVA_MAX_DOF],
+                    dK[DVA_MAX_DOF * DVA_MAX_DOF], dC[DVA_MAX_DOF * DVA_MAX_DOF],
+                    side[2][DVA_MAX_ABSORBERS], slope[DVA_MAX_ABSORBERS];
+                for (int s = 0; s < 2; s++) {
+                    *v = v0 + (s ? -h : h);
+                    dva_model_assemble(&sys->arm, &sys->device, sys->pend, na,
+                                       M[s], K[s], C[s]);
+                    assert_int_equal(dva_timedomain_absorber_peaks(f->td, sys,
+                                                                   side[s], tm,
+                                                                   &ctx), DVA_OK);
+                }
+                *v = v0;
+                for (int e = 0; e < n * n; e++) {
+                    dM[e] = (M[0][e] - M[1][e]) / (2 * h);
+                    dK[e] = (K[0][e] - K[1][e]) / (2 * h);
+                    dC[e] = (C[0][e] - C[1][e]) / (2 * h);
+                }
+                assert_int_equal(dva_timedomain_absorber_peaks(f->td, sys, pk, tm,
+                                                               &ctx), DVA_OK);
+                long before = tu_allocations();
+                assert_int_equal(dva_timedomain_peak_slopes(f->td, dM, dC, dK,
+                                                            sys->arm.n_segments,
+                                                            na, tm, slope, &ctx),
+                                 DVA_OK);
+                assert_int_equal(tu_allocations(), before);
+                for (int b = 0; b < na; b++) {
+                    double fd = (side[0][b] - side[1][b]) / (2 * h);
+                    tu_assert_close(slope[b], fd, 1e-6 * pk[b] / fabs(v0),
+                                    "peak slope");
+                }
+            }
+        unload(f);
+    }
+}
+
 static void test_absorber_peaks_do_not_allocate(void **state)
 {
     (void)state;
@@ -649,6 +715,7 @@ int main(void)
         cmocka_unit_test(test_table3_dual_overshoot),
         cmocka_unit_test(test_fast_peak_matches_dense_simulation),
         cmocka_unit_test(test_peak_near_matches_full_search),
+        cmocka_unit_test(test_peak_slopes_match_full_search),
         cmocka_unit_test(test_absorber_peaks_do_not_allocate),
         cmocka_unit_test(test_local_peaks_span_the_envelope),
         cmocka_unit_test(test_rejects_bad_input),

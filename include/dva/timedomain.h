@@ -125,6 +125,20 @@ dva_status dva_timedomain_transient_peak_near(const dva_timedomain *td,
                                               const double *t0, double *peak,
                                               double *time, dva_ctx *ctx);
 
+/* The slopes slope[d] of |q_j| (j = first + d) at times t[d] of the
+ * start-up from rest that td holds (no ramp), when the system's M, C, K
+ * (n x n, row-major) move by dM, dC, dK per unit of a parameter: the
+ * sensitivity s = dq/dtheta solves M s'' + C s' + K s = -(dM q'' + dC q' +
+ * dK q) from rest, each modal coordinate a Duhamel integral in closed form
+ * over td's modes. At a maximum of |q_j| (q_j' = 0) this is the start-up
+ * peak's slope (Danskin's theorem; where two maxima tie, the one at t[d]).
+ * The excitation does not move. No allocation. */
+dva_status dva_timedomain_peak_slopes(const dva_timedomain *td,
+                                      const double *dM, const double *dC,
+                                      const double *dK, int first, int count,
+                                      const double *t, double *slope,
+                                      dva_ctx *ctx);
+
 /* dva_timedomain_absorber_peaks with the peaks from
  * dva_timedomain_transient_peak_near at the absorbers' times t0. */
 dva_status dva_timedomain_absorber_peaks_near(dva_timedomain *td,
