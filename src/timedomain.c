@@ -826,33 +826,81 @@ static int settled(const dva_timedomain *td, const fast_walker *f, int d,
     return td->steady[j] + hom + err <= best || hom <= SETTLED * scale;
 }
 
-/* Walk DOFs first.. on [0, t_max] at step h, keeping each interval's
- * interpolated maximum of |q|, until every DOF has settled. */
-static void scan(const dva_timedomain *td, int first, int count, double h,
-                 const double *scale, const double *err, double t_max,
-                 cands *c)
+/* A bound on DOF j's fourth derivative from t on: sum |c| |rate|^4 over
+ * each piece not yet over, its modes' terms at their size at t (they only
+ * decay). */
+static double q4_from(const dva_timedomain *td, int j, double t)
 {
-    double prev[DVA_MAX_DOF][2];
+    double q4 = 0.0;
+    for (int k = 0; k < td->n_piece; k++) {
+        const piece *p = &td->pc[k];
+        if (p->end <= t)
+            continue;
+        double b = 0.0, from = fmax(0.0, t - p->start);
+        for (int i = 0; i < p->n_harm + td->n_red; i++) {
+            double complex l = rate(td, p, i);
+            double a = cabs(l), c = cabs(coef(p, i, j));
+            b += a * a * a * a * c * (i < p->n_harm ? 1.0 : exp(creal(l) * from));
+        }
+        q4 = fmax(q4, b);
+    }
+    return q4;
+}
+
+/* The scan's step from t on: the cubic Hermite error h^4 / 384 max|q''''|
+ * (Burden & Faires) within PEAK_MARGIN of each live DOF's scale. The
+ * fast modes die first, so the step grows as the start-up settles; into
+ * err[d] the largest error any step has had. */
+static double scan_step(const dva_timedomain *td, int first, int count,
+                        const double *scale, const cands *c, double t,
+                        double *err)
+{
+    double h = INFINITY, q4[DVA_MAX_DOF];
+    for (int d = 0; d < count; d++) {
+        q4[d] = c[d].done || !(scale[d] > 0) ? 0.0 : q4_from(td, first + d, t);
+        if (q4[d] > 0)
+            h = fmin(h, pow(384 * PEAK_MARGIN * scale[d] / q4[d], 0.25));
+    }
+    if (!isfinite(h)) /* nothing moves */
+        return 1.0;
+    for (int d = 0; d < count; d++)
+        err[d] = fmax(err[d], q4[d] * h * h * h * h / 384);
+    return h;
+}
+
+/* Walk DOFs first.. on [0, t_max], keeping each interval's interpolated
+ * maximum of |q|, until every DOF has settled; the step is set afresh
+ * every SCAN_BLOCK steps (scan_step). The candidates' filter uses the
+ * largest error so far: an interval it drops holds no maximum above the
+ * best met. */
+#define SCAN_BLOCK 32
+static void scan(const dva_timedomain *td, int first, int count,
+                 const double *scale, double *err, double t_max, cands *c)
+{
+    double prev[DVA_MAX_DOF][2], t_prev = 0.0;
     fast_walker f;
     const piece *last = &td->pc[td->n_piece - 1];
-    int live = count;
+    int live = count, have_prev = 0;
     f.p = NULL;
-    for (long i = 0; live > 0 && i * h <= t_max;) {
-        const piece *p = piece_at(td, i * h);
-        fast_start(&f, td, p, first, count, i * h, h);
-        for (long end = i + REANCHOR; live > 0 && i < end && i * h <= t_max
-             && piece_at(td, i * h) == p; i++) {
+    for (double t0 = 0.0; live > 0 && t0 <= t_max;) {
+        const piece *p = piece_at(td, t0);
+        double h = scan_step(td, first, count, scale, c, t0, err);
+        fast_start(&f, td, p, first, count, t0, h);
+        int i = 0;
+        for (double t = t0; live > 0 && i < SCAN_BLOCK && t <= t_max
+             && piece_at(td, t) == p; t = t0 + ++i * h) {
             int check = (i & 3) == 0 && p == last;
+            double hi = t - t_prev;
             for (int d = 0; d < count; d++) {
                 double q, q1, s;
                 if (c[d].done)
                     continue;
                 fast_value(&f, d, &q, &q1);
-                if (i > 0 && hermite_bound(prev[d][0], prev[d][1], q, q1, h)
+                if (have_prev && hermite_bound(prev[d][0], prev[d][1], q, q1, hi)
                                  >= c[d].best - 2 * err[d]) {
-                    double v = hermite_max(prev[d][0], prev[d][1], q, q1, h, &s);
+                    double v = hermite_max(prev[d][0], prev[d][1], q, q1, hi, &s);
                     if (v >= c[d].best - 2 * err[d])
-                        cand_add(&c[d], (i - 1 + s) * h, v, h);
+                        cand_add(&c[d], t_prev + s * hi, v, hi);
                 }
                 prev[d][0] = q;
                 prev[d][1] = q1;
@@ -861,8 +909,11 @@ static void scan(const dva_timedomain *td, int first, int count, double h,
                     live--;
                 }
             }
+            have_prev = 1;
+            t_prev = t;
             fast_next(&f);
         }
+        t0 = t0 + i * h;
     }
 }
 
@@ -886,27 +937,23 @@ dva_status dva_timedomain_transient_peak(const dva_timedomain *td, int first,
     dva_status st = peak_args(td, first, count, ctx);
     if (st)
         return st;
-    double h = INFINITY, scale[DVA_MAX_DOF] = {0}, q4[DVA_MAX_DOF] = {0},
-           err[DVA_MAX_DOF] = {0}, t_max = 0.0;
+    double scale[DVA_MAX_DOF] = {0}, err[DVA_MAX_DOF] = {0}, t_max = 0.0;
     cands c[DVA_MAX_DOF];
     memset(c, 0, sizeof(cands) * count);
     for (int d = 0; d < count; d++) {
-        double hom;
-        dof_bounds(td, first + d, &q4[d], &hom);
+        double q4, hom;
+        dof_bounds(td, first + d, &q4, &hom);
         scale[d] = td->steady[first + d] > 0 ? td->steady[first + d] : hom;
-        /* cubic Hermite error <= h^4 / 384 max|q''''| (Burden & Faires) */
-        if (scale[d] > 0 && q4[d] > 0)
-            h = fmin(h, pow(384 * PEAK_MARGIN * scale[d] / q4[d], 0.25));
         /* the bound falls below SETTLED of the scale by then */
         if (scale[d] > 0)
             t_max = fmax(t_max, td->pc[td->n_piece - 1].start
                          + td->tau * log(fmax(1.0, hom / (SETTLED * scale[d]))));
     }
-    if (!isfinite(h)) /* nothing moves */
-        h = t_max = 1.0;
-    for (int d = 0; d < count; d++)
-        err[d] = q4[d] * pow(h, 4) / 384;
-    scan(td, first, count, h, scale, err, t_max + h, c);
+    /* Newton's step limit: the first (shortest) step */
+    double h = scan_step(td, first, count, scale, c, 0.0, err);
+    if (t_max == 0.0) /* nothing moves */
+        t_max = 1.0;
+    scan(td, first, count, scale, err, t_max + h, c);
     for (int d = 0; d < count; d++) {
         peak[d] = 0.0;
         time[d] = 0.0;
