@@ -443,11 +443,11 @@ static void transient_at(ws *w, const double *peak, double *c)
 
 /* Every absorber's start-up peak slope along a step of absorber a's
  * pendulum from pminus to pplus (over du): the system's matrices moved by
- * their central difference (the assembly alone, no solve), through the
- * evaluated design's modes (dva_timedomain_peak_slopes). */
-static dva_status transient_slopes(ws *w, int a, const dva_pendulum *pplus,
-                                   const dva_pendulum *pminus, double du,
-                                   double *slope)
+ * their central difference (the assembly alone, no solve), dotted with the
+ * peaks' sensitivities at the evaluated design (w->td_sens). */
+static void transient_slopes(ws *w, int a, const dva_pendulum *pplus,
+                             const dva_pendulum *pminus, double du,
+                             double *slope)
 {
     enum { NN = DVA_MAX_DOF * DVA_MAX_DOF };
     double M[2][NN], K[2][NN], C[2][NN], dM[NN], dK[NN], dC[NN];
@@ -465,8 +465,8 @@ static dva_status transient_slopes(ws *w, int a, const dva_pendulum *pplus,
         dK[e] = (K[0][e] - K[1][e]) / du;
         dC[e] = (C[0][e] - C[1][e]) / du;
     }
-    return dva_timedomain_peak_slopes(w->td, dM, dC, dK, sys->arm.n_segments,
-                                      sys->n_abs, w->td_time, slope, &w->ctx);
+    for (int b = 0; b < sys->n_abs; b++)
+        slope[b] = dva_td_sensitivity_dot(&w->td_sens[b], n, dM, dC, dK);
 }
 
 /* Gradients in u at u, whose response w->r holds. The receptance's
@@ -481,9 +481,9 @@ static dva_status transient_slopes(ws *w, int a, const dva_pendulum *pplus,
  * differences of the solve-free chain (design -> pendulum -> strength,
  * geometry, elastica) along the step, its swing moved to first order with
  * it. The start-up limits couple every absorber through the time-domain
- * solution: each peak's slope from the evaluated design's modes
- * (transient_slopes), the peak moved to first order along the step like
- * the swings. */
+ * solution: each peak's sensitivity from the evaluated design's modes,
+ * once, dotted with each step's matrices (transient_slopes), the peak
+ * moved to first order along the step like the swings. */
 static dva_status analytic_gradient(ws *w, const double *u)
 {
     int n = w->n, n_abs = w->p.n_abs, na = w->r.n_arm, j = w->p.opt.joint;
@@ -498,6 +498,9 @@ static dva_status analytic_gradient(ws *w, const double *u)
     w->rl = w->r;
     for (int b = 0; !st && b < n_abs; b++)
         st = swing_partials(w, b, pp, pe);
+    if (!st && w->td)
+        st = dva_timedomain_peak_sensitivity(w->td, na, n_abs, w->td_time,
+                                             w->td_sens, &w->ctx);
     for (int i = 0; !st && i < n; i++) {
         int a = w->p.opt.var[i].absorber, dof = na + a;
         double hi = fmin(1.0, u[i] + FD_STEP), lo = fmax(0.0, u[i] - FD_STEP);
@@ -519,8 +522,8 @@ static dva_status analytic_gradient(ws *w, const double *u)
         }
         /* the moved absorber's own constraints, the mass, the start-up */
         double dtp[DVA_MAX_ABSORBERS], tp[DVA_MAX_ABSORBERS];
-        if (!st && w->td)
-            st = transient_slopes(w, a, &pplus, &pminus, hi - lo, dtp);
+        if (w->td)
+            transient_slopes(w, a, &pplus, &pminus, hi - lo, dtp);
         up[i] = hi;
         set_unit_design(w, up);
         w->sys->pend[a] = pplus;

@@ -66,7 +66,7 @@ struct dva_timedomain {
     double complex phi[TD_MAX_STATE][DVA_MAX_DOF];
     int red[TD_MAX_STATE], partner[TD_MAX_STATE]; /* reduced mode -> modes */
     int warm; /* the last modes are all underdamped pairs: a warm start */
-    int from_rest; /* q0 = v0 = 0 (dva_timedomain_peak_slopes) */
+    int from_rest; /* q0 = v0 = 0 (dva_timedomain_peak_sensitivity) */
     dva_gravity_solver *grav; /* the absorbers' sag under gravity */
     int n_piece;
     piece pc[2];
@@ -1016,11 +1016,36 @@ static double complex duhamel(double complex mu, double complex lam,
     return elam * t * em1 / z;
 }
 
-dva_status dva_timedomain_peak_slopes(const dva_timedomain *td,
-                                      const double *dM, const double *dC,
-                                      const double *dK, int first, int count,
-                                      const double *t, double *slope,
-                                      dva_ctx *ctx)
+/* W[i][r] = sum_m phi_m[j] duhamel(mu_i, lam_m, t) phi_m[r] / a_m: the
+ * response of DOF j at t, from rest, to a unit force e^{mu_i t} on DOF r
+ * (the modal expansion of the receptance, each mode's Duhamel integral). */
+static void duhamel_kernel(const dva_timedomain *td, const piece *p, int j,
+                           double t, double complex W[][DVA_MAX_DOF])
+{
+    int n = td->n, N = td->N, T = p->n_harm + td->n_red;
+    double complex z[TD_MAX_TERMS], el[TD_MAX_STATE], pj[TD_MAX_STATE];
+    exponentials(td, p, t, z);
+    for (int m = 0; m < N; m++) {
+        el[m] = cexp(td->lam[m] * t);
+        pj[m] = td->phi[m][j] * zinv(td->a[m]);
+    }
+    for (int i = 0; i < T; i++) {
+        double complex mu = rate(td, p, i);
+        for (int r = 0; r < n; r++)
+            W[i][r] = 0;
+        for (int m = 0; m < N; m++) {
+            double complex k = pj[m] * duhamel(mu, td->lam[m], z[i], el[m], t);
+            for (int r = 0; r < n; r++)
+                W[i][r] += k * td->phi[m][r];
+        }
+    }
+}
+
+dva_status dva_timedomain_peak_sensitivity(const dva_timedomain *td,
+                                           int first, int count,
+                                           const double *t,
+                                           dva_td_sensitivity *out,
+                                           dva_ctx *ctx)
 {
     dva_status st = peak_args(td, first, count, ctx);
     if (st)
@@ -1029,47 +1054,44 @@ dva_status dva_timedomain_peak_slopes(const dva_timedomain *td,
         return dva_fail(ctx, DVA_EINPUT, "time domain: a peak's slope needs "
                         "a start-up from rest without a ramp");
     const piece *p = &td->pc[0];
-    int n = td->n, N = td->N, T = p->n_harm + td->n_red;
-    /* g[i][m]: mode m's share of the forcing term -dQ(mu_i) c_i e^{mu_i t},
-     * dQ(mu) = mu^2 dM + mu dC + dK (each term of q = Re sum c_i e^{mu_i t}
-     * forces the sensitivity; Re commutes with the real system) */
-    double complex g[TD_MAX_TERMS][TD_MAX_STATE];
-    for (int i = 0; i < T; i++) {
-        double complex mu = rate(td, p, i), b[DVA_MAX_DOF];
-        for (int r = 0; r < n; r++) {
-            b[r] = 0;
-            for (int c = 0; c < n; c++) {
-                int k = r * n + c;
-                b[r] -= (mu * mu * dM[k] + mu * dC[k] + dK[k]) * coef(p, i, c);
-            }
-        }
-        for (int m = 0; m < N; m++) {
-            double complex pb = 0;
-            for (int r = 0; r < n; r++)
-                pb += td->phi[m][r] * b[r];
-            g[i][m] = pb * zinv(td->a[m]);
-        }
-    }
+    int n = td->n, T = p->n_harm + td->n_red;
     for (int d = 0; d < count; d++) {
         int j = first + d;
-        double complex z[TD_MAX_TERMS], el[TD_MAX_STATE], sj = 0;
+        double complex W[TD_MAX_TERMS][DVA_MAX_DOF], z[TD_MAX_TERMS];
         double q;
         exponentials(td, p, t[d], z);
         dof_value(td, p, z, j, &q, NULL, NULL);
-        for (int m = 0; m < N; m++)
-            el[m] = cexp(td->lam[m] * t[d]);
-        /* from rest every modal coordinate starts at 0: eta_m(t) =
-         * sum_i g_im duhamel(mu_i, lam_m, t), s_j = Re sum_m phi_m[j] eta_m */
-        for (int m = 0; m < N; m++) {
-            double complex eta = 0;
-            for (int i = 0; i < T; i++)
-                eta += g[i][m] * duhamel(rate(td, p, i), td->lam[m], z[i],
-                                         el[m], t[d]);
-            sj += td->phi[m][j] * eta;
-        }
-        slope[d] = q < 0 ? -creal(sj) : creal(sj);
+        duhamel_kernel(td, p, j, t[d], W);
+        /* each term c_i e^{mu_i t} of q forces the sensitivity with
+         * -dQ(mu_i) c_i e^{mu_i t}, dQ(mu) = mu^2 dM + mu dC + dK (Re
+         * commutes with the real system): s_j = -Re sum_i sum_rc W[i][r]
+         * dQ_rc(mu_i) c_i[c], linear in each entry */
+        double sign = q < 0 ? 1.0 : -1.0;
+        for (int r = 0; r < n; r++)
+            for (int c = 0; c < n; c++) {
+                double complex gm = 0, gc = 0, gk = 0;
+                for (int i = 0; i < T; i++) {
+                    double complex mu = rate(td, p, i), wc = W[i][r] * coef(p, i, c);
+                    gk += wc;
+                    gc += mu * wc;
+                    gm += mu * mu * wc;
+                }
+                out[d].M[r * n + c] = sign * creal(gm);
+                out[d].C[r * n + c] = sign * creal(gc);
+                out[d].K[r * n + c] = sign * creal(gk);
+            }
     }
     return DVA_OK;
+}
+
+double dva_td_sensitivity_dot(const dva_td_sensitivity *s, int n,
+                              const double *dM, const double *dC,
+                              const double *dK)
+{
+    double v = 0.0;
+    for (int e = 0; e < n * n; e++)
+        v += s->M[e] * dM[e] + s->C[e] * dC[e] + s->K[e] * dK[e];
+    return v;
 }
 
 /* sys's full matrices into td (dva_timedomain_set). */

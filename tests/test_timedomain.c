@@ -498,8 +498,8 @@ static double *pendulum_param(dva_system *sys, int i, int k)
 }
 
 /* The start-up peaks' slopes in each parameter of each pendulum, from the
- * modes' Duhamel integrals (dva_timedomain_peak_slopes, the system's
- * matrices moved by their derivative: central differences of the assembly,
+ * modes' Duhamel integrals (dva_timedomain_peak_sensitivity, dotted with
+ * the system's matrices' derivative: central differences of the assembly,
  * exact to 1e-10 here), against central differences of two full searches
  * (relative step 1e-5: their error about 1e-8), to 1e-6 of the peak's
  * scale (peak over parameter). */
@@ -539,12 +539,15 @@ static void test_peak_slopes_match_full_search(void **state)
                 }
                 assert_int_equal(dva_timedomain_absorber_peaks(f->td, sys, pk, tm,
                                                                &ctx), DVA_OK);
+                dva_td_sensitivity sens[DVA_MAX_ABSORBERS];
                 long before = tu_allocations();
-                assert_int_equal(dva_timedomain_peak_slopes(f->td, dM, dC, dK,
-                                                            sys->arm.n_segments,
-                                                            na, tm, slope, &ctx),
+                assert_int_equal(dva_timedomain_peak_sensitivity(f->td,
+                                                                 sys->arm.n_segments,
+                                                                 na, tm, sens, &ctx),
                                  DVA_OK);
                 assert_int_equal(tu_allocations(), before);
+                for (int b = 0; b < na; b++)
+                    slope[b] = dva_td_sensitivity_dot(&sens[b], n, dM, dC, dK);
                 for (int b = 0; b < na; b++) {
                     double fd = (side[0][b] - side[1][b]) / (2 * h);
                     tu_assert_close(slope[b], fd, 1e-6 * pk[b] / fabs(v0),

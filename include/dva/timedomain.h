@@ -125,19 +125,32 @@ dva_status dva_timedomain_transient_peak_near(const dva_timedomain *td,
                                               const double *t0, double *peak,
                                               double *time, dva_ctx *ctx);
 
-/* The slopes slope[d] of |q_j| (j = first + d) at times t[d] of the
- * start-up from rest that td holds (no ramp), when the system's M, C, K
- * (n x n, row-major) move by dM, dC, dK per unit of a parameter: the
- * sensitivity s = dq/dtheta solves M s'' + C s' + K s = -(dM q'' + dC q' +
- * dK q) from rest, each modal coordinate a Duhamel integral in closed form
- * over td's modes. At a maximum of |q_j| (q_j' = 0) this is the start-up
- * peak's slope (Danskin's theorem; where two maxima tie, the one at t[d]).
- * The excitation does not move. No allocation. */
-dva_status dva_timedomain_peak_slopes(const dva_timedomain *td,
-                                      const double *dM, const double *dC,
-                                      const double *dK, int first, int count,
-                                      const double *t, double *slope,
-                                      dva_ctx *ctx);
+/* The slope of |q_j| at a time t in every entry of the system's M, C and
+ * K (n x n, row-major): a change dM, dC, dK moves it by
+ * dva_td_sensitivity_dot. */
+typedef struct {
+    double M[DVA_MAX_DOF * DVA_MAX_DOF], C[DVA_MAX_DOF * DVA_MAX_DOF],
+        K[DVA_MAX_DOF * DVA_MAX_DOF];
+} dva_td_sensitivity;
+
+/* The sensitivities out[d] of |q_j| (j = first + d) at times t[d] of the
+ * start-up from rest that td holds (no ramp): a change of M, C, K moves q
+ * by s, which solves M s'' + C s' + K s = -(dM q'' + dC q' + dK q) from
+ * rest; each modal coordinate is a Duhamel integral in closed form over
+ * td's modes, and s_j(t) is linear in the entries of dM, dC, dK. At a
+ * maximum of |q_j| (q_j' = 0) it is the start-up peak's slope (Danskin's
+ * theorem; where two maxima tie, the one at t[d]). The excitation does not
+ * move. No allocation. */
+dva_status dva_timedomain_peak_sensitivity(const dva_timedomain *td,
+                                           int first, int count,
+                                           const double *t,
+                                           dva_td_sensitivity *out,
+                                           dva_ctx *ctx);
+
+/* sum over the entries of s.M dM + s.C dC + s.K dK (n x n). */
+double dva_td_sensitivity_dot(const dva_td_sensitivity *s, int n,
+                              const double *dM, const double *dC,
+                              const double *dK);
 
 /* dva_timedomain_absorber_peaks with the peaks from
  * dva_timedomain_transient_peak_near at the absorbers' times t0. */
