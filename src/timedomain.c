@@ -873,7 +873,7 @@ static double scan_step(const dva_timedomain *td, int first, int count,
  * every SCAN_BLOCK steps (scan_step). The candidates' filter uses the
  * largest error so far: an interval it drops holds no maximum above the
  * best met. */
-#define SCAN_BLOCK 32
+#define SCAN_BLOCK 64
 static void scan(const dva_timedomain *td, int first, int count,
                  const double *scale, double *err, double t_max, cands *c)
 {
