@@ -274,7 +274,10 @@ static int refine_mode(const dva_td_linear *s, double complex *lam,
         *lam -= step;
         for (int j = 0; j < n; j++)
             phi[j] = x[j] * step;
-        if (zabs(step) <= 1e-14 * zabs(*lam))
+        /* quadratic convergence: after a step of 1e-8 |lam| the error is
+         * about 1e-16 |lam| (one more solve would only confirm it; the
+         * residual check below still guards) */
+        if (zabs(step) <= 1e-8 * zabs(*lam))
             break;
     }
     quadratic(s, *lam, phi, A, NULL);
@@ -344,21 +347,28 @@ static void pair_modes(dva_timedomain *td)
     }
 }
 
-/* Modal coordinates of the state [q; v]: eta_m = v_m^T A y / a_m. */
+/* Modal coordinates of the state [q; v]: eta_m = v_m^T A y / a_m =
+ * phi_m^T (C q + lam_m M q + M v) / a_m, the real products once. */
 static void modal_state(const dva_timedomain *td, const double *q,
                         const double *v, double complex *eta)
 {
     int n = td->n;
-    double complex qc[DVA_MAX_DOF], vc[DVA_MAX_DOF];
-    for (int j = 0; j < n; j++) {
-        qc[j] = q ? q[j] : 0.0;
-        vc[j] = v ? v[j] : 0.0;
+    double cq[DVA_MAX_DOF], mq[DVA_MAX_DOF], mv[DVA_MAX_DOF];
+    for (int r = 0; r < n; r++) {
+        cq[r] = mq[r] = mv[r] = 0.0;
+        for (int c = 0; c < n; c++) {
+            double qc = q ? q[c] : 0.0, vc = v ? v[c] : 0.0;
+            cq[r] += td->C[r * n + c] * qc;
+            mq[r] += td->M[r * n + c] * qc;
+            mv[r] += td->M[r * n + c] * vc;
+        }
     }
-    for (int m = 0; m < td->N; m++)
-        eta[m] = (bilinear(td->phi[m], td->C, qc, n)
-                  + bilinear(td->phi[m], td->M, vc, n)
-                  + td->lam[m] * bilinear(td->phi[m], td->M, qc, n))
-               * zinv(td->a[m]);
+    for (int m = 0; m < td->N; m++) {
+        double complex s = 0;
+        for (int r = 0; r < n; r++)
+            s += td->phi[m][r] * (cq[r] + mv[r] + td->lam[m] * mq[r]);
+        eta[m] = s * zinv(td->a[m]);
+    }
 }
 
 /* The modes rebuild a probe state (1, 2, ..., n; -1, ..., -n) from its
