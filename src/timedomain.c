@@ -188,7 +188,7 @@ static dva_status modal_norms(dva_timedomain *td, const dva_td_linear *s,
     for (int m = 0; m < td->N; m++) {
         td->a[m] = bilinear(td->phi[m], s->C, td->phi[m], td->n)
                  + 2 * td->lam[m] * bilinear(td->phi[m], s->M, td->phi[m], td->n);
-        if (!(cabs(td->a[m]) > 0))
+        if (!(zabs(td->a[m]) > 0))
             return dva_fail(ctx, DVA_ECOMPUTE, "time domain: mode %d has a "
                             "zero modal norm (a defective eigenvalue)", m);
     }
@@ -313,8 +313,8 @@ static int warm_modes(dva_timedomain *td, const dva_td_linear *s)
     }
     for (int r = 0; r < td->n_red; r++)
         for (int q = r + 1; q < td->n_red; q++)
-            if (cabs(td->lam[td->red[r]] - td->lam[td->red[q]])
-                <= 1e-8 * cabs(td->lam[td->red[r]]))
+            if (zabs(td->lam[td->red[r]] - td->lam[td->red[q]])
+                <= 1e-8 * zabs(td->lam[td->red[r]]))
                 return -1;
     return 0;
 }
@@ -389,7 +389,7 @@ static dva_status check_basis(const dva_timedomain *td, dva_ctx *ctx)
             rq += eta[m] * td->phi[m][j];
             rv += eta[m] * td->lam[m] * td->phi[m][j];
         }
-        err = fmax(err, fmax(cabs(rq - q[j]), cabs(rv - v[j])));
+        err = fmax(err, fmax(zabs(rq - q[j]), zabs(rv - v[j])));
         size = fmax(size, fabs(q[j]));
     }
     if (!(err <= BASIS_TOL * size))
@@ -516,7 +516,7 @@ dva_status dva_timedomain_set(dva_timedomain *td, const dva_td_linear *s,
     for (int j = 0; j < n; j++) {
         td->steady[j] = 0.0;
         for (int k = 0; k < last->n_harm; k++)
-            td->steady[j] += cabs(last->X[k][j]);
+            td->steady[j] += zabs(last->X[k][j]);
     }
     return DVA_OK;
 }
@@ -653,7 +653,7 @@ static void dof_bounds(const dva_timedomain *td, int j, double *q4,
         const piece *p = &td->pc[k];
         double b = 0.0, h = 0.0;
         for (int i = 0; i < p->n_harm + td->n_red; i++) {
-            double l = cabs(rate(td, p, i)), c = cabs(coef(p, i, j));
+            double l = zabs(rate(td, p, i)), c = zabs(coef(p, i, j));
             b += l * l * l * l * c;
             if (i >= p->n_harm)
                 h += c;
@@ -767,6 +767,31 @@ static double refine(const dva_timedomain *td, int j, double t, double h,
     return best;
 }
 
+/* The largest of DOF j's candidate maxima by Newton, largest interpolated
+ * first: a candidate whose interpolated value plus the interpolation error
+ * err is below the best refined maximum cannot exceed it, and neither can
+ * any smaller one. */
+static void refine_candidates(const dva_timedomain *td, int j, cands *c,
+                              double err, double h, double *peak,
+                              double *time)
+{
+    *peak = *time = 0.0;
+    for (int left = c->n; left > 0; left--) {
+        int k = 0;
+        for (int i = 1; i < c->n; i++)
+            if (c->val[i] > c->val[k])
+                k = i;
+        if (c->val[k] < c->best - 2 * err || c->val[k] + err < *peak)
+            break;
+        double t, v = refine(td, j, c->t[k], h, &t);
+        c->val[k] = -INFINITY; /* refined */
+        if (v > *peak) {
+            *peak = v;
+            *time = t;
+        }
+    }
+}
+
 /* The scan's recurrence in real arithmetic, for the scanned DOFs only:
  * q_d = sum_i Re(c z), q_d' = sum_i Re(rate c z), z <- z * step. */
 typedef struct {
@@ -796,7 +821,7 @@ static void fast_start(fast_walker *f, const dva_timedomain *td,
             f->dr[d][i] = creal(dc);
             f->di[d][i] = cimag(dc);
             if (i >= p->n_harm)
-                f->habs[d][i - p->n_harm] = cabs(c);
+                f->habs[d][i - p->n_harm] = zabs(c);
         }
     }
     f->p = p;
@@ -849,7 +874,7 @@ static double q4_from(const dva_timedomain *td, int j, double t)
         double b = 0.0, from = fmax(0.0, t - p->start);
         for (int i = 0; i < p->n_harm + td->n_red; i++) {
             double complex l = rate(td, p, i);
-            double a = cabs(l), c = cabs(coef(p, i, j));
+            double a = zabs(l), c = zabs(coef(p, i, j));
             b += a * a * a * a * c * (i < p->n_harm ? 1.0 : exp(creal(l) * from));
         }
         q4 = fmax(q4, b);
@@ -964,19 +989,8 @@ dva_status dva_timedomain_transient_peak(const dva_timedomain *td, int first,
     if (t_max == 0.0) /* nothing moves */
         t_max = 1.0;
     scan(td, first, count, scale, err, t_max + h, c);
-    for (int d = 0; d < count; d++) {
-        peak[d] = 0.0;
-        time[d] = 0.0;
-        for (int k = 0; k < c[d].n; k++) {
-            if (c[d].val[k] < c[d].best - 2 * err[d])
-                continue;
-            double t, v = refine(td, first + d, c[d].t[k], h, &t);
-            if (v > peak[d]) {
-                peak[d] = v;
-                time[d] = t;
-            }
-        }
-    }
+    for (int d = 0; d < count; d++)
+        refine_candidates(td, first + d, &c[d], err[d], h, &peak[d], &time[d]);
     return DVA_OK;
 }
 
@@ -987,7 +1001,7 @@ static double fastest_rate(const dva_timedomain *td)
     const piece *p = &td->pc[td->n_piece - 1];
     double r = 0.0;
     for (int i = 0; i < p->n_harm + td->n_red; i++)
-        r = fmax(r, cabs(rate(td, p, i)));
+        r = fmax(r, zabs(rate(td, p, i)));
     return r;
 }
 
