@@ -35,6 +35,12 @@ typedef struct {
     double l[MAX_DOF + 4][4], d[MAX_DOF + 1], dinv[MAX_DOF + 1];
 } ldlt;
 
+/* The elastica table's first-order expansion about (x, y). */
+typedef struct {
+    int valid;
+    double x, y, r[4], rx[4], ry[4];
+} table_anchor;
+
 struct dva_beam_workspace {
     int n_flex, n_over;
     band K, M;
@@ -49,6 +55,8 @@ struct dva_beam_workspace {
     gsl_odeiv2_system sys, var;
     gsl_odeiv2_driver *ode, *ode_var;
     gsl_root_fsolver *inner, *outer;
+    table_anchor anchor[DVA_ELASTICA_ANCHORS]; /* dva_beam_elastica_anchor */
+    int anchor_slot, anchor_set;
 };
 
 static int elastica_rhs(double s, const double y[], double dy[], void *arg);
@@ -82,6 +90,7 @@ dva_beam_workspace *dva_beam_alloc(int elements, int overhang)
     dva_beam_workspace *ws = calloc(1, sizeof *ws);
     if (!ws)
         return NULL;
+    ws->anchor_slot = -1;
     ws->n_flex = elements;
     ws->n_over = overhang;
     size_t n = 2 * (size_t)(elements + overhang), nn = n * n;
@@ -791,27 +800,91 @@ dva_status dva_beam_elastica_swing_ode(dva_beam_workspace *ws, double phi,
     return DVA_OK;
 }
 
-/* sum_jk c[j][k] T_j(x) T_k(y) for |x|, |y| <= 1, summed over j first:
- * the inner loop is then an axpy over k that the compiler vectorises (a
- * dot product would be one chain of dependent additions), and this sits
- * inside every linearity constraint. */
-static double cheb2(const double c[DVA_ELASTICA_NPHI][DVA_ELASTICA_NEXT],
-                    const double *tx, const double *ty)
-{
-    double u[DVA_ELASTICA_NEXT] = {0}, s = 0;
-    for (int j = 0; j < DVA_ELASTICA_NPHI; j++)
-        for (int k = 0; k < DVA_ELASTICA_NEXT; k++)
-            u[k] += tx[j] * c[j][k];
-    for (int k = 0; k < DVA_ELASTICA_NEXT; k++)
-        s += u[k] * ty[k];
-    return s;
-}
-
-static void cheb_basis(double x, int n, double *t)
+/* T_0..T_{n-1} at x, and (d not NULL) their derivatives: T_k' = 2 T_{k-1}
+ * + 2 x T_{k-1}' - T_{k-2}' from T_k = 2 x T_{k-1} - T_{k-2}. */
+static void cheb_basis(double x, int n, double *t, double *d)
 {
     t[0] = 1, t[1] = x;
     for (int k = 2; k < n; k++)
         t[k] = 2 * x * t[k - 1] - t[k - 2];
+    if (!d)
+        return;
+    d[0] = 0, d[1] = 1;
+    for (int k = 2; k < n; k++)
+        d[k] = 2 * t[k - 1] + 2 * x * d[k - 1] - d[k - 2];
+}
+
+/* The table's four ratios at (x, y), |x|, |y| <= 1, and (rx not NULL)
+ * their partial derivatives: sum_jk c[j][k] T_j(x) T_k(y) summed over j
+ * first, an axpy over k that the compiler vectorises (a dot product would
+ * be one chain of dependent additions). */
+static void table_ratios(double x, double y, double *r, double *rx, double *ry)
+{
+    double tx[DVA_ELASTICA_NPHI], ty[DVA_ELASTICA_NEXT], dx[DVA_ELASTICA_NPHI],
+        dy[DVA_ELASTICA_NEXT];
+    cheb_basis(x, DVA_ELASTICA_NPHI, tx, rx ? dx : NULL);
+    cheb_basis(y, DVA_ELASTICA_NEXT, ty, rx ? dy : NULL);
+    for (int q = 0; q < 4; q++) {
+        const double(*c)[DVA_ELASTICA_NEXT] = elastica_table[q];
+        double u[DVA_ELASTICA_NEXT] = {0}, du[DVA_ELASTICA_NEXT] = {0};
+        for (int j = 0; j < DVA_ELASTICA_NPHI; j++)
+            for (int k = 0; k < DVA_ELASTICA_NEXT; k++)
+                u[k] += tx[j] * c[j][k];
+        for (int j = 0; rx && j < DVA_ELASTICA_NPHI; j++)
+            for (int k = 0; k < DVA_ELASTICA_NEXT; k++)
+                du[k] += dx[j] * c[j][k];
+        r[q] = 0;
+        if (rx)
+            rx[q] = ry[q] = 0;
+        for (int k = 0; k < DVA_ELASTICA_NEXT; k++) {
+            r[q] += u[k] * ty[k];
+            if (rx) {
+                rx[q] += du[k] * ty[k];
+                ry[q] += u[k] * dy[k];
+            }
+        }
+    }
+}
+
+/* An anchor's reach in table coordinates: central differences step 1e-6
+ * or so; a swing farther off is evaluated in full. */
+#define ANCHOR_SPAN 1e-4
+
+void dva_beam_elastica_anchor(dva_beam_workspace *ws, int slot, int set)
+{
+    if (slot < 0 || slot >= DVA_ELASTICA_ANCHORS) {
+        ws->anchor_slot = -1;
+        for (int k = 0; k < DVA_ELASTICA_ANCHORS; k++)
+            ws->anchor[k].valid = 0;
+        return;
+    }
+    ws->anchor_slot = slot;
+    ws->anchor_set = set;
+}
+
+/* The ratios at (x, y): in full, or from the current anchor's expansion
+ * when it is near (or made here, with the derivatives, when asked). */
+static void anchored_ratios(dva_beam_workspace *ws, double x, double y,
+                            double *r)
+{
+    if (ws->anchor_slot < 0) {
+        table_ratios(x, y, r, NULL, NULL);
+        return;
+    }
+    table_anchor *a = &ws->anchor[ws->anchor_slot];
+    if (ws->anchor_set) {
+        table_ratios(x, y, a->r, a->rx, a->ry);
+        a->x = x;
+        a->y = y;
+        a->valid = 1;
+        ws->anchor_set = 0;
+    }
+    if (!a->valid || fabs(x - a->x) > ANCHOR_SPAN || fabs(y - a->y) > ANCHOR_SPAN) {
+        table_ratios(x, y, r, NULL, NULL);
+        return;
+    }
+    for (int q = 0; q < 4; q++)
+        r[q] = a->r[q] + a->rx[q] * (x - a->x) + a->ry[q] * (y - a->y);
 }
 
 dva_status dva_beam_elastica_swing(dva_beam_workspace *ws, double phi,
@@ -824,11 +897,8 @@ dva_status dva_beam_elastica_swing(dva_beam_workspace *ws, double phi,
         return dva_beam_elastica_swing_ode(ws, phi, ext, out, ctx);
     double x = 2 * phi * phi / (DVA_ELASTICA_PHI_MAX * DVA_ELASTICA_PHI_MAX) - 1;
     double y = 2 * ext / DVA_ELASTICA_EXT_MAX - 1;
-    double tx[DVA_ELASTICA_NPHI], ty[DVA_ELASTICA_NEXT], r[4];
-    cheb_basis(x, DVA_ELASTICA_NPHI, tx);
-    cheb_basis(y, DVA_ELASTICA_NEXT, ty);
-    for (int q = 0; q < 4; q++)
-        r[q] = cheb2(elastica_table[q], tx, ty);
+    double r[4];
+    anchored_ratios(ws, x, y, r);
     double target = (1 + ext) * phi;
     double lin = target / (1.0 / 3 + ext + ext * ext);
     dva_elastica l;

@@ -421,6 +421,21 @@ static dva_status swing_partials(ws *w, int b, double *pp, double *pe)
     return st;
 }
 
+/* Absorber b's elastica anchor (dva_beam_elastica_anchor) at the evaluated
+ * design, where its figures are judged once: the gradient's central
+ * differences of b's chain then read the table's exact slope there
+ * instead of evaluating it some dozen times. */
+static dva_status anchor_elastica(ws *w, int b, double *scratch)
+{
+    if (!w->as_built[b])
+        return DVA_OK;
+    int dof = w->r.n_arm + b;
+    dva_beam_elastica_anchor(w->beam, b, 1);
+    dva_status st = judge_at(w, b, w->r.peak[dof], w->r.envmin[dof], 0, scratch);
+    dva_beam_elastica_anchor(w->beam, b, 0);
+    return st;
+}
+
 /* The start-up constraints into c at the workspace's design and pendulums
  * with the start-up peaks peak[] (the evaluated design's moved to first
  * order along the step). */
@@ -480,7 +495,8 @@ static void transient_slopes(ws *w, int a, const dva_pendulum *pplus,
  * constraints and the added mass depend on the design too: central
  * differences of the solve-free chain (design -> pendulum -> strength,
  * geometry, elastica) along the step, its swing moved to first order with
- * it. The start-up limits couple every absorber through the time-domain
+ * it; the elastica table as its expansion at the evaluated design
+ * (anchor_elastica). The start-up limits couple every absorber through the time-domain
  * solution: each peak's sensitivity from the evaluated design's modes,
  * once, dotted with each step's matrices (transient_slopes), the peak
  * moved to first order along the step like the swings. */
@@ -496,8 +512,13 @@ static dva_status analytic_gradient(ws *w, const double *u)
     memcpy(ar0, w->ar, sizeof ar0[0] * n_abs);
     memcpy(up, u, sizeof(double) * n);
     w->rl = w->r;
-    for (int b = 0; !st && b < n_abs; b++)
-        st = swing_partials(w, b, pp, pe);
+    _Static_assert(DVA_MAX_ABSORBERS <= DVA_ELASTICA_ANCHORS,
+                   "an elastica anchor per absorber");
+    for (int b = 0; !st && b < n_abs; b++) {
+        st = anchor_elastica(w, b, cp);
+        if (!st)
+            st = swing_partials(w, b, pp, pe);
+    }
     if (!st && w->td)
         st = dva_timedomain_peak_sensitivity(w->td, na, n_abs, w->td_time,
                                              w->td_sens, &w->ctx);
@@ -524,6 +545,7 @@ static dva_status analytic_gradient(ws *w, const double *u)
         double dtp[DVA_MAX_ABSORBERS], tp[DVA_MAX_ABSORBERS];
         if (w->td)
             transient_slopes(w, a, &pplus, &pminus, hi - lo, dtp);
+        dva_beam_elastica_anchor(w->beam, a, 0);
         up[i] = hi;
         set_unit_design(w, up);
         w->sys->pend[a] = pplus;
@@ -558,6 +580,7 @@ static dva_status analytic_gradient(ws *w, const double *u)
                 : pp[k] * dpk[b] + pe[k] * den[b];
         }
     }
+    dva_beam_elastica_anchor(w->beam, -1, 0);
     memcpy(w->ar, ar0, sizeof ar0[0] * n_abs);
     set_unit_design(w, u);
     return st;

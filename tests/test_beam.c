@@ -641,6 +641,69 @@ static void test_elastica_table_matches_ode(void **state)
     dva_beam_free(ws);
 }
 
+/* The linearity error and tip rotation of a table swing. */
+static void swing_pair(dva_beam_workspace *ws, double phi, double ext,
+                       double *v)
+{
+    dva_elastica_swing o;
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    assert_int_equal(dva_beam_elastica_swing(ws, phi, ext, &o, &ctx), DVA_OK);
+    v[0] = o.linearity_error_pct;
+    v[1] = o.exact.tip_rotation;
+}
+
+/* An anchor (dva_beam_elastica_anchor): at its centre the full value
+ * (1e-15); central differences through it in the swing and the extension
+ * equal the table's own central differences without it (steps 1e-6: to
+ * 1e-7 and those differences' rounding); a swing beyond its reach, or after it ends,
+ * is the full evaluation bit for bit. */
+static void test_elastica_anchor(void **state)
+{
+    (void)state;
+    dva_beam_workspace *ws = dva_beam_alloc(8, 2);
+    assert_non_null(ws);
+    uint64_t seed = 77;
+    for (int t = 0; t < 40; t++) {
+        double phi = DVA_ELASTICA_PHI_MAX * (0.05 + 0.9 * uniform(&seed));
+        double ext = DVA_ELASTICA_EXT_MAX * (0.05 + 0.9 * uniform(&seed));
+        double full[2], at[2], far[2], farfull[2], d[2][2][2], da[2][2][2];
+        double h[2] = {1e-6 * phi, 1e-6 * ext};
+        swing_pair(ws, phi, ext, full);
+        for (int v = 0; v < 2; v++)
+            for (int s = 0; s < 2; s++)
+                swing_pair(ws, phi + (v == 0) * (s ? -h[0] : h[0]),
+                           ext + (v == 1) * (s ? -h[1] : h[1]), d[v][s]);
+        swing_pair(ws, 0.5 * phi, ext, farfull);
+        dva_beam_elastica_anchor(ws, 3, 1);
+        swing_pair(ws, phi, ext, at);
+        dva_beam_elastica_anchor(ws, 3, 0);
+        for (int v = 0; v < 2; v++)
+            for (int s = 0; s < 2; s++)
+                swing_pair(ws, phi + (v == 0) * (s ? -h[0] : h[0]),
+                           ext + (v == 1) * (s ? -h[1] : h[1]), da[v][s]);
+        swing_pair(ws, 0.5 * phi, ext, far);
+        dva_beam_elastica_anchor(ws, -1, 0);
+        for (int q = 0; q < 2; q++) {
+            tu_assert_rel(at[q], full[q], 1e-15, "at the centre");
+            assert_true(far[q] == farfull[q]);
+            for (int v = 0; v < 2; v++) {
+                double want = (d[v][0][q] - d[v][1][q]) / (2 * h[v]);
+                double got = (da[v][0][q] - da[v][1][q]) / (2 * h[v]);
+                /* want's rounding: ~1e-14 of the figure's scale (100 for
+                 * a percentage of a ratio near 1) over the step */
+                double noise = 1e-13 * (q == 0 ? 100.0 : fabs(full[1])) / h[v];
+                tu_assert_close(got, want, 1e-7 * fabs(want) + noise,
+                                "slope through the anchor");
+            }
+        }
+        double after[2];
+        swing_pair(ws, phi + h[0], ext, after);
+        assert_true(after[0] == d[0][0][0] && after[1] == d[0][0][1]);
+    }
+    dva_beam_free(ws);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off();
@@ -659,6 +722,7 @@ int main(void)
         cmocka_unit_test(test_elastica_small_load),
         cmocka_unit_test(test_elastica_swing),
         cmocka_unit_test(test_elastica_table_matches_ode),
+        cmocka_unit_test(test_elastica_anchor),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -170,6 +170,17 @@ dva_status dva_beam_elastica_swing_ode(dva_beam_workspace *ws, double phi,
 #define DVA_ELASTICA_NPHI 24
 #define DVA_ELASTICA_NEXT 24
 
+/* For gradients by central differences through the table: with set, the
+ * next table swing on ws is evaluated with the table's partial derivatives
+ * (the Chebyshev series differentiated term by term) and becomes anchor
+ * slot's centre; without, table swings within 1e-4 of that centre (in the
+ * table's coordinates) take its first-order expansion, whose central
+ * differences are the table's exact slope there, at no table cost. Any
+ * other swing is evaluated in full. slot < 0 (or >= DVA_ELASTICA_ANCHORS)
+ * ends it and forgets every anchor. */
+#define DVA_ELASTICA_ANCHORS 8
+void dva_beam_elastica_anchor(dva_beam_workspace *ws, int slot, int set);
+
 /* Linear theory of the same cantilever at load P L^2 / EI (closed form).
  * Cannot fail. */
 void dva_beam_elastica_linear(double load, double ext, dva_elastica *out);
