@@ -458,27 +458,25 @@ static void transient_at(ws *w, const double *peak, double *c)
 
 /* Every absorber's start-up peak slope along a step of absorber a's
  * pendulum from pminus to pplus (over du): the system's matrices moved by
- * their central difference (the assembly alone, no solve), dotted with the
- * peaks' sensitivities at the evaluated design (w->td_sens). */
+ * the central difference of that pendulum's own terms (each adds its own,
+ * dva_model_add_pendulum_at; no solve), dotted with the peaks'
+ * sensitivities at the evaluated design (w->td_sens). */
 static void transient_slopes(ws *w, int a, const dva_pendulum *pplus,
                              const dva_pendulum *pminus, double du,
                              double *slope)
 {
     enum { NN = DVA_MAX_DOF * DVA_MAX_DOF };
-    double M[2][NN], K[2][NN], C[2][NN], dM[NN], dK[NN], dC[NN];
-    dva_system *sys = w->sys;
-    dva_pendulum p0 = sys->pend[a];
-    int n = sys->arm.n_segments + sys->n_abs;
-    for (int s = 0; s < 2; s++) {
-        sys->pend[a] = s ? *pminus : *pplus;
-        dva_model_assemble(&sys->arm, &sys->device, sys->pend, sys->n_abs,
-                           M[s], K[s], C[s]);
-    }
-    sys->pend[a] = p0;
+    double dM[NN], dK[NN], dC[NN], M[NN], K[NN], C[NN];
+    const dva_system *sys = w->sys;
+    int na = sys->arm.n_segments, n = na + sys->n_abs;
+    for (int e = 0; e < n * n; e++)
+        dM[e] = dK[e] = dC[e] = M[e] = K[e] = C[e] = 0.0;
+    dva_model_add_pendulum_at(&sys->arm, pplus, 0.0, na + a, dM, dK, dC, n);
+    dva_model_add_pendulum_at(&sys->arm, pminus, 0.0, na + a, M, K, C, n);
     for (int e = 0; e < n * n; e++) {
-        dM[e] = (M[0][e] - M[1][e]) / du;
-        dK[e] = (K[0][e] - K[1][e]) / du;
-        dC[e] = (C[0][e] - C[1][e]) / du;
+        dM[e] = (dM[e] - M[e]) / du;
+        dK[e] = (dK[e] - K[e]) / du;
+        dC[e] = (dC[e] - C[e]) / du;
     }
     for (int b = 0; b < sys->n_abs; b++)
         slope[b] = dva_td_sensitivity_dot(&w->td_sens[b], n, dM, dC, dK);
