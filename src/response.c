@@ -131,7 +131,9 @@ static void lu_solve(const double complex *A, const int *piv, int n,
                      const double complex *b, double complex *x)
 {
     double complex y[DVA_MAX_DOF];
-    memcpy(y, b, sizeof(double complex) * n);
+    /* loops, not memcpy: a call costs more than these few entries */
+    for (int k = 0; k < n; k++)
+        y[k] = b[k];
     for (int k = 0; k < n; k++) /* y = P b: lu_factor swapped whole rows */
         if (piv[k] != k) {
             double complex t = y[k];
@@ -147,7 +149,8 @@ static void lu_solve(const double complex *A, const int *piv, int n,
             s -= A[i * n + j] * y[j];
         y[i] = s * A[i * n + i]; /* the stored reciprocal pivot */
     }
-    memcpy(x, y, sizeof(double complex) * n);
+    for (int k = 0; k < n; k++)
+        x[k] = y[k];
 }
 
 static int all_finite(const double complex *x, int n)
@@ -464,10 +467,12 @@ static dva_status schur_factor(dva_eval *ev, double w, schur *f, dva_ctx *ctx)
         const abs_terms *t = &ev->terms[i];
         f->d[i] = (t->k - w2 * t->mbb) + I * (w * t->c);
         scale = term_scale(t->k, t->mbb, t->c, w, scale);
-        dmin = fmin(dmin, cabs(f->d[i]));
+        /* squared, without hypot's care */
+        dmin = fmin(dmin, creal(f->d[i]) * creal(f->d[i])
+                              + cimag(f->d[i]) * cimag(f->d[i]));
     }
     if (dva_gravity_acts(&ev->sys.arm.gravity)
-        || !(dmin >= DVA_PIVOT_RATIO_MIN * scale)) {
+        || !(sqrt(dmin) >= DVA_PIVOT_RATIO_MIN * scale)) {
         f->dense = 1;
         dva_status st = assemble_current(ev, ctx);
         return st ? st : cfactor(&f->full, ev->M, ev->K, ev->C, w, ctx);
@@ -502,8 +507,10 @@ static void schur_solve(const dva_eval *ev, const schur *f,
         lu_solve(f->full.A, f->full.piv, ev->nd, r, y);
         return;
     }
-    memcpy(ra, r, sizeof(double complex) * n);
-    memcpy(rb, r + n, sizeof(double complex) * ev->sys.n_abs);
+    for (int k = 0; k < n; k++)
+        ra[k] = r[k];
+    for (int i = 0; i < ev->sys.n_abs; i++)
+        rb[i] = r[n + i];
     for (int i = 0; i < ev->sys.n_abs; i++) {
         double complex q = w2 * rb[i] * f->inv_d[i];
         for (int k = 0; k <= ev->geom[i].seg; k++)
@@ -524,7 +531,8 @@ static dva_status schur_response(const dva_eval *ev, const schur *f,
                                  dva_ctx *ctx)
 {
     double complex r[DVA_MAX_DOF] = {0};
-    memcpy(r, F, sizeof(double complex) * ev->n);
+    for (int k = 0; k < ev->n; k++)
+        r[k] = F[k];
     schur_solve(ev, f, r, x);
     return all_finite(x, ev->nd) ? DVA_OK : not_finite(ctx, f->w);
 }
@@ -579,7 +587,8 @@ dva_status dva_eval_run(dva_eval *ev, dva_response *out, dva_ctx *ctx)
             st = schur_response(ev, &ev->fac[k], e->force[k], out->X[k], ctx);
         if (st)
             return st;
-        memcpy(out->X0[k], b->X0[k], sizeof(double complex) * n);
+        for (int j = 0; j < n; j++)
+            out->X0[k][j] = b->X0[k][j];
     }
     out->random = e->random;
     if (e->random) {
