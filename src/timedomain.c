@@ -319,6 +319,53 @@ static int warm_modes(dva_timedomain *td, const dva_td_linear *s)
     return 0;
 }
 
+/* The modes are n underdamped pairs, each with its partner. */
+static int all_pairs(const dva_timedomain *td)
+{
+    int ok = td->n_red == td->n;
+    for (int r = 0; r < td->n_red; r++)
+        ok = ok && td->partner[r] >= 0;
+    return ok;
+}
+
+static void pair_modes(dva_timedomain *td);
+static dva_status check_basis(const dva_timedomain *td, dva_ctx *ctx);
+
+/* GSL's modes of s refined by the warm start's Newton (warm_modes), kept
+ * only when they pass its checks: a cold and a warm start then land on
+ * the same modes (GSL's vectors alone left start-up peaks up to 4e-11
+ * apart, so an optimiser's result hung on which start a thread had run
+ * before). */
+static void polish_modes(dva_timedomain *td, const dva_td_linear *s)
+{
+    static const size_t lam_b = sizeof td->lam, phi_b = sizeof td->phi,
+                        a_b = sizeof td->a;
+    double complex lam[TD_MAX_STATE], a[TD_MAX_STATE];
+    double complex phi[TD_MAX_STATE][DVA_MAX_DOF];
+    int decaying = all_pairs(td);
+    for (int m = 0; m < td->N; m++)
+        decaying = decaying && creal(td->lam[m]) < 0;
+    if (!decaying) /* an undamped mode stays GSL's, its decay exactly 0 */
+        return;
+    memcpy(lam, td->lam, lam_b);
+    memcpy(phi, td->phi, phi_b);
+    memcpy(a, td->a, a_b);
+    td->warm = 1;
+    int ok = warm_modes(td, s) == 0 && modal_norms(td, s, NULL) == DVA_OK;
+    for (int m = 0; ok && m < td->N; m++)
+        ok = creal(td->lam[m]) < 0;
+    if (ok) {
+        pair_modes(td);
+        ok = all_pairs(td) && check_basis(td, NULL) == DVA_OK;
+    }
+    if (!ok) {
+        memcpy(td->lam, lam, lam_b);
+        memcpy(td->phi, phi, phi_b);
+        memcpy(td->a, a, a_b);
+        pair_modes(td);
+    }
+}
+
 /* Reduced modes: Re[h e^{lam t} + h' e^{conj(lam) t}] = Re[(h + conj h')
  * e^{lam t}], so each conjugate pair is one term (its partner the mode
  * closest to conj(lam)); a real mode stands alone. */
@@ -492,10 +539,9 @@ dva_status dva_timedomain_set(dva_timedomain *td, const dva_td_linear *s,
         pair_modes(td);
         if ((st = check_basis(td, ctx)))
             return st;
+        polish_modes(td, s);
     }
-    td->warm = td->n_red == n;
-    for (int r = 0; r < td->n_red; r++)
-        td->warm = td->warm && td->partner[r] >= 0;
+    td->warm = all_pairs(td);
     double complex eta[TD_MAX_STATE];
     td->from_rest = 1;
     for (int j = 0; j < n; j++)

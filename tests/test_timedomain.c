@@ -489,6 +489,50 @@ static void test_peak_near_matches_full_search(void **state)
     }
 }
 
+/* A warm start (the modes of a system 5 % away, refined) and a cold one
+ * (GSL's, polished alike) give the same start-up peaks to 1e-14 over 40
+ * nearby systems (GSL's vectors alone: 4e-14 here, 4e-11 on the design
+ * problem): an optimiser's result must not hang on which design a
+ * workspace saw before. */
+static void test_warm_and_cold_starts_agree(void **state)
+{
+    (void)state;
+    fixture *f = load(DUAL);
+    dva_system *sys = f->sys;
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    dva_timedomain *cold = dva_timedomain_create(sys->arm.n_segments + sys->n_abs,
+                                                &ctx);
+    assert_non_null(cold);
+    double k0 = sys->pend[0].stiffness, c1 = sys->pend[1].damping, worst = 0;
+    for (int t = 0; t < 40; t++) {
+        double pw[DVA_MAX_ABSORBERS], tw[DVA_MAX_ABSORBERS],
+            pc[DVA_MAX_ABSORBERS], tc[DVA_MAX_ABSORBERS];
+        /* a scattered grid of stiffness and damping changes */
+        double dk = 0.2 * ((t * 7 % 40) / 40.0 - 0.5),
+               dc = 0.4 * ((t * 13 % 40) / 40.0 - 0.5);
+        sys->pend[0].stiffness = k0 * (1 + dk + 0.05);
+        assert_int_equal(dva_timedomain_absorber_peaks(f->td, sys, pw, tw, &ctx),
+                         DVA_OK);
+        sys->pend[0].stiffness = k0 * (1 + dk);
+        sys->pend[1].damping = c1 * (1 + dc);
+        assert_int_equal(dva_timedomain_absorber_peaks(f->td, sys, pw, tw, &ctx),
+                         DVA_OK);
+        dva_timedomain_destroy(cold);
+        cold = dva_timedomain_create(sys->arm.n_segments + sys->n_abs, &ctx);
+        assert_int_equal(dva_timedomain_absorber_peaks(cold, sys, pc, tc, &ctx),
+                         DVA_OK);
+        for (int i = 0; i < sys->n_abs; i++)
+            worst = fmax(worst, fabs(pw[i] - pc[i]) / pc[i]);
+        sys->pend[1].damping = c1;
+    }
+    sys->pend[0].stiffness = k0;
+    if (!(worst <= 1e-14))
+        fail_msg("warm and cold start-up peaks differ by %.3g (relative)", worst);
+    dva_timedomain_destroy(cold);
+    unload(f);
+}
+
 /* Pendulum i's parameter k of sys (mass, inertia, arm, stiffness, damping). */
 static double *pendulum_param(dva_system *sys, int i, int k)
 {
@@ -719,6 +763,7 @@ int main(void)
         cmocka_unit_test(test_fast_peak_matches_dense_simulation),
         cmocka_unit_test(test_peak_near_matches_full_search),
         cmocka_unit_test(test_peak_slopes_match_full_search),
+        cmocka_unit_test(test_warm_and_cold_starts_agree),
         cmocka_unit_test(test_absorber_peaks_do_not_allocate),
         cmocka_unit_test(test_local_peaks_span_the_envelope),
         cmocka_unit_test(test_rejects_bad_input),
