@@ -38,8 +38,9 @@ test('context', executable('test_context',
 
 # The committed results/ against a fresh run of scripts/results (numbers to
 # 1e-6 relative); prints one line per file and "N passed, N failed".
-python3 = find_program('python3')
-test('results', python3,
+# Debian's python3 (another may come first on PATH)
+system_python3 = find_program('/usr/bin/python3')
+test('results', system_python3,
   args : [meson.project_source_root() / 'scripts' / 'check-results'],
   env : ['DVA=' + dva_exe.full_path()],
   depends : dva_exe, workdir : meson.project_source_root(), timeout : 900,
@@ -61,7 +62,6 @@ test('completion', bash,
 # The figures README.md quotes against the committed results/ (fast; the
 # results test checks them against a fresh run too), and that the check
 # catches a figure one printed unit off.
-system_python3 = find_program('/usr/bin/python3')
 test('readme', system_python3,
   args : [meson.project_source_root() / 'scripts' / 'check-readme'],
   workdir : meson.project_source_root())
