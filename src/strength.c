@@ -97,7 +97,16 @@ int dva_strength_surface_factor(const dva_strength_surface *surface,
 {
     if (surface == NULL || !positive(sut_pa) || ka == NULL)
         return DVA_STRENGTH_BAD_INPUT;
-    *ka = surface->a * pow(sut_pa / MPA, surface->b);
+    /* the last answer per thread: the optimiser asks the same material's
+     * factor dozens of times a gradient, and pow was 6 % of it */
+    static _Thread_local const dva_strength_surface *last;
+    static _Thread_local double last_sut, last_ka;
+    if (surface != last || sut_pa != last_sut) {
+        last_ka = surface->a * pow(sut_pa / MPA, surface->b);
+        last = surface;
+        last_sut = sut_pa;
+    }
+    *ka = last_ka;
     return DVA_STRENGTH_OK;
 }
 
