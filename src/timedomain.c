@@ -688,25 +688,19 @@ void dva_timedomain_sample(const dva_timedomain *td, double t0, double dt,
 
 /* ---- the start-up peak ------------------------------------------------ */
 
-/* Bounds of DOF j over all pieces: |q''''| <= sum |c| |rate|^4 (every
- * |e^{lam t}| <= 1 from a piece's start on) and the homogeneous part at the
- * start of each piece (it only decays). */
-static void dof_bounds(const dva_timedomain *td, int j, double *q4,
-                       double *hom)
+/* The homogeneous part of DOF j at the start of each piece, the largest:
+ * sum |h_r| (it only decays from there; q4_from bounds the derivatives). */
+static double dof_hom(const dva_timedomain *td, int j)
 {
-    *q4 = *hom = 0.0;
+    double hom = 0.0;
     for (int k = 0; k < td->n_piece; k++) {
         const piece *p = &td->pc[k];
-        double b = 0.0, h = 0.0;
-        for (int i = 0; i < p->n_harm + td->n_red; i++) {
-            double l = zabs(rate(td, p, i)), c = zabs(coef(p, i, j));
-            b += l * l * l * l * c;
-            if (i >= p->n_harm)
-                h += c;
-        }
-        *q4 = fmax(*q4, b);
-        *hom = fmax(*hom, h);
+        double h = 0.0;
+        for (int r = 0; r < td->n_red; r++)
+            h += zabs(p->h[r][j]);
+        hom = fmax(hom, h);
     }
+    return hom;
 }
 
 typedef struct {
@@ -1022,8 +1016,7 @@ dva_status dva_timedomain_transient_peak(const dva_timedomain *td, int first,
     cands c[DVA_MAX_DOF];
     memset(c, 0, sizeof(cands) * count);
     for (int d = 0; d < count; d++) {
-        double q4, hom;
-        dof_bounds(td, first + d, &q4, &hom);
+        double hom = dof_hom(td, first + d);
         scale[d] = td->steady[first + d] > 0 ? td->steady[first + d] : hom;
         /* the bound falls below SETTLED of the scale by then */
         if (scale[d] > 0)
