@@ -459,8 +459,9 @@ static void transient_at(ws *w, const double *peak, double *c)
 /* Every absorber's start-up peak slope along a step of absorber a's
  * pendulum from pminus to pplus (over du): the system's matrices moved by
  * the central difference of that pendulum's own terms (each adds its own,
- * dva_model_add_pendulum_at; no solve), dotted with the peaks'
- * sensitivities at the evaluated design (w->td_sens). */
+ * dva_model_add_pendulum_at, about no sag: the analytic route runs
+ * without gravity; no solve), dotted with the peaks' sensitivities at the
+ * evaluated design (w->td_sens). */
 static void transient_slopes(ws *w, int a, const dva_pendulum *pplus,
                              const dva_pendulum *pminus, double du,
                              double *slope)
@@ -494,10 +495,11 @@ static void transient_slopes(ws *w, int a, const dva_pendulum *pplus,
  * differences of the solve-free chain (design -> pendulum -> strength,
  * geometry, elastica) along the step, its swing moved to first order with
  * it; the elastica table as its expansion at the evaluated design
- * (anchor_elastica). The start-up limits couple every absorber through the time-domain
- * solution: each peak's sensitivity from the evaluated design's modes,
- * once, dotted with each step's matrices (transient_slopes), the peak
- * moved to first order along the step like the swings. */
+ * (anchor_elastica). The start-up limits couple every absorber through the
+ * time-domain solution: each peak's sensitivity from the evaluated
+ * design's modes, once, dotted with each step's matrices
+ * (transient_slopes), the peak moved to first order along the step like
+ * the swings. */
 static dva_status analytic_gradient(ws *w, const double *u)
 {
     int n = w->n, n_abs = w->p.n_abs, na = w->r.n_arm, j = w->p.opt.joint;
