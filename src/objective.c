@@ -134,6 +134,7 @@ void dva_objective_destroy(ws *w)
         return;
     dva_eval_destroy(w->ev);
     dva_timedomain_destroy(w->td);
+    free(w->td_sens);
     dva_beam_free(w->beam);
     free(w);
 }
@@ -190,7 +191,10 @@ ws *dva_objective_create(const dva_problem *p, dva_ctx *ctx)
     }
     w->sys = dva_eval_system(w->ev);
     if (p->opt.limits.has_transient_yield_sf_min && p->n_abs > 0
-        && !(w->td = dva_timedomain_create(p->arm.n_segments + p->n_abs, ctx))) {
+        && (!(w->td = dva_timedomain_create(p->arm.n_segments + p->n_abs, ctx))
+            || !(w->td_sens = malloc(sizeof *w->td_sens * p->n_abs)))) {
+        if (w->td)
+            dva_fail(ctx, DVA_ENOMEM, "out of memory");
         dva_objective_destroy(w);
         return NULL;
     }

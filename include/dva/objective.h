@@ -46,8 +46,10 @@ typedef struct dva_objective {
     double *field[DVA_MAX_VARIABLES]; /* each variable's place in p */
     dva_timedomain *td; /* start-up peaks, only when a limit needs them */
     double td_time[DVA_MAX_ABSORBERS]; /* their times at the last design */
-    /* their slopes in the system's matrices there (analytic gradients) */
-    dva_td_sensitivity td_sens[DVA_MAX_ABSORBERS];
+    /* their slopes in the system's matrices there (analytic gradients):
+     * one per absorber, with td (77 kB in place would double the
+     * workspace's pages for every problem) */
+    dva_td_sensitivity *td_sens;
     dva_beam_workspace *beam; /* "fe", linearity and clearance (beam.h) */
     int as_built[DVA_MAX_ABSORBERS]; /* absorber needs the beam as built */
     int analytic;    /* gradients through the receptance, else central
