@@ -319,53 +319,6 @@ static int warm_modes(dva_timedomain *td, const dva_td_linear *s)
     return 0;
 }
 
-/* The modes are n underdamped pairs, each with its partner. */
-static int all_pairs(const dva_timedomain *td)
-{
-    int ok = td->n_red == td->n;
-    for (int r = 0; r < td->n_red; r++)
-        ok = ok && td->partner[r] >= 0;
-    return ok;
-}
-
-static void pair_modes(dva_timedomain *td);
-static dva_status check_basis(const dva_timedomain *td, dva_ctx *ctx);
-
-/* GSL's modes of s refined by the warm start's Newton (warm_modes), kept
- * only when they pass its checks: a cold and a warm start then land on
- * the same modes (GSL's vectors alone left start-up peaks up to 4e-11
- * apart, so an optimiser's result hung on which start a thread had run
- * before). */
-static void polish_modes(dva_timedomain *td, const dva_td_linear *s)
-{
-    static const size_t lam_b = sizeof td->lam, phi_b = sizeof td->phi,
-                        a_b = sizeof td->a;
-    double complex lam[TD_MAX_STATE], a[TD_MAX_STATE];
-    double complex phi[TD_MAX_STATE][DVA_MAX_DOF];
-    int decaying = all_pairs(td);
-    for (int m = 0; m < td->N; m++)
-        decaying = decaying && creal(td->lam[m]) < 0;
-    if (!decaying) /* an undamped mode stays GSL's, its decay exactly 0 */
-        return;
-    memcpy(lam, td->lam, lam_b);
-    memcpy(phi, td->phi, phi_b);
-    memcpy(a, td->a, a_b);
-    td->warm = 1;
-    int ok = warm_modes(td, s) == 0 && modal_norms(td, s, NULL) == DVA_OK;
-    for (int m = 0; ok && m < td->N; m++)
-        ok = creal(td->lam[m]) < 0;
-    if (ok) {
-        pair_modes(td);
-        ok = all_pairs(td) && check_basis(td, NULL) == DVA_OK;
-    }
-    if (!ok) {
-        memcpy(td->lam, lam, lam_b);
-        memcpy(td->phi, phi, phi_b);
-        memcpy(td->a, a, a_b);
-        pair_modes(td);
-    }
-}
-
 /* Reduced modes: Re[h e^{lam t} + h' e^{conj(lam) t}] = Re[(h + conj h')
  * e^{lam t}], so each conjugate pair is one term (its partner the mode
  * closest to conj(lam)); a real mode stands alone. */
@@ -443,6 +396,50 @@ static dva_status check_basis(const dva_timedomain *td, dva_ctx *ctx)
         return dva_fail(ctx, DVA_ECOMPUTE, "time domain: the modes are not a "
                         "basis (rebuild error %.3g; repeated eigenvalues?)", err);
     return DVA_OK;
+}
+
+/* The modes are n underdamped pairs, each with its partner. */
+static int all_pairs(const dva_timedomain *td)
+{
+    int ok = td->n_red == td->n;
+    for (int r = 0; r < td->n_red; r++)
+        ok = ok && td->partner[r] >= 0;
+    return ok;
+}
+
+/* GSL's modes of s refined by the warm start's Newton (warm_modes), kept
+ * only when they pass its checks: a cold and a warm start then land on
+ * the same modes (GSL's vectors alone left start-up peaks up to 4e-11
+ * apart, so an optimiser's result hung on which start a thread had run
+ * before). */
+static void polish_modes(dva_timedomain *td, const dva_td_linear *s)
+{
+    static const size_t lam_b = sizeof td->lam, phi_b = sizeof td->phi,
+                        a_b = sizeof td->a;
+    double complex lam[TD_MAX_STATE], a[TD_MAX_STATE];
+    double complex phi[TD_MAX_STATE][DVA_MAX_DOF];
+    int decaying = all_pairs(td);
+    for (int m = 0; m < td->N; m++)
+        decaying = decaying && creal(td->lam[m]) < 0;
+    if (!decaying) /* an undamped mode stays GSL's, its decay exactly 0 */
+        return;
+    memcpy(lam, td->lam, lam_b);
+    memcpy(phi, td->phi, phi_b);
+    memcpy(a, td->a, a_b);
+    td->warm = 1;
+    int ok = warm_modes(td, s) == 0 && modal_norms(td, s, NULL) == DVA_OK;
+    for (int m = 0; ok && m < td->N; m++)
+        ok = creal(td->lam[m]) < 0;
+    if (ok) {
+        pair_modes(td);
+        ok = all_pairs(td) && check_basis(td, NULL) == DVA_OK;
+    }
+    if (!ok) {
+        memcpy(td->lam, lam, lam_b);
+        memcpy(td->phi, phi, phi_b);
+        memcpy(td->a, a, a_b);
+        pair_modes(td);
+    }
 }
 
 /* ---- pieces ------------------------------------------------------------ */
@@ -1033,31 +1030,6 @@ dva_status dva_timedomain_transient_peak(const dva_timedomain *td, int first,
     return DVA_OK;
 }
 
-/* The largest rate |j w_k| or |lam_r| of the last piece: Newton's step
- * limit below is a small fraction of the fastest term's radian period. */
-static double fastest_rate(const dva_timedomain *td)
-{
-    const piece *p = &td->pc[td->n_piece - 1];
-    double r = 0.0;
-    for (int i = 0; i < p->n_harm + td->n_red; i++)
-        r = fmax(r, zabs(rate(td, p, i)));
-    return r;
-}
-
-dva_status dva_timedomain_transient_peak_near(const dva_timedomain *td,
-                                              int first, int count,
-                                              const double *t0, double *peak,
-                                              double *time, dva_ctx *ctx)
-{
-    dva_status st = peak_args(td, first, count, ctx);
-    if (st)
-        return st;
-    double r = fastest_rate(td), h = r > 0 ? 0.1 / r : 1.0;
-    for (int d = 0; d < count; d++)
-        peak[d] = refine(td, first + d, t0[d], h, &time[d]);
-    return DVA_OK;
-}
-
 /* ---- the start-up peak's slope ------------------------------------------ */
 
 /* (e^{mu t} - e^{lam t}) / (mu - lam), the Duhamel integral from 0 to t of
@@ -1173,37 +1145,15 @@ static dva_status set_system(dva_timedomain *td, const dva_system *sys,
     return dva_timedomain_set(td, &s, ctx);
 }
 
-/* Every absorber's start-up peak of sys: searched afresh (t0 NULL) or
- * refined from times t0. */
-static dva_status absorber_peaks(dva_timedomain *td, const dva_system *sys,
-                                 const double *t0, double *peak, double *time,
-                                 dva_ctx *ctx)
-{
-    if (sys->n_abs < 1)
-        return DVA_OK;
-    dva_status st = set_system(td, sys, ctx);
-    int first = sys->arm.n_segments, count = sys->n_abs;
-    if (st)
-        return st;
-    return t0 ? dva_timedomain_transient_peak_near(td, first, count, t0, peak,
-                                                   time, ctx)
-              : dva_timedomain_transient_peak(td, first, count, peak, time,
-                                              ctx);
-}
-
-dva_status dva_timedomain_absorber_peaks_near(dva_timedomain *td,
-                                              const dva_system *sys,
-                                              const double *t0, double *peak,
-                                              double *time, dva_ctx *ctx)
-{
-    return absorber_peaks(td, sys, t0, peak, time, ctx);
-}
-
 dva_status dva_timedomain_absorber_peaks(dva_timedomain *td,
                                          const dva_system *sys, double *peak,
                                          double *time, dva_ctx *ctx)
 {
-    return absorber_peaks(td, sys, NULL, peak, time, ctx);
+    if (sys->n_abs < 1)
+        return DVA_OK;
+    dva_status st = set_system(td, sys, ctx);
+    return st ? st : dva_timedomain_transient_peak(td, sys->arm.n_segments,
+                                                   sys->n_abs, peak, time, ctx);
 }
 
 /* ---- integration -------------------------------------------------------- */

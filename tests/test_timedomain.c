@@ -448,47 +448,6 @@ static void test_fast_peak_matches_dense_simulation(void **state)
     }
 }
 
-/* The peaks by Newton from the full search's times: at the same system
- * the full search's own peaks (1e-12); a relative step of 1e-6 in one
- * absorber's stiffness away, the full search at the moved system (the same
- * maximum, moved: 1e-12 relative), without allocating. */
-static void test_peak_near_matches_full_search(void **state)
-{
-    (void)state;
-    const char *files[] = {DUAL, PHYSICAL};
-    for (int k = 0; k < 2; k++) {
-        fixture *f = load(files[k]);
-        double pk[DVA_MAX_ABSORBERS], tm[DVA_MAX_ABSORBERS],
-            pn[DVA_MAX_ABSORBERS], tn[DVA_MAX_ABSORBERS];
-        dva_ctx ctx;
-        dva_ctx_init(&ctx);
-        assert_int_equal(dva_timedomain_absorber_peaks(f->td, f->sys, pk, tm, &ctx),
-                         DVA_OK);
-        double t0[DVA_MAX_ABSORBERS];
-        memcpy(t0, tm, sizeof t0);
-        long before = tu_allocations();
-        assert_int_equal(dva_timedomain_absorber_peaks_near(f->td, f->sys, t0,
-                                                            pn, tn, &ctx), DVA_OK);
-        assert_int_equal(tu_allocations(), before);
-        for (int i = 0; i < f->sys->n_abs; i++)
-            tu_assert_rel(pn[i], pk[i], 1e-12, "near, same system");
-        for (int s = -1; s <= 1; s += 2) {
-            f->sys->pend[0].stiffness *= 1.0 + s * 1e-6;
-            assert_int_equal(dva_timedomain_absorber_peaks(f->td, f->sys, pk, tm,
-                                                           &ctx), DVA_OK);
-            assert_int_equal(dva_timedomain_absorber_peaks_near(f->td, f->sys, t0,
-                                                                pn, tn, &ctx),
-                             DVA_OK);
-            for (int i = 0; i < f->sys->n_abs; i++) {
-                tu_assert_rel(pn[i], pk[i], 1e-12, "near, moved system");
-                tu_assert_close(tn[i], tm[i], 1e-6, "its time");
-            }
-            f->sys->pend[0].stiffness /= 1.0 + s * 1e-6;
-        }
-        unload(f);
-    }
-}
-
 /* A warm start (the modes of a system 5 % away, refined) and a cold one
  * (GSL's, polished alike) give the same start-up peaks to 1e-14 over 40
  * nearby systems (GSL's vectors alone: 4e-14 here, 4e-11 on the design
@@ -761,7 +720,6 @@ int main(void)
         cmocka_unit_test(test_single_dof_matches_textbook),
         cmocka_unit_test(test_table3_dual_overshoot),
         cmocka_unit_test(test_fast_peak_matches_dense_simulation),
-        cmocka_unit_test(test_peak_near_matches_full_search),
         cmocka_unit_test(test_peak_slopes_match_full_search),
         cmocka_unit_test(test_warm_and_cold_starts_agree),
         cmocka_unit_test(test_absorber_peaks_do_not_allocate),

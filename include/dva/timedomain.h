@@ -113,18 +113,6 @@ dva_status dva_timedomain_absorber_peaks(dva_timedomain *td,
                                          const dva_system *sys, double *peak,
                                          double *time, dva_ctx *ctx);
 
-/* The start-up peaks of DOFs first.. (as dva_timedomain_transient_peak)
- * by Newton on q' = 0 from the times t0[d] alone, no scan: after a small
- * change of the system, the local maxima that a full search at t0's
- * system found, moved with it. A maximum over t has the derivative of the
- * local maximum attaining it (Danskin's theorem), so central differences
- * of a peak may use this on their two sides; where two maxima tie the peak
- * has a kink and either side's slope is a subgradient. No allocation. */
-dva_status dva_timedomain_transient_peak_near(const dva_timedomain *td,
-                                              int first, int count,
-                                              const double *t0, double *peak,
-                                              double *time, dva_ctx *ctx);
-
 /* The slope of |q_j| at a time t in every entry of the system's M, C and
  * K (n x n, row-major): a change dM, dC, dK moves it by
  * dva_td_sensitivity_dot. */
@@ -151,13 +139,6 @@ dva_status dva_timedomain_peak_sensitivity(const dva_timedomain *td,
 double dva_td_sensitivity_dot(const dva_td_sensitivity *s, int n,
                               const double *dM, const double *dC,
                               const double *dK);
-
-/* dva_timedomain_absorber_peaks with the peaks from
- * dva_timedomain_transient_peak_near at the absorbers' times t0. */
-dva_status dva_timedomain_absorber_peaks_near(dva_timedomain *td,
-                                              const dva_system *sys,
-                                              const double *t0, double *peak,
-                                              double *time, dva_ctx *ctx);
 
 /* ---- integration ------------------------------------------------------ */
 
