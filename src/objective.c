@@ -487,6 +487,38 @@ static void transient_slopes(ws *w, int a, const dva_pendulum *pplus,
         slope[b] = dva_td_sensitivity_dot(&w->td_sens[b], n, dM, dC, dK);
 }
 
+/* One step's slopes in u of every absorber's swing peak and envelope
+ * minimum and of its start-up peak. */
+typedef struct {
+    double dpk[DVA_MAX_ABSORBERS], den[DVA_MAX_ABSORBERS],
+        dtp[DVA_MAX_ABSORBERS];
+} step_slopes;
+
+/* One side of variable i's step, to unit value `at` from u_i (up holds the
+ * rest of the design; left at `at`): absorber a's own constraints, the
+ * added mass and the start-up limits into c, with a's pendulum pend and
+ * every swing and start-up peak moved to first order along the step from
+ * the evaluated design's (w->r, ar0). */
+static dva_status judge_side(ws *w, int a, int i, double u_i, double at,
+                             double *up, const dva_pendulum *pend,
+                             const step_slopes *sl,
+                             const dva_absorber_result *ar0, double *c)
+{
+    int dof = w->r.n_arm + a;
+    double du = at - u_i, tp[DVA_MAX_ABSORBERS];
+    up[i] = at;
+    set_unit_design(w, up);
+    w->sys->pend[a] = *pend;
+    dva_status st = judge_at(w, a, w->r.peak[dof] + du * sl->dpk[a],
+                             fmax(0.0, w->r.envmin[dof] + du * sl->den[a]), 1,
+                             c);
+    for (int b = 0; w->td && b < w->p.n_abs; b++)
+        tp[b] = ar0[b].transient_peak + du * sl->dtp[b];
+    if (!st && w->td)
+        transient_at(w, tp, c);
+    return st;
+}
+
 /* Gradients in u at u, whose response w->r holds. The receptance's
  * derivative is exact, dX = -A^-1 (dA) X (dva_eval_derivative), with dA
  * from the moved absorber's equivalent-pendulum slope (central differences
@@ -527,9 +559,10 @@ static dva_status analytic_gradient(ws *w, const double *u)
         st = dva_timedomain_peak_sensitivity(w->td, na, n_abs, w->td_time,
                                              w->td_sens, &w->ctx);
     for (int i = 0; !st && i < n; i++) {
-        int a = w->p.opt.var[i].absorber, dof = na + a;
+        int a = w->p.opt.var[i].absorber;
         double hi = fmin(1.0, u[i] + FD_STEP), lo = fmax(0.0, u[i] - FD_STEP);
-        double dpk[DVA_MAX_ABSORBERS], den[DVA_MAX_ABSORBERS], dj, dje, djr;
+        step_slopes sl;
+        double dj, dje, djr;
         dva_pendulum p0 = w->sys->pend[a], pplus, pminus, dp;
         up[i] = hi;
         st = pendulum_at(w, a, up, &pplus);
@@ -543,35 +576,16 @@ static dva_status analytic_gradient(ws *w, const double *u)
         summary_slopes(&w->r, dX, j, &dj, &dje, &djr);
         for (int b = 0; b < n_abs; b++) {
             double drms;
-            summary_slopes(&w->r, dX, na + b, &dpk[b], &den[b], &drms);
+            summary_slopes(&w->r, dX, na + b, &sl.dpk[b], &sl.den[b], &drms);
         }
         /* the moved absorber's own constraints, the mass, the start-up */
-        double dtp[DVA_MAX_ABSORBERS], tp[DVA_MAX_ABSORBERS];
         if (w->td)
-            transient_slopes(w, a, &pplus, &pminus, hi - lo, dtp);
+            transient_slopes(w, a, &pplus, &pminus, hi - lo, sl.dtp);
         dva_beam_elastica_anchor(w->beam, a, 0);
-        up[i] = hi;
-        set_unit_design(w, up);
-        w->sys->pend[a] = pplus;
         if (!st)
-            st = judge_at(w, a, w->r.peak[dof] + (hi - u[i]) * dpk[a],
-                          fmax(0.0, w->r.envmin[dof] + (hi - u[i]) * den[a]),
-                          1, cp);
-        for (int b = 0; w->td && b < n_abs; b++)
-            tp[b] = ar0[b].transient_peak + (hi - u[i]) * dtp[b];
-        if (!st && w->td)
-            transient_at(w, tp, cp);
-        up[i] = lo;
-        set_unit_design(w, up);
-        w->sys->pend[a] = pminus;
+            st = judge_side(w, a, i, u[i], hi, up, &pplus, &sl, ar0, cp);
         if (!st)
-            st = judge_at(w, a, w->r.peak[dof] + (lo - u[i]) * dpk[a],
-                          fmax(0.0, w->r.envmin[dof] + (lo - u[i]) * den[a]),
-                          1, cm);
-        for (int b = 0; w->td && b < n_abs; b++)
-            tp[b] = ar0[b].transient_peak + (lo - u[i]) * dtp[b];
-        if (!st && w->td)
-            transient_at(w, tp, cm);
+            st = judge_side(w, a, i, u[i], lo, up, &pminus, &sl, ar0, cm);
         up[i] = u[i];
         w->sys->pend[a] = p0;
         w->cg[i] = w->p.opt.measure == DVA_MEASURE_RMS
@@ -581,7 +595,7 @@ static dva_status analytic_gradient(ws *w, const double *u)
             int b = w->cons[k].absorber;
             w->ccg[k * n + i] = b == a || b < 0 || !swing_constraint(w->cons[k])
                 ? (cp[k] - cm[k]) / (hi - lo)
-                : pp[k] * dpk[b] + pe[k] * den[b];
+                : pp[k] * sl.dpk[b] + pe[k] * sl.den[b];
         }
     }
     dva_beam_elastica_anchor(w->beam, -1, 0);
