@@ -1053,13 +1053,14 @@ static double complex duhamel(double complex mu, double complex lam,
 
 /* W[i][r] = sum_m phi_m[j] duhamel(mu_i, lam_m, t) phi_m[r] / a_m: the
  * response of DOF j at t, from rest, to a unit force e^{mu_i t} on DOF r
- * (the modal expansion of the receptance, each mode's Duhamel integral). */
+ * (the modal expansion of the receptance, each mode's Duhamel integral);
+ * z: the piece's exponentials at t. */
 static void duhamel_kernel(const dva_timedomain *td, const piece *p, int j,
-                           double t, double complex W[][DVA_MAX_DOF])
+                           double t, const double complex *z,
+                           double complex W[][DVA_MAX_DOF])
 {
     int n = td->n, N = td->N, T = p->n_harm + td->n_red;
-    double complex z[TD_MAX_TERMS], el[TD_MAX_STATE], pj[TD_MAX_STATE];
-    exponentials(td, p, t, z);
+    double complex el[TD_MAX_STATE], pj[TD_MAX_STATE];
     for (int m = 0; m < N; m++) {
         el[m] = cexp(td->lam[m] * t);
         pj[m] = td->phi[m][j] * zinv(td->a[m]);
@@ -1090,13 +1091,16 @@ dva_status dva_timedomain_peak_sensitivity(const dva_timedomain *td,
                         "a start-up from rest without a ramp");
     const piece *p = &td->pc[0];
     int n = td->n, T = p->n_harm + td->n_red;
+    double complex mu[TD_MAX_TERMS];
+    for (int i = 0; i < T; i++)
+        mu[i] = rate(td, p, i);
     for (int d = 0; d < count; d++) {
         int j = first + d;
         double complex W[TD_MAX_TERMS][DVA_MAX_DOF], z[TD_MAX_TERMS];
         double q;
         exponentials(td, p, t[d], z);
         dof_value(td, p, z, j, &q, NULL, NULL);
-        duhamel_kernel(td, p, j, t[d], W);
+        duhamel_kernel(td, p, j, t[d], z, W);
         /* each term c_i e^{mu_i t} of q forces the sensitivity with
          * -dQ(mu_i) c_i e^{mu_i t}, dQ(mu) = mu^2 dM + mu dC + dK (Re
          * commutes with the real system): s_j = -Re sum_i sum_rc W[i][r]
@@ -1106,10 +1110,10 @@ dva_status dva_timedomain_peak_sensitivity(const dva_timedomain *td,
             for (int c = 0; c < n; c++) {
                 double complex gm = 0, gc = 0, gk = 0;
                 for (int i = 0; i < T; i++) {
-                    double complex mu = rate(td, p, i), wc = W[i][r] * coef(p, i, c);
+                    double complex wc = W[i][r] * coef(p, i, c);
                     gk += wc;
-                    gc += mu * wc;
-                    gm += mu * mu * wc;
+                    gc += mu[i] * wc;
+                    gm += mu[i] * mu[i] * wc;
                 }
                 out[d].M[r * n + c] = sign * creal(gm);
                 out[d].C[r * n + c] = sign * creal(gc);
