@@ -22,7 +22,6 @@ libdva_sources = files(
   'src/context.c',
   'src/model.c',
   'src/gravity.c',
-  'src/response.c',
   'src/strength.c',
   'src/specfatigue.c',
   'src/rainflow.c',
@@ -53,11 +52,26 @@ libdva_deps = [m_dep, gsl_dep, nlopt_dep, config_dep, jansson_dep, cerf_dep,
 # Shared (libdva.so.0, for C programs and python/dva) and static (libdva.a)
 # from one set of objects. The shared library exports only dva_* (a version
 # script: the headers stay free of export macros).
+# No caller may interpose a dva_ function (the version script exports them
+# for calling, not replacing), so calls inside a file may be inlined, as in
+# the static library: -fno-semantic-interposition.
 libdva_map = meson.project_source_root() / 'src' / 'libdva.map'
+libdva_args = cc.get_supported_arguments('-fno-semantic-interposition')
+# The evaluator's kernels (response.c) without GCC's loop vectorizer: one
+# double complex fills a 16-byte vector alone, so its vector loops, each
+# versioned for aliasing, only add overhead to loops of 2 to 20 entries
+# (10 % of analyze_dual's rate: bench/README).
+libdva_kernels = static_library('dva_kernels', files('src/response.c'),
+  include_directories : inc,
+  dependencies : libdva_deps,
+  c_args : libdva_args + cc.get_supported_arguments('-fno-tree-vectorize',
+    '-fno-tree-loop-distribute-patterns'),
+  pic : true)
 libdva = both_libraries('dva', libdva_sources,
   include_directories : inc,
   dependencies : libdva_deps,
-  c_args : ['-DDVA_VERSION="' + meson.project_version() + '"'],
+  link_whole : libdva_kernels,
+  c_args : libdva_args + ['-DDVA_VERSION="' + meson.project_version() + '"'],
   link_args : ['-Wl,--version-script=' + libdva_map],
   link_depends : files('src/libdva.map'),
   version : meson.project_version(), soversion : 0,

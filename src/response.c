@@ -78,7 +78,17 @@ struct dva_eval {
     dva_gravity_solver *grav; /* under gravity: the absorbers' static sag */
     double rest[DVA_MAX_ABSORBERS]; /* rad, the last assembly's */
     int assembled; /* M, K, C, rest are the current parameters' */
+    int gravity;   /* gravity acts (the arm is fixed at creation) */
 };
+
+/* a b without Annex G's care for infinities: GCC's inline product tests
+ * for NaN and may call __muldc3, a branch on every product of these small
+ * kernels, whose operands are finite (all_finite checks the solutions). */
+static inline double complex cmul(double complex a, double complex b)
+{
+    return CMPLX(creal(a) * creal(b) - cimag(a) * cimag(b),
+                 creal(a) * cimag(b) + cimag(a) * creal(b));
+}
 
 /* LU factorisation with partial pivoting in place (Golub & Van Loan,
  * Matrix Computations, alg. 3.4.1), the reciprocal pivots kept on the
@@ -116,10 +126,10 @@ static int lu_factor(double complex *A, int n, int *piv, double *min_pivot)
         double complex inv = conj(A[k * n + k]) / best; /* 1 / pivot */
         A[k * n + k] = inv;
         for (int i = k + 1; i < n; i++) {
-            double complex l = A[i * n + k] * inv;
+            double complex l = cmul(A[i * n + k], inv);
             A[i * n + k] = l;
             for (int j = k + 1; j < n; j++)
-                A[i * n + j] -= l * A[k * n + j];
+                A[i * n + j] -= cmul(l, A[k * n + j]);
         }
     }
     *min_pivot = sqrt(lo);
@@ -142,12 +152,12 @@ static void lu_solve(const double complex *A, const int *piv, int n,
         }
     for (int k = 0; k < n; k++) /* L y = P b */
         for (int i = k + 1; i < n; i++)
-            y[i] -= A[i * n + k] * y[k];
+            y[i] -= cmul(A[i * n + k], y[k]);
     for (int i = n - 1; i >= 0; i--) { /* U x = y */
         double complex s = y[i];
         for (int j = i + 1; j < n; j++)
-            s -= A[i * n + j] * y[j];
-        y[i] = s * A[i * n + i]; /* the stored reciprocal pivot */
+            s -= cmul(A[i * n + j], y[j]);
+        y[i] = cmul(s, A[i * n + i]); /* the stored reciprocal pivot */
     }
     for (int k = 0; k < n; k++)
         x[k] = y[k];
@@ -245,7 +255,7 @@ void dva_response_summary(const double *amp, int n, double *peak,
             mx = amp[k];
     }
     *peak = sum;
-    *envmin = fmax(0.0, 2 * mx - sum);
+    *envmin = 2 * mx - sum > 0.0 ? 2 * mx - sum : 0.0;
     *rms = sqrt(sq / 2);
 }
 
@@ -348,8 +358,8 @@ dva_eval *dva_eval_create(const dva_system *sys, dva_ctx *ctx)
     if (sys->n_abs > 0 && sys->device.present)
         dva_model_add_device(&sys->arm, &sys->device, ev->M0, ev->K0, ev->nd);
     geometry_setup(ev);
-    if (dva_gravity_acts(&sys->arm.gravity)
-        && !(ev->grav = dva_gravity_solver_alloc())) {
+    ev->gravity = dva_gravity_acts(&sys->arm.gravity);
+    if (ev->gravity && !(ev->grav = dva_gravity_solver_alloc())) {
         dva_fail(ctx, DVA_ENOMEM, "out of memory");
         goto fail;
     }
@@ -468,10 +478,11 @@ static dva_status schur_factor(dva_eval *ev, double w, schur *f, dva_ctx *ctx)
         f->d[i] = (t->k - w2 * t->mbb) + I * (w * t->c);
         scale = term_scale(t->k, t->mbb, t->c, w, scale);
         /* squared, without hypot's care */
-        dmin = fmin(dmin, creal(f->d[i]) * creal(f->d[i])
-                              + cimag(f->d[i]) * cimag(f->d[i]));
+        double m2 = creal(f->d[i]) * creal(f->d[i])
+                  + cimag(f->d[i]) * cimag(f->d[i]);
+        dmin = m2 < dmin ? m2 : dmin;
     }
-    if (dva_gravity_acts(&ev->sys.arm.gravity)
+    if (ev->gravity
         || !(sqrt(dmin) >= DVA_PIVOT_RATIO_MIN * scale)) {
         f->dense = 1;
         dva_status st = assemble_current(ev, ctx);
@@ -494,6 +505,22 @@ static dva_status schur_factor(dva_eval *ev, double w, schur *f, dva_ctx *ctx)
     return DVA_OK;
 }
 
+/* The absorbers' entries of y = A^-1 r from its arm entries y_a:
+ * y_i = (r_i + w^2 b_i . y_a) / d_i, r_i the absorbers' loads rb (NULL:
+ * none). */
+static void absorber_amplitudes(const dva_eval *ev, const schur *f,
+                                const double complex *rb, double complex *y)
+{
+    int n = ev->n;
+    double w2 = f->w * f->w;
+    for (int i = 0; i < ev->sys.n_abs; i++) {
+        double complex s = 0.0;
+        for (int k = 0; k <= ev->geom[i].seg; k++)
+            s += ev->terms[i].b[k] * y[k];
+        y[n + i] = cmul((rb ? rb[i] : 0.0) + w2 * s, f->inv_d[i]);
+    }
+}
+
 /* y = A^-1 r for the full controlled A (nd entries) from its reduced
  * factors: S y_a = r_a + sum_i w^2 b_i r_i / d_i, then
  * y_i = (r_i + w^2 b_i . y_a) / d_i. y may be r. */
@@ -512,28 +539,29 @@ static void schur_solve(const dva_eval *ev, const schur *f,
     for (int i = 0; i < ev->sys.n_abs; i++)
         rb[i] = r[n + i];
     for (int i = 0; i < ev->sys.n_abs; i++) {
-        double complex q = w2 * rb[i] * f->inv_d[i];
+        double complex q = cmul(w2 * rb[i], f->inv_d[i]);
         for (int k = 0; k <= ev->geom[i].seg; k++)
             ra[k] += q * ev->terms[i].b[k];
     }
     lu_solve(f->S, f->piv, n, ra, y);
-    for (int i = 0; i < ev->sys.n_abs; i++) {
-        double complex s = 0.0;
-        for (int k = 0; k <= ev->geom[i].seg; k++)
-            s += ev->terms[i].b[k] * y[k];
-        y[n + i] = (rb[i] + w2 * s) * f->inv_d[i];
-    }
+    absorber_amplitudes(ev, f, rb, y);
 }
 
-/* The controlled response to arm moments F at f's frequency. */
+/* The controlled response to arm moments F at f's frequency: schur_solve
+ * with no moments on the absorbers (r_i = 0). */
 static dva_status schur_response(const dva_eval *ev, const schur *f,
                                  const double complex *F, double complex *x,
                                  dva_ctx *ctx)
 {
-    double complex r[DVA_MAX_DOF] = {0};
-    for (int k = 0; k < ev->n; k++)
-        r[k] = F[k];
-    schur_solve(ev, f, r, x);
+    if (f->dense) {
+        double complex r[DVA_MAX_DOF];
+        for (int k = 0; k < ev->nd; k++)
+            r[k] = k < ev->n ? F[k] : 0.0;
+        lu_solve(f->full.A, f->full.piv, ev->nd, r, x);
+    } else {
+        lu_solve(f->S, f->piv, ev->n, F, x);
+        absorber_amplitudes(ev, f, NULL, x);
+    }
     return all_finite(x, ev->nd) ? DVA_OK : not_finite(ctx, f->w);
 }
 
@@ -565,7 +593,7 @@ static void eval_summarise(const dva_eval *ev, dva_response *out)
 static dva_status prepare(dva_eval *ev, dva_ctx *ctx)
 {
     update_terms(ev);
-    return dva_gravity_acts(&ev->sys.arm.gravity) ? assemble_current(ev, ctx)
+    return ev->gravity ? assemble_current(ev, ctx)
                                                   : DVA_OK;
 }
 
@@ -577,7 +605,8 @@ dva_status dva_eval_run(dva_eval *ev, dva_response *out, dva_ctx *ctx)
     dva_status ast = prepare(ev, ctx);
     if (ast)
         return ast;
-    memcpy(out->static_angle, ev->rest, sizeof ev->rest);
+    for (int i = 0; i < DVA_MAX_ABSORBERS; i++) /* a loop: cheaper than a call */
+        out->static_angle[i] = ev->rest[i];
     out->n_arm = n;
     out->n_dof = nd;
     out->n_freq = e->n_freq;
@@ -644,7 +673,7 @@ dva_status dva_eval_derivative(dva_eval *ev, int i, const dva_pendulum *dp,
                                double complex (*dX)[DVA_MAX_DOF])
 {
     /* d_system_times holds no sag and no gravity stiffness */
-    if (dva_gravity_acts(&ev->sys.arm.gravity))
+    if (ev->gravity)
         return DVA_EINPUT;
     for (int k = 0; k < r->n_freq; k++) {
         double complex v[DVA_MAX_DOF];
