@@ -128,6 +128,13 @@ static double constraint_value(const ws *w, con c)
 
 /* ---- workspace ------------------------------------------------------- */
 
+void dva_objective_forget(ws *w)
+{
+    w->cache_ok = 0;
+    if (w->td)
+        dva_timedomain_forget(w->td);
+}
+
 void dva_objective_destroy(ws *w)
 {
     if (!w)

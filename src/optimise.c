@@ -190,6 +190,8 @@ static dva_status run_start(ws *w, nlopt_algorithm alg, long maxeval,
     double u[DVA_MAX_VARIABLES];
     long e0 = w->evals;
     memcpy(u, u0, sizeof(double) * w->n);
+    /* the start from u0 alone, whatever its thread ran before */
+    dva_objective_forget(w);
     /* NLopt's random generator is per thread: seed it here, per start */
     nlopt_srand(w->p0->opt.seed + (unsigned long)out->start);
     dva_status st = search(w, alg, maxeval, u, FEAS_MARGIN, u0, out, ctx);
@@ -214,6 +216,7 @@ static dva_status polish_best(ws *w, nlopt_algorithm alg, long maxeval,
     if (!b->feasible || is_global(alg))
         return DVA_OK;
     clamp_unit(w->p0, b->x, u);
+    dva_objective_forget(w);
     long e0 = w->evals;
     trial.nlopt_result = optimise_once(w, alg, maxeval, u, POLISH_MARGIN, &st, ctx);
     int ok = !st && !w->failed && finish_start(w, u, &trial) == DVA_OK;

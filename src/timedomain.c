@@ -106,6 +106,11 @@ dva_timedomain *dva_timedomain_create(int n, dva_ctx *ctx)
     return td;
 }
 
+void dva_timedomain_forget(dva_timedomain *td)
+{
+    td->warm = 0;
+}
+
 void dva_timedomain_destroy(dva_timedomain *td)
 {
     if (!td)

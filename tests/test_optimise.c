@@ -326,10 +326,10 @@ static void test_best_feasible_reanalysed(void **state)
 
 /* ---- 3. the same outcome for any thread count ------------------------ */
 
-static void test_threads_deterministic(void **state)
+/* p's multistart with 2 and 3 threads is bit for bit the serial one's;
+ * returns the serial result. */
+static dva_opt_result *assert_thread_free(const dva_problem *p)
 {
-    (void)state;
-    dva_problem *p = tu_load_problem(DESIGN);
     dva_opt_result *r1 = run(p, 1);
     for (int t = 2; t <= 3; t++) {
         dva_opt_result *rt = run(p, t);
@@ -344,11 +344,42 @@ static void test_threads_deterministic(void **state)
                             sizeof(dva_local_optimum) * r1->n_optima);
         result_free(rt);
     }
+    return r1;
+}
+
+static void test_threads_deterministic(void **state)
+{
+    (void)state;
+    dva_problem *p = tu_load_problem(DESIGN);
+    dva_opt_result *r1 = assert_thread_free(p);
     /* the starts do not all end alike, or the comparison says little */
     int differ = 0;
     for (int s = 1; s < r1->n_starts; s++)
         differ += r1->starts[s].evaluations != r1->starts[0].evaluations;
     assert_true(differ > 0);
+    result_free(r1);
+    free(p);
+}
+
+/* The same where the start-up limit binds (above the free optimum's
+ * start-up yield factors, 3.45 and 3.49 in results/gebai2016-design): the
+ * time-domain modes are warm-started from a workspace's last design, so
+ * each start must begin cold, or its last bits depend on which start its
+ * thread ran before. */
+static void test_threads_deterministic_startup(void **state)
+{
+    (void)state;
+    dva_problem *p = tu_load_problem(DESIGN);
+    p->opt.starts = 6;
+    p->opt.limits.transient_yield_sf_min = 3.8;
+    dva_opt_result *r1 = assert_thread_free(p);
+    double f, c[DVA_MAX_CONSTRAINTS];
+    int n_con, bound = 0;
+    assert_true(r1->feasible);
+    eval_at(p, r1->starts[r1->best].x, &f, c, &n_con);
+    for (int k = 0; k < n_con; k++)
+        bound += strstr(r1->con_name[k], "transient_yield_sf") && c[k] > -1e-6;
+    assert_true(bound > 0);
     result_free(r1);
     free(p);
 }
@@ -1123,6 +1154,7 @@ int main(void)
         cmocka_unit_test(test_best_feasible_reanalysed),
         cmocka_unit_test(test_optima_clustered),
         cmocka_unit_test(test_threads_deterministic),
+        cmocka_unit_test(test_threads_deterministic_startup),
         cmocka_unit_test(test_infeasible_yield),
         cmocka_unit_test(test_infeasible_mass),
         cmocka_unit_test(test_seed),

@@ -65,6 +65,11 @@ dva_objective *dva_objective_create(const dva_problem *p, dva_ctx *ctx);
 /* Free a workspace; accepts NULL. */
 void dva_objective_destroy(dva_objective *w);
 
+/* Forget the cached point and the time-domain warm start: what w computes
+ * next is what a new workspace would, bit for bit (an optimiser's start
+ * must not depend on the starts its thread ran before). Cannot fail. */
+void dva_objective_forget(dva_objective *w);
+
 /* Objective f (percent) and constraints c (w->n_con values, c may be NULL)
  * at design x (file units). No allocation; a failure's message is on
  * w->ctx. */

@@ -59,6 +59,12 @@ dva_timedomain *dva_timedomain_create(int n, dva_ctx *ctx);
 /* Free a workspace; accepts NULL. */
 void dva_timedomain_destroy(dva_timedomain *td);
 
+/* Forget the last set's modes: the next dva_timedomain_set starts cold, as
+ * in a new workspace. For a caller whose result must not depend on what the
+ * workspace solved before (a warm start lands a few ulps from a cold one).
+ * Cannot fail. */
+void dva_timedomain_forget(dva_timedomain *td);
+
 /* Build the closed-form solution of sys (sys->n must be the workspace's n).
  * The modes come from GSL's nonsymmv on the balanced state matrix or, when
  * the last set had only underdamped pairs, from those refined by Ruhe's
