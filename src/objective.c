@@ -268,8 +268,12 @@ static dva_status transient_figures(ws *w)
     return st;
 }
 
-/* Objective (percent) and constraints at design x. No allocation. */
-dva_status dva_objective_evaluate(ws *w, const double *x, double *f, double *c)
+/* Objective (percent) and constraints at design x; with anchor (a
+ * gradient follows), each absorber's elastica anchor is made from its swing
+ * here (the table's slopes come with its value, analytic_gradient reads
+ * them). No allocation. */
+static dva_status evaluate(ws *w, const double *x, double *f, double *c,
+                           int anchor)
 {
     dva_problem *p = &w->p;
     int j = p->opt.joint;
@@ -286,9 +290,12 @@ dva_status dva_objective_evaluate(ws *w, const double *x, double *f, double *c)
     for (int i = 0; !st && i < p->n_abs; i++) {
         dva_analysis_absorber_figures(p, i, &w->sys->pend[i], &w->r,
                                       &w->sys->exc, &w->ar[i]);
-        if (w->as_built[i])
+        if (w->as_built[i]) {
+            if (anchor)
+                dva_beam_elastica_anchor(w->beam, i, 1);
             st = dva_analysis_absorber_beam(p, i, w->beam, 0, w->top_hz,
                                             &w->ar[i], &w->ctx);
+        }
     }
     if (st)
         return st;
@@ -301,6 +308,12 @@ dva_status dva_objective_evaluate(ws *w, const double *x, double *f, double *c)
     for (int k = 0; c && k < w->n_con; k++)
         c[k] = constraint_value(w, w->cons[k]);
     return st;
+}
+
+/* Objective (percent) and constraints at design x. No allocation. */
+dva_status dva_objective_evaluate(ws *w, const double *x, double *f, double *c)
+{
+    return evaluate(w, x, f, c, 0);
 }
 
 /* Unit-scaled u in [0, 1] to design x. */
@@ -432,21 +445,6 @@ static dva_status swing_partials(ws *w, int b, double *pp, double *pe)
     return st;
 }
 
-/* Absorber b's elastica anchor (dva_beam_elastica_anchor) at the evaluated
- * design, where its figures are judged once: the gradient's central
- * differences of b's chain then read the table's exact slope there
- * instead of evaluating it some dozen times. */
-static dva_status anchor_elastica(ws *w, int b, double *scratch)
-{
-    if (!w->as_built[b])
-        return DVA_OK;
-    int dof = w->r.n_arm + b;
-    dva_beam_elastica_anchor(w->beam, b, 1);
-    dva_status st = judge_at(w, b, w->r.peak[dof], w->r.envmin[dof], 0, scratch);
-    dva_beam_elastica_anchor(w->beam, b, 0);
-    return st;
-}
-
 /* The start-up constraints into c at the workspace's design and pendulums
  * with the start-up peaks peak[] (the evaluated design's moved to first
  * order along the step). */
@@ -538,7 +536,7 @@ static dva_status judge_side(ws *w, int a, int i, double u_i, double at,
  * differences of the solve-free chain (design -> pendulum -> strength,
  * geometry, elastica) along the step, its swing moved to first order with
  * it; the elastica table as its expansion at the evaluated design
- * (anchor_elastica). The start-up limits couple every absorber through the
+ * (the anchors evaluate made). The start-up limits couple every absorber through the
  * time-domain solution: each peak's sensitivity from the evaluated
  * design's modes, once, dotted with each step's matrices
  * (transient_slopes), the peak moved to first order along the step like
@@ -558,9 +556,8 @@ static dva_status analytic_gradient(ws *w, const double *u)
     _Static_assert(DVA_MAX_ABSORBERS <= DVA_ELASTICA_ANCHORS,
                    "an elastica anchor per absorber");
     for (int b = 0; !st && b < n_abs; b++) {
-        st = anchor_elastica(w, b, cp);
-        if (!st)
-            st = swing_partials(w, b, pp, pe);
+        dva_beam_elastica_anchor(w->beam, b, 0); /* made by evaluate */
+        st = swing_partials(w, b, pp, pe);
     }
     if (!st && w->td)
         st = dva_timedomain_peak_sensitivity(w->td, na, n_abs, w->td_time,
@@ -650,9 +647,12 @@ dva_status dva_objective_compute(ws *w, const double *u, int grad)
     double x[DVA_MAX_VARIABLES];
     w->cache_ok = 0;
     dva_objective_to_design(&w->p, u, x);
-    dva_status st = dva_objective_evaluate(w, x, &w->cf, w->cc);
+    int anchor = grad && w->analytic;
+    dva_status st = evaluate(w, x, &w->cf, w->cc, anchor);
     if (!st && grad)
         st = w->analytic ? analytic_gradient(w, u) : fd_gradient(w, u);
+    if (anchor) /* whatever happened: no later value reads this design's */
+        dva_beam_elastica_anchor(w->beam, -1, 0);
     if (st)
         return st;
     memcpy(w->cx, u, sizeof(double) * n);
