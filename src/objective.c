@@ -142,6 +142,7 @@ void dva_objective_destroy(ws *w)
     dva_eval_destroy(w->ev);
     dva_timedomain_destroy(w->td);
     free(w->td_sens);
+    free(w->adj);
     dva_beam_free(w->beam);
     free(w);
 }
@@ -221,6 +222,15 @@ ws *dva_objective_create(const dva_problem *p, dva_ctx *ctx)
     w->analytic = p->opt.gradient == DVA_GRADIENT_ANALYTIC
                && !w->sys->exc.random && p->opt.measure != DVA_MEASURE_BAND
                && !dva_gravity_acts(&w->sys->arm.gravity);
+    /* the rows of A^-1 the gradient reads: the objective joint's, then
+     * each absorber's */
+    int nd = w->sys->arm.n_segments + p->n_abs;
+    if (w->analytic && !(w->adj = malloc(sizeof *w->adj * w->sys->exc.n_freq
+                                         * (1 + p->n_abs) * nd))) {
+        dva_fail(ctx, DVA_ENOMEM, "out of memory");
+        dva_objective_destroy(w);
+        return NULL;
+    }
     if (band_setup(w)) {
         dva_fail(ctx, w->ctx.status, "%s", w->ctx.msg);
         dva_objective_destroy(w);
@@ -359,19 +369,20 @@ static void pendulum_slope(const dva_pendulum *hi, const dva_pendulum *lo,
     d->damping = (hi->damping - lo->damping) / h;
 }
 
-/* Slopes of DOF j's summaries (dva_response_summary) along dX, from
+/* Slopes of DOF j's summaries (dva_response_summary) along dx (its
+ * amplitudes' derivatives, one per frequency), from
  * d|X_k| = Re(conj(X_k) dX_k) / |X_k|: peak, envelope minimum (0 where
  * it is clipped at 0) and rms. A zero amplitude gets slope 0, the mean of
  * its one-sided slopes, as central differences give. */
-static void summary_slopes(const dva_response *r,
-                           double complex (*dX)[DVA_MAX_DOF], int j,
-                           double *dpeak, double *denv, double *drms)
+static void summary_slopes(const dva_response *r, int j,
+                           const double complex *dx, double *dpeak,
+                           double *denv, double *drms)
 {
     double sum = 0.0, dsum = 0.0, mx = 0.0, dmx = 0.0, sq = 0.0, dsq = 0.0;
     for (int k = 0; k < r->n_freq; k++) {
         double complex x = r->X[k][j];
         double a = sqrt(creal(x) * creal(x) + cimag(x) * cimag(x));
-        double da = a > 0 ? creal(conj(x) * dX[k][j]) / a : 0.0;
+        double da = a > 0 ? creal(conj(x) * dx[k]) / a : 0.0;
         sum += a;
         dsum += da;
         sq += a * a;
@@ -525,7 +536,8 @@ static dva_status judge_side(ws *w, int a, int i, double u_i, double at,
 }
 
 /* Gradients in u at u, whose response w->r holds. The receptance's
- * derivative is exact, dX = -A^-1 (dA) X (dva_eval_derivative), with dA
+ * derivative is exact, dX = -A^-1 (dA) X, at the rows the summaries read
+ * from those rows of A^-1, once (dva_eval_adjoint: A is symmetric), with dA
  * from the moved absorber's equivalent-pendulum slope (central differences
  * of dva_absorber_equivalent alone, so any stiffness model); the
  * summaries' slopes follow from dX (summary_slopes), the objective's
@@ -547,7 +559,8 @@ static dva_status analytic_gradient(ws *w, const double *u)
     double up[DVA_MAX_VARIABLES];
     double cp[DVA_MAX_CONSTRAINTS], cm[DVA_MAX_CONSTRAINTS];
     double pp[DVA_MAX_CONSTRAINTS] = {0}, pe[DVA_MAX_CONSTRAINTS] = {0};
-    double complex dX[DVA_MAX_FREQ][DVA_MAX_DOF];
+    double complex dXr[1 + DVA_MAX_ABSORBERS][DVA_MAX_FREQ];
+    int rows[1 + DVA_MAX_ABSORBERS] = {j};
     dva_absorber_result ar0[DVA_MAX_ABSORBERS];
     dva_status st = DVA_OK;
     memcpy(ar0, w->ar, sizeof ar0[0] * n_abs);
@@ -559,6 +572,10 @@ static dva_status analytic_gradient(ws *w, const double *u)
         dva_beam_elastica_anchor(w->beam, b, 0); /* made by evaluate */
         st = swing_partials(w, b, pp, pe);
     }
+    for (int b = 0; b < n_abs; b++)
+        rows[1 + b] = na + b;
+    if (!st)
+        st = dva_eval_adjoint(w->ev, rows, 1 + n_abs, w->adj);
     if (!st && w->td)
         st = dva_timedomain_peak_sensitivity(w->td, na, n_abs, w->td_time,
                                              w->td_sens, &w->ctx);
@@ -576,11 +593,13 @@ static dva_status analytic_gradient(ws *w, const double *u)
         if (st)
             break;
         pendulum_slope(&pplus, &pminus, hi - lo, &dp);
-        st = dva_eval_derivative(w->ev, a, &dp, &w->r, dX);
-        summary_slopes(&w->r, dX, j, &dj, &dje, &djr);
+        st = dva_eval_derivative_rows(w->ev, a, &dp, &w->r, w->adj,
+                                      1 + n_abs, dXr);
+        summary_slopes(&w->r, j, dXr[0], &dj, &dje, &djr);
         for (int b = 0; b < n_abs; b++) {
             double drms;
-            summary_slopes(&w->r, dX, na + b, &sl.dpk[b], &sl.den[b], &drms);
+            summary_slopes(&w->r, na + b, dXr[1 + b], &sl.dpk[b], &sl.den[b],
+                           &drms);
         }
         /* the moved absorber's own constraints, the mass, the start-up */
         if (w->td)

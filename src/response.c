@@ -685,6 +685,46 @@ dva_status dva_eval_derivative(dva_eval *ev, int i, const dva_pendulum *dp,
     return DVA_OK;
 }
 
+dva_status dva_eval_adjoint(dva_eval *ev, const int *rows, int n_rows,
+                            double complex *Y)
+{
+    int nd = ev->nd, nf = ev->sys.exc.n_freq;
+    if (ev->gravity)
+        return DVA_EINPUT;
+    for (int k = 0; k < nf; k++)
+        for (int q = 0; q < n_rows; q++) {
+            double complex *y = Y + (k * n_rows + q) * nd;
+            for (int c = 0; c < nd; c++)
+                y[c] = c == rows[q] ? 1.0 : 0.0;
+            schur_solve(ev, &ev->fac[k], y, y);
+        }
+    return DVA_OK;
+}
+
+dva_status dva_eval_derivative_rows(dva_eval *ev, int i,
+                                    const dva_pendulum *dp,
+                                    const dva_response *r,
+                                    const double complex *Y, int n_rows,
+                                    double complex (*dXr)[DVA_MAX_FREQ])
+{
+    int n = ev->n, nd = ev->nd, seg = ev->geom[i].seg;
+    if (ev->gravity)
+        return DVA_EINPUT;
+    for (int k = 0; k < r->n_freq; k++) {
+        double complex v[DVA_MAX_DOF];
+        d_system_times(ev, i, dp, ev->fac[k].w, r->X[k], v);
+        /* (dA) X lives on the host's rows 0..seg and the absorber's own */
+        for (int q = 0; q < n_rows; q++) {
+            const double complex *y = Y + (k * n_rows + q) * nd;
+            double complex s = cmul(y[n + i], v[n + i]);
+            for (int c = 0; c <= seg; c++)
+                s += cmul(y[c], v[c]);
+            dXr[q][k] = -s;
+        }
+    }
+    return DVA_OK;
+}
+
 dva_status dva_eval_solve_last(dva_eval *ev, double omega,
                                const double complex *F, double complex *x,
                                dva_ctx *ctx)

@@ -965,11 +965,60 @@ static void test_derivative_matches_differences(void **state)
     free(s);
 }
 
+/* dva_eval_derivative_rows from dva_eval_adjoint's rows of A^-1 (one
+ * solve per row, A symmetric) against dva_eval_derivative's column solves
+ * (one per parameter), every DOF and parameter, at a tone the Schur
+ * factors answer and at one where an undamped absorber is tuned exactly,
+ * which the dense factors answer. */
+static void test_adjoint_rows_match_derivative(void **state)
+{
+    (void)state;
+    dva_system *s = malloc(sizeof *s);
+    rigid4_system(s);
+    dva_pendulum *q = &s->pend[1];
+    q->damping = 0.0;
+    s->exc.n_freq = 2;
+    s->exc.omega[1] = sqrt(q->stiffness / (q->mass * q->arm * q->arm + q->inertia));
+    s->exc.force[1][2] = 0.5 + 0.5 * I;
+    dva_eval *ev = tu_make_eval(s);
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    dva_response *r = malloc(sizeof *r);
+    assert_int_equal(dva_eval_run(ev, r, &ctx), DVA_OK);
+    enum { ND = 7 };
+    int rows[ND] = {6, 0, 1, 2, 3, 4, 5};
+    double complex Y[2 * ND * ND], dX[DVA_MAX_FREQ][DVA_MAX_DOF],
+        dXr[ND][DVA_MAX_FREQ];
+    assert_int_equal(dva_eval_adjoint(ev, rows, ND, Y), DVA_OK);
+    for (int i = 0; i < 3; i++)
+        for (int f = 0; f < 6; f++) {
+            dva_pendulum dp = {0};
+            double *v[6] = {&dp.position, &dp.mass, &dp.arm, &dp.inertia,
+                            &dp.stiffness, &dp.damping};
+            *v[f] = 1.0;
+            assert_int_equal(dva_eval_derivative(ev, i, &dp, r, dX), DVA_OK);
+            assert_int_equal(dva_eval_derivative_rows(ev, i, &dp, r, Y, ND,
+                                                      dXr), DVA_OK);
+            for (int k = 0; k < 2; k++) {
+                double scale = 0.0;
+                for (int j = 0; j < ND; j++)
+                    scale = fmax(scale, cabs(dX[k][j]));
+                assert_true(scale > 0);
+                for (int m = 0; m < ND; m++)
+                    assert_true(cabs(dXr[m][k] - dX[k][rows[m]]) <= 1e-12 * scale);
+            }
+        }
+    free(r);
+    dva_eval_destroy(ev);
+    free(s);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off();
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_table5_dual_reduction),
+        cmocka_unit_test(test_adjoint_rows_match_derivative),
         cmocka_unit_test(test_table7_dual_angles),
         cmocka_unit_test(test_one_segment_closed_form),
         cmocka_unit_test(test_eval_system_in_place_change),

@@ -50,6 +50,9 @@ typedef struct dva_objective {
      * one per absorber, with td (77 kB in place would double the
      * workspace's pages for every problem) */
     dva_td_sensitivity *td_sens;
+    /* rows of A^-1 for the receptance's slopes (dva_eval_adjoint):
+     * the objective joint's and each absorber's, per frequency */
+    double complex *adj;
     dva_beam_workspace *beam; /* "fe", linearity and clearance (beam.h) */
     int as_built[DVA_MAX_ABSORBERS]; /* absorber needs the beam as built */
     int analytic;    /* gradients through the receptance, else central

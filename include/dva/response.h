@@ -138,6 +138,26 @@ dva_status dva_eval_derivative(dva_eval *ev, int i, const dva_pendulum *dp,
                                const dva_response *r,
                                double complex (*dX)[DVA_MAX_DOF]);
 
+/* Rows rows[0..n_rows-1] of A^-1 at every excitation frequency of the last
+ * dva_eval_run, into Y[(k * n_rows + r) * n_dof + c]: A is complex
+ * symmetric (M, K and C are, without gravity), so row j of A^-1 solves
+ * A y = e_j, from the run's factors. With them, dva_eval_derivative_rows
+ * gives those rows of dX for any number of parameters at one solve per
+ * row, not per parameter (the adjoint method). No allocation; DVA_EINPUT
+ * under gravity, as dva_eval_derivative. */
+dva_status dva_eval_adjoint(dva_eval *ev, const int *rows, int n_rows,
+                            double complex *Y);
+
+/* dva_eval_derivative's dX at the n_rows rows of Y (dva_eval_adjoint):
+ * dX_j = -(row j of A^-1) (dA X), into dXr[r][k] for row r, frequency k.
+ * No allocation; cannot fail after a successful run, except under gravity
+ * (DVA_EINPUT). */
+dva_status dva_eval_derivative_rows(dva_eval *ev, int i,
+                                    const dva_pendulum *dp,
+                                    const dva_response *r,
+                                    const double complex *Y, int n_rows,
+                                    double complex (*dXr)[DVA_MAX_FREQ]);
+
 /* b = A^-1 b in place for a dense complex A (n x n, n <= DVA_MAX_DOF,
  * row-major; destroyed: its LU factors) by partial pivoting, the
  * evaluator's own solver; the smallest pivot magnitude in *min_pivot (may
