@@ -814,10 +814,20 @@ static void cheb_basis(double x, int n, double *t, double *d)
         d[k] = 2 * t[k - 1] + 2 * x * d[k - 1] - d[k - 2];
 }
 
+/* On x86-64 the table's sums also in AVX2, taken where the processor has
+ * it (chosen once, at load time): twice the lanes of the SSE2 baseline,
+ * and, without FMA, the same roundings, so the same figures everywhere. */
+#if defined(__x86_64__) && defined(__GNUC__)
+#define TABLE_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define TABLE_CLONES
+#endif
+
 /* The table's four ratios at (x, y), |x|, |y| <= 1, and (rx not NULL)
  * their partial derivatives: sum_jk c[j][k] T_j(x) T_k(y) summed over j
  * first, an axpy over k that the compiler vectorises (a dot product would
  * be one chain of dependent additions). */
+TABLE_CLONES
 static void table_ratios(double x, double y, double *r, double *rx, double *ry)
 {
     double tx[DVA_ELASTICA_NPHI], ty[DVA_ELASTICA_NEXT], dx[DVA_ELASTICA_NPHI],
@@ -833,15 +843,19 @@ static void table_ratios(double x, double y, double *r, double *rx, double *ry)
         for (int j = 0; rx && j < DVA_ELASTICA_NPHI; j++)
             for (int k = 0; k < DVA_ELASTICA_NEXT; k++)
                 du[k] += dx[j] * c[j][k];
-        r[q] = 0;
-        if (rx)
-            rx[q] = ry[q] = 0;
-        for (int k = 0; k < DVA_ELASTICA_NEXT; k++) {
-            r[q] += u[k] * ty[k];
-            if (rx) {
-                rx[q] += du[k] * ty[k];
-                ry[q] += u[k] * dy[k];
-            }
+        /* sums in locals: r, rx and ry might alias, so sums kept in them
+         * go through memory at every term */
+        double sr = 0.0, sx = 0.0, sy = 0.0;
+        for (int k = 0; k < DVA_ELASTICA_NEXT; k++)
+            sr += u[k] * ty[k];
+        for (int k = 0; rx && k < DVA_ELASTICA_NEXT; k++) {
+            sx += du[k] * ty[k];
+            sy += u[k] * dy[k];
+        }
+        r[q] = sr;
+        if (rx) {
+            rx[q] = sx;
+            ry[q] = sy;
         }
     }
 }
