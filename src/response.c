@@ -81,6 +81,12 @@ struct dva_eval {
     int gravity;   /* gravity acts (the arm is fixed at creation) */
 };
 
+/* glibc's <complex.h> defines CMPLX only for GCC (>= 4.7); clang has the
+ * same builtin. */
+#ifndef CMPLX
+#define CMPLX(x, y) __builtin_complex((double)(x), (double)(y))
+#endif
+
 /* a b without Annex G's care for infinities: GCC's inline product tests
  * for NaN and may call __muldc3, a branch on every product of these small
  * kernels, whose operands are finite (all_finite checks the solutions). */
