@@ -44,6 +44,7 @@ libdva_sources = files(
   'src/calibrate.c',
   'src/report_spectrum.c',
   'src/timedomain.c',
+  'src/freedom.c',
 )
 
 libdva_deps = [m_dep, gsl_dep, nlopt_dep, config_dep, jansson_dep, cerf_dep,

@@ -465,7 +465,10 @@ int dva_report_active(double c)
     return c > -1e-5;
 }
 
-static json_t *variables_json(const dva_problem *p, const double *x, int *bad)
+/* The design variables at x; with fr (dva_free_range, may be NULL), each
+ * one's free stretch ([lo, hi], or null where the design fixes it). */
+static json_t *variables_json(const dva_problem *p, const double *x,
+                              const dva_free_range *fr, int *bad)
 {
     json_t *a = json_array();
     for (int i = 0; i < p->opt.n_var; i++) {
@@ -474,6 +477,13 @@ static json_t *variables_json(const dva_problem *p, const double *x, int *bad)
                             json_string(p->abs[p->opt.var[i].absorber].name));
         dva_json_set(bad, v, "key", json_string(p->opt.var[i].key));
         dva_json_set(bad, v, "value", json_real(x[i]));
+        if (fr && fr[i].free) {
+            json_t *s = json_array();
+            dva_json_append(bad, s, json_real(fr[i].lo));
+            dva_json_append(bad, s, json_real(fr[i].hi));
+            dva_json_set(bad, v, "free_range", s);
+        } else if (fr)
+            dva_json_set(bad, v, "free_range", json_null());
         dva_json_append(bad, a, v);
     }
     return a;
@@ -491,7 +501,8 @@ static json_t *best_json(const dva_problem *p, const dva_opt_result *r,
         ? json_real(a->resp.reduction[wrist]) : json_null());
     dva_json_set(bad, o, "objective_joint", json_string(p->arm.seg[p->opt.joint].joint));
     dva_json_set(bad, o, "objective", json_real(b->objective));
-    dva_json_set(bad, o, "variables", variables_json(p, b->x, bad));
+    dva_json_set(bad, o, "variables",
+                 variables_json(p, b->x, r->has_free ? r->free : NULL, bad));
     for (int j = 0; j < a->resp.n_arm; j++)
         dva_json_append(bad, joints, joint_json(bp, &a->resp, j, bad));
     dva_json_set(bad, o, "joints", joints);
@@ -536,7 +547,8 @@ json_t *dva_report_optimum_json(const dva_problem *p, const dva_opt_result *r,
         dva_json_set(bad, o, "objective", json_real(r->optima[k].objective));
         dva_json_set(bad, o, "count", json_integer(r->optima[k].count));
         dva_json_set(bad, o, "start", json_integer(r->optima[k].start));
-        dva_json_set(bad, o, "variables", variables_json(p, r->optima[k].x, bad));
+        dva_json_set(bad, o, "variables",
+                     variables_json(p, r->optima[k].x, NULL, bad));
         dva_json_append(bad, opt, o);
     }
     dva_json_set(bad, doc, "local_optima", opt);

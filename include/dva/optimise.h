@@ -9,6 +9,7 @@
 #define DVA_OPTIMISE_H
 
 #include "dva/analysis.h"
+#include "dva/freedom.h"
 #include "dva/problem.h"
 
 #define DVA_MAX_OPTIMA 64
@@ -55,6 +56,9 @@ typedef struct dva_opt_result {
     int n_con;
     char con_name[DVA_MAX_CONSTRAINTS][96];
     char least_violated[256]; /* when no start is feasible */
+    /* the variables the best design leaves free (dva_optimise_free) */
+    int has_free;
+    dva_free_range free[DVA_MAX_VARIABLES];
 } dva_opt_result;
 
 /* Called (serially) after each start; done of total. */

@@ -154,6 +154,7 @@ _optimise_run = _proto("dva_optimise_run", _S, _P, ctypes.POINTER(_OptOptions),
                        _P, _CTX)
 _optimise_best = _proto("dva_optimise_best", _S, _P, _P, _P, _P,
                         ctypes.POINTER(ctypes.c_double), _CTX)
+_optimise_free = _proto("dva_optimise_free", _S, _P, _P, _CTX)
 _optimum_string = _proto("dva_report_optimum_string", _P, _P, _P, _P, _P,
                          ctypes.POINTER(ctypes.c_double))
 _libc.free.restype, _libc.free.argtypes = None, [_P]
@@ -318,6 +319,7 @@ class Problem:
             ctx = _Ctx()
             _check(_optimise_run(self._ptr, ctypes.byref(opts), r,
                                  ctypes.byref(ctx)), ctx)
+            _check(_optimise_free(self._ptr, r, ctypes.byref(ctx)), ctx)
             _check(_optimise_best(self._ptr, r, bp, an, c, ctypes.byref(ctx)),
                    ctx)
             return _json(_optimum_string(self._ptr, r, bp, an, c))

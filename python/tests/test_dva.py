@@ -132,6 +132,9 @@ def test_optimize_is_optimum_json(run_dva, tmp_path):
     got.pop("seconds"), want.pop("seconds")
     assert got == want
     assert got["starts"] == 2
+    # under the closed-form stiffness only beam lengths can be left free
+    free = [v["key"] for v in got["best"]["variables"] if v["free_range"]]
+    assert free and set(free) == {"beam.length"}
 
 
 def test_optimize_needs_a_block():

@@ -29,7 +29,11 @@ void help_optimize(FILE *out)
         "Sobol starts, each polished by LD_SLSQP with analytic gradients, or\n"
         "central differences with optimize.gradient = \"fd\" and for band\n"
         "measures, random tremor and gravity; starts run in parallel, results\n"
-        "identical for any thread count). Prints the best design, the distinct\n"
+        "identical for any thread count). Prints the best design (a variable\n"
+        "marked free can move over the stretch shown, the others as found,\n"
+        "with the objective unchanged to 1e-9 and every limit met: the model\n"
+        "does not choose it; optimum.json gives each variable's free_range,\n"
+        "[lo, hi] or null), the distinct\n"
         "local optima (finals within 0.1 %% of every variable's bound range,\n"
         "or whose objectives agree to 1e-7, are one; the best ten shown, every\n"
         "one kept in optimum.json), the\n"
@@ -283,13 +287,25 @@ static void print_report(const dva_problem *p, const dva_opt_result *r,
            (const char *[]){"peak", "rms", "band"}[p->opt.measure],
            p->arm.seg[p->opt.joint].joint);
     printf("\nvariables\n");
+    int n_free = 0;
     for (int i = 0; i < p->opt.n_var; i++) {
         const dva_variable *v = &p->opt.var[i];
+        const dva_free_range *f = &r->free[i];
         double tol = 1e-9 * (v->max - v->min);
-        printf("  %-12s %-16s %.10g%s\n", p->abs[v->absorber].name, v->key,
+        char free[96] = "";
+        if (r->has_free && f->free)
+            snprintf(free, sizeof free, "  (free: %.4g to %.4g give the same)",
+                     f->lo, f->hi);
+        n_free += r->has_free && f->free;
+        printf("  %-12s %-16s %.10g%s%s\n", p->abs[v->absorber].name, v->key,
                b->x[i], b->x[i] <= v->min + tol ? "  (at its minimum)"
-               : b->x[i] >= v->max - tol ? "  (at its maximum)" : "");
+               : b->x[i] >= v->max - tol ? "  (at its maximum)" : "", free);
     }
+    if (n_free)
+        printf("  (free: over that stretch, the others as found, the objective "
+               "stays within %g and every\n   limit is met: the model does "
+               "not choose the value, only the search's path did)\n",
+               DVA_FREE_TOL);
     int rms = p->opt.measure == DVA_MEASURE_RMS;
     printf("\n  %-12s %14s %14s %11s\n", "joint", rms ? "unc. rms" : "uncontrolled",
            rms ? "contr. rms" : "controlled", rms ? "rms reduct." : "reduction");
@@ -394,6 +410,8 @@ int cli_optimize_one(const dva_problem *p, const cli_opt_args *a,
     }
     dva_status st = dva_optimise_run(p, &o, r, &ctx);
     cli_progress_end(); /* the run may stop before its last start */
+    if (!st)
+        st = dva_optimise_free(p, r, &ctx);
     if (st || dva_optimise_best(p, r, bp, an, c, &ctx)) {
         rc = cli_fail(&ctx);
         goto done;
