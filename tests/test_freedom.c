@@ -4,10 +4,11 @@
  * strength, only the beam mode and the geometry: at the design problem's
  * optimum each beam length is free from where the block reaches the beam's
  * tip (length = mass_position + tip_length / 2, the geometry constraint in
- * closed form) up to where a limit that depends on the length binds; the
+ * closed form) up to where the beam's own mode meets its limit; the
  * other variables move the objective. Under the beam as built ("fe") the
  * length sets the stiffness, so nothing is free. */
 #include <math.h>
+#include <stdio.h>
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -100,6 +101,22 @@ static void test_beam_lengths_free_under_closed_form(void **state)
             assert_true(fabs(f - f0) <= DVA_FREE_TOL * fmax(1.0, fabs(f0)));
             for (int k = 0; k < r->n_con; k++)
                 assert_true(c[k] <= fmax(c0[k], 0.0));
+        }
+        /* the high end, inside the bounds: where the beam's own mode (the
+         * one figure here that the length moves) meets its limit */
+        if (fr->hi < v->max) {
+            char want[128];
+            snprintf(want, sizeof want, "%s beam mode", a->name);
+            memcpy(y, x, sizeof y);
+            y[i] = fr->hi;
+            eval(p, y, &f, c);
+            int found = 0;
+            for (int k = 0; k < r->n_con; k++)
+                if (strstr(r->con_name[k], want)) {
+                    found = 1;
+                    assert_true(fabs(c[k]) <= 1e-6);
+                }
+            assert_true(found);
         }
         /* ... and just past an end inside the bounds the design differs */
         double past = 1e-6 * span;
