@@ -39,15 +39,15 @@ static int same(probe *pr, int i, double v, dva_status *st)
 }
 
 /* The end of variable i's stretch from x[i] toward bound `end` (one of its
- * bounds): steps while the design stays the same, then bisection between
- * the last same value and the first other. */
+ * bounds): FREE_STEPS equal steps while the design stays the same, then
+ * bisection between the last same value and the first other. */
 static double stretch_end(probe *pr, int i, double end, dva_status *st)
 {
-    double in = pr->x[i], step = (end - in) / FREE_STEPS;
+    double from = pr->x[i], in = from, step = (end - from) / FREE_STEPS;
     if (step == 0.0)
         return in;
     for (int k = 1; k <= FREE_STEPS; k++) {
-        double v = k == FREE_STEPS ? end : in + k * step;
+        double v = k == FREE_STEPS ? end : from + k * step;
         if (!same(pr, i, v, st)) {
             double out = v;
             for (int b = 0; b < FREE_BISECT && !*st; b++) {

@@ -23,10 +23,10 @@ typedef struct {
 /* For each design variable i of p at the feasible design x, the others held
  * at x: the stretch of x[i]'s values around x[i] over which the objective
  * stays within DVA_FREE_TOL of its value at x and every constraint is met
- * (one the optimum meets a hair outside, no worse than there), found by steps of 1/32 of the bound range outward
- * and bisection at the ends (to 1e-9 of the range). A variable with no
- * such stretch wider than DVA_FREE_MIN of its range gets free = 0 after two
- * evaluations. out has p->opt.n_var entries. DVA_EINPUT without variables;
+ * (one the optimum meets a hair outside, no worse than there), found in
+ * 32 equal steps toward each bound and bisection at the ends (30 halvings
+ * of a step). A variable with no such stretch wider than DVA_FREE_MIN of
+ * its range gets free = 0 after two evaluations. out has p->opt.n_var entries. DVA_EINPUT without variables;
  * a design that cannot be evaluated ends a stretch (it is not an error). */
 dva_status dva_free_ranges(const dva_problem *p, const double *x,
                            dva_free_range *out, dva_ctx *ctx);
