@@ -143,6 +143,9 @@ void dva_objective_destroy(ws *w)
     dva_timedomain_destroy(w->td);
     free(w->td_sens);
     free(w->adj);
+    free(w->ccg);
+    free(w->band_w);
+    free(w->band_x0);
     dva_beam_free(w->beam);
     free(w);
 }
@@ -224,9 +227,15 @@ ws *dva_objective_create(const dva_problem *p, dva_ctx *ctx)
                && !dva_gravity_acts(&w->sys->arm.gravity);
     /* the rows of A^-1 the gradient reads: the objective joint's, then
      * each absorber's */
-    int nd = w->sys->arm.n_segments + p->n_abs;
-    if (w->analytic && !(w->adj = malloc(sizeof *w->adj * w->sys->exc.n_freq
-                                         * (1 + p->n_abs) * nd))) {
+    int nd = w->sys->arm.n_segments + p->n_abs, nf = w->sys->exc.n_freq;
+    int band = p->opt.measure == DVA_MEASURE_BAND;
+    /* sized to the problem: calloc clears (so faults in) every page of a
+     * worker thread's workspace, at 10 us a page on a VM */
+    if ((w->analytic && !(w->adj = malloc(sizeof *w->adj * nf * (1 + p->n_abs)
+                                          * nd)))
+        || !(w->ccg = calloc((size_t)w->n_con * w->n + 1, sizeof *w->ccg))
+        || (band && (!(w->band_w = calloc(nf, sizeof *w->band_w))
+                     || !(w->band_x0 = calloc(nf, sizeof *w->band_x0))))) {
         dva_fail(ctx, DVA_ENOMEM, "out of memory");
         dva_objective_destroy(w);
         return NULL;

@@ -66,8 +66,11 @@ struct dva_eval {
     abs_geom geom[DVA_MAX_ABSORBERS];
     abs_terms terms[DVA_MAX_ABSORBERS];
     double Mc[DVA_MAX_SEGMENTS * DVA_MAX_SEGMENTS]; /* current arm block */
-    schur fac[DVA_MAX_FREQ]; /* per excitation frequency, last run */
-    schur scratch;           /* dva_eval_solve_last's */
+    /* per excitation frequency, last run, then dva_eval_solve_last's
+     * scratch: n_freq + 1, not DVA_MAX_FREQ in place (37 kB that calloc
+     * clears, and so faults in, in a worker thread's arena: 10 us a page
+     * on a VM) */
+    schur *fac, *scratch;
     csolver arm;
     double complex arm_A[DVA_MAX_SEGMENTS * DVA_MAX_SEGMENTS];
     int arm_piv[DVA_MAX_SEGMENTS];
@@ -347,13 +350,15 @@ dva_eval *dva_eval_create(const dva_system *sys, dva_ctx *ctx)
     int nf = sys->exc.n_freq, nd = ev->nd;
     ev->full_A = malloc(sizeof(double complex) * (nf + 1) * nd * nd);
     ev->full_piv = malloc(sizeof(int) * (nf + 1) * nd);
-    if (!ev->full_A || !ev->full_piv) {
+    ev->fac = calloc(nf + 1, sizeof *ev->fac);
+    ev->scratch = ev->fac ? ev->fac + nf : NULL;
+    if (!ev->full_A || !ev->full_piv || !ev->fac) {
         dva_fail(ctx, DVA_ENOMEM, "out of memory");
         dva_eval_destroy(ev);
         return NULL;
     }
-    for (int k = 0; k <= nf; k++) { /* fac[0..nf-1] and scratch */
-        schur *f = k < nf ? &ev->fac[k] : &ev->scratch;
+    for (int k = 0; k <= nf; k++) { /* fac[0..nf-1] and the scratch */
+        schur *f = &ev->fac[k];
         f->full = (csolver){nd, "with the absorbers", ev->full_A + k * nd * nd,
                             ev->full_piv + k * nd};
     }
@@ -398,6 +403,7 @@ void dva_eval_destroy(dva_eval *ev)
     dva_random_destroy(ev->rnd);
     free(ev->full_A);
     free(ev->full_piv);
+    free(ev->fac);
     dva_gravity_solver_free(ev->grav);
     free(ev);
 }
@@ -735,8 +741,8 @@ dva_status dva_eval_solve_last(dva_eval *ev, double omega,
                                const double complex *F, double complex *x,
                                dva_ctx *ctx)
 {
-    dva_status st = schur_factor(ev, omega, &ev->scratch, ctx);
-    return st ? st : schur_response(ev, &ev->scratch, F, x, ctx);
+    dva_status st = schur_factor(ev, omega, ev->scratch, ctx);
+    return st ? st : schur_response(ev, ev->scratch, F, x, ctx);
 }
 
 dva_status dva_eval_solve(dva_eval *ev, double omega, const double complex *F,

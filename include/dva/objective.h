@@ -34,13 +34,14 @@ typedef struct dva_objective {
     double top_hz;
     /* band measure: uncontrolled |X| at each frequency offset */
     int n_band;
-    double band_w[DVA_MAX_FREQ][64], band_x0[DVA_MAX_FREQ][64];
+    double (*band_w)[64], (*band_x0)[64]; /* n_freq rows (band measure) */
     long evals;
     dva_status failed;
     dva_ctx ctx;
     /* cache of the last point evaluated with gradients */
     double cx[DVA_MAX_VARIABLES], cf, cg[DVA_MAX_VARIABLES];
-    double cc[DVA_MAX_CONSTRAINTS], ccg[DVA_MAX_CONSTRAINTS * DVA_MAX_VARIABLES];
+    double cc[DVA_MAX_CONSTRAINTS];
+    double *ccg; /* n_con x n */
     int cache_ok, cache_grad;
     double margin; /* the optimiser's constraint margin */
     double *field[DVA_MAX_VARIABLES]; /* each variable's place in p */
