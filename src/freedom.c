@@ -75,7 +75,6 @@ static void one_range(probe *pr, const dva_variable *v, int i,
     int down = lo < x && same(pr, i, lo, st);
     int up = !*st && hi > x && same(pr, i, hi, st);
     r->lo = r->hi = x;
-    r->free = 0;
     if (down && !*st)
         r->lo = stretch_end(pr, i, v->min, st);
     if (up && !*st)

@@ -225,12 +225,12 @@ ws *dva_objective_create(const dva_problem *p, dva_ctx *ctx)
     w->analytic = p->opt.gradient == DVA_GRADIENT_ANALYTIC
                && !w->sys->exc.random && p->opt.measure != DVA_MEASURE_BAND
                && !dva_gravity_acts(&w->sys->arm.gravity);
-    /* the rows of A^-1 the gradient reads: the objective joint's, then
-     * each absorber's */
+    /* sized to the problem (calloc clears, so faults in, every page of a
+     * worker thread's workspace, at 10 us a page on a VM): the rows of
+     * A^-1 the gradient reads (the objective joint's, then each
+     * absorber's), the constraint Jacobian, the band measure's tables */
     int nd = w->sys->arm.n_segments + p->n_abs, nf = w->sys->exc.n_freq;
     int band = p->opt.measure == DVA_MEASURE_BAND;
-    /* sized to the problem: calloc clears (so faults in) every page of a
-     * worker thread's workspace, at 10 us a page on a VM */
     if ((w->analytic && !(w->adj = malloc(sizeof *w->adj * nf * (1 + p->n_abs)
                                           * nd)))
         || !(w->ccg = calloc((size_t)w->n_con * w->n + 1, sizeof *w->ccg))
@@ -556,12 +556,12 @@ static dva_status judge_side(ws *w, int a, int i, double u_i, double at,
  * constraints and the added mass depend on the design too: central
  * differences of the solve-free chain (design -> pendulum -> strength,
  * geometry, elastica) along the step, its swing moved to first order with
- * it; the elastica table as its expansion at the evaluated design
- * (the anchors evaluate made). The start-up limits couple every absorber through the
- * time-domain solution: each peak's sensitivity from the evaluated
- * design's modes, once, dotted with each step's matrices
- * (transient_slopes), the peak moved to first order along the step like
- * the swings. */
+ * it; the elastica table as its expansion at the evaluated design (the
+ * anchors evaluate made; dva_objective_compute forgets them after). The
+ * start-up limits couple every absorber through the time-domain solution:
+ * each peak's sensitivity from the evaluated design's modes, once, dotted
+ * with each step's matrices (transient_slopes), the peak moved to first
+ * order along the step like the swings. */
 static dva_status analytic_gradient(ws *w, const double *u)
 {
     int n = w->n, n_abs = w->p.n_abs, na = w->r.n_arm, j = w->p.opt.joint;
@@ -630,7 +630,6 @@ static dva_status analytic_gradient(ws *w, const double *u)
                 : pp[k] * sl.dpk[b] + pe[k] * sl.den[b];
         }
     }
-    dva_beam_elastica_anchor(w->beam, -1, 0);
     memcpy(w->ar, ar0, sizeof ar0[0] * n_abs);
     set_unit_design(w, u);
     return st;

@@ -110,6 +110,7 @@ static dva_status write_levels(pareto_out *o, const dva_pareto_row *rows,
     char dir[4096], path[4200], v[DVA_REAL_TEXT_MAX];
     cli_path(dir, sizeof dir, o->dir, "levels");
     dva_status st = DVA_OK;
+    int made = 0; /* levels/ exists: made at the first optimal row */
     for (int k = 0; k < n && !st; k++) {
         if (rows[k].status != DVA_ROW_OPTIMAL)
             continue;
@@ -117,7 +118,9 @@ static dva_status write_levels(pareto_out *o, const dva_pareto_row *rows,
         dva_optimise_apply(&o->level[0], rows[k].x, &o->level[1]);
         snprintf(path, sizeof path, "%s/%s.cfg", dir,
                  dva_format_double(v, rows[k].level, 0));
-        st = dva_mkdirs(dir, ctx);
+        if (!made)
+            st = dva_mkdirs(dir, ctx);
+        made = !st;
         if (!st)
             st = dva_write_atomic(path, w_problem, &o->level[1], ctx);
     }
