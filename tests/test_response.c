@@ -875,6 +875,15 @@ static void test_reduced_matches_full_gravity(void **state)
     free(s);
 }
 
+/* Absorber i of s undamped; its tuning frequency sqrt(k / (m a^2 + I)),
+ * where its 1x1 block k - w^2 (m a^2 + I) vanishes. */
+static double undamped_tuning(dva_system *s, int i)
+{
+    dva_pendulum *q = &s->pend[i];
+    q->damping = 0.0;
+    return sqrt(q->stiffness / (q->mass * q->arm * q->arm + q->inertia));
+}
+
 /* An undamped absorber tuned exactly to the tone (k = w^2 (m a^2 + I)):
  * its 1x1 block vanishes, so the reduced solve cannot eliminate it, yet
  * the whole system is regular and the dense factors answer (against GSL's
@@ -886,9 +895,7 @@ static void test_reduced_tuned_and_singular(void **state)
     (void)state;
     dva_system *s = malloc(sizeof *s);
     rigid4_system(s);
-    dva_pendulum *q = &s->pend[1];
-    q->damping = 0.0;
-    s->exc.omega[0] = sqrt(q->stiffness / (q->mass * q->arm * q->arm + q->inertia));
+    s->exc.omega[0] = undamped_tuning(s, 1);
     dva_eval *ev = tu_make_eval(s);
     dva_ctx ctx;
     dva_ctx_init(&ctx);
@@ -975,10 +982,8 @@ static void test_adjoint_rows_match_derivative(void **state)
     (void)state;
     dva_system *s = malloc(sizeof *s);
     rigid4_system(s);
-    dva_pendulum *q = &s->pend[1];
-    q->damping = 0.0;
     s->exc.n_freq = 2;
-    s->exc.omega[1] = sqrt(q->stiffness / (q->mass * q->arm * q->arm + q->inertia));
+    s->exc.omega[1] = undamped_tuning(s, 1);
     s->exc.force[1][2] = 0.5 + 0.5 * I;
     dva_eval *ev = tu_make_eval(s);
     dva_ctx ctx;
