@@ -81,6 +81,9 @@ static dva_status fail_at(parser *P, const node *at, const char *path,
     /* a value given by --set is the command line's, not a line's of the
      * file (apply_override hooks the override onto the setting it made) */
     const dva_override *ov = at ? config_setting_get_hook(at) : NULL;
+    if (ov && config_setting_type(at) == CONFIG_TYPE_GROUP) /* one it made */
+        return dva_fail(P->ctx, DVA_EINPUT, "--set %s=%s: %s: %s", ov->key,
+                        ov->value, path, msg);
     if (ov)
         return dva_fail(P->ctx, DVA_EINPUT, "--set %s=%s: %s", ov->key,
                         ov->value, msg);
@@ -2010,11 +2013,51 @@ static node *child(node *s, const char *comp)
     return NULL;
 }
 
-/* Replace (or add) the setting at ov->key with ov->value. */
+/* A group the grammar has at comp of the group at gpath (its pattern:
+ * "absorbers[].tip"), made empty in s for an override to fill; NULL when
+ * the grammar has none there (a list entry is never made). */
+static node *add_group(node *s, const char *gpath, const char *comp,
+                       const dva_override *ov)
+{
+    const dva_key *k = dva_problem_key_find(gpath, comp, NULL);
+    if (!k || k->type != DVA_KEY_GROUP
+        || config_setting_type(s) != CONFIG_TYPE_GROUP)
+        return NULL;
+    node *c = config_setting_add(s, comp, CONFIG_TYPE_GROUP);
+    if (c) /* its messages name the override, not a line of the file */
+        config_setting_set_hook(c, (void *)ov);
+    return c;
+}
+
+/* "no COMP in the problem file", with the groups the grammar has there
+ * when s is a group. */
+static dva_status no_group(const dva_override *ov, node *s, const char *gpath,
+                           const char *comp, dva_ctx *ctx)
+{
+    char names[DVA_MSG_MAX / 2] = "";
+    size_t n = 0, total;
+    const dva_key *k = dva_problem_keys(&total);
+    for (size_t i = 0; config_setting_type(s) == CONFIG_TYPE_GROUP && i < total;
+         i++)
+        if (k[i].type == DVA_KEY_GROUP && dva_problem_key_find(gpath, k[i].name,
+                                                               NULL) == &k[i])
+            n += (size_t)snprintf(names + n, n < sizeof names ? sizeof names - n : 0,
+                                  "%s%s", n ? ", " : "", k[i].name);
+    if (!names[0])
+        return dva_fail(ctx, DVA_EINPUT, "--set %s: no \"%s\" in the problem "
+                        "file", ov->key, comp);
+    return dva_fail(ctx, DVA_EINPUT, "--set %s: no \"%s\" in the problem "
+                    "file, and no such group (a group here is one of: %s)",
+                    ov->key, comp, names);
+}
+
+/* Replace (or add) the setting at ov->key with ov->value; a missing group
+ * on the way that the grammar knows is made (--set gravity.g=9.81 on a
+ * file without gravity). */
 static dva_status apply_override(config_t *cfg, const dva_override *ov,
                                  dva_ctx *ctx)
 {
-    char buf[512], *save, *comp, *next;
+    char buf[512], gpath[512] = "", *save, *comp, *next;
     double v;
     int numeric = dva_parse_double(ov->value, &v) == 0;
     snprintf(buf, sizeof buf, "%s", ov->key);
@@ -2022,10 +2065,15 @@ static dva_status apply_override(config_t *cfg, const dva_override *ov,
     for (comp = strtok_r(buf, ".", &save); comp; comp = next) {
         next = strtok_r(NULL, ".", &save);
         node *c = child(s, comp);
-        if (next && !c)
-            return dva_fail(ctx, DVA_EINPUT, "--set %s: no \"%s\" in the "
-                            "problem file", ov->key, comp);
+        if (next && !c && !(c = add_group(s, gpath, comp, ov)))
+            return no_group(ov, s, gpath, comp, ctx);
         if (next) {
+            size_t at = strlen(gpath);
+            if (config_setting_type(s) == CONFIG_TYPE_LIST)
+                snprintf(gpath + at, sizeof gpath - at, "[]");
+            else
+                snprintf(gpath + at, sizeof gpath - at, "%s%s", at ? "." : "",
+                         comp);
             s = c;
             continue;
         }

@@ -530,7 +530,9 @@ static const char *const intro[] = {
     "error naming the file, line and key path.",
     "`--set KEY=VALUE` on the command line overrides a key by its dotted "
     "path; a list entry is named by its index or its `name` "
-    "(`absorbers.absorber1.pendulum.beta=0.002`).",
+    "(`absorbers.absorber1.pendulum.beta=0.002`). A group the file lacks "
+    "is made (`gravity.direction_deg=0` on a file without gravity); a list "
+    "entry is not.",
     "Below, `[]` stands for an entry of a list. A key marked with a form "
     "belongs to that form of its group only: an absorber is either a "
     "`pendulum` or a `beam` with a `tip`; a tip is given by `material` and "

@@ -1707,6 +1707,52 @@ static void test_set_blames_argument(void **state)
     free(a);
 }
 
+/* --set into a group the file lacks makes the group when the grammar has
+ * it there: the problem is the one whose file says the same in text. A
+ * group made so still needs its required keys (the message names the
+ * override and the key), and a name the grammar lacks lists the groups it
+ * has there; list entries are never made. */
+static void test_set_makes_group(void **state)
+{
+    (void)state;
+    static const char *path =
+        DVA_SOURCE_ROOT "/problems/gebai2016-physical-dual.cfg";
+    dva_problem *a = malloc(sizeof *a), *b = malloc(sizeof *b);
+    char *text = tu_read_file(path, NULL), tmp[] = "/tmp/dva-test-grav-XXXXXX";
+    assert_true(a && b && text);
+    assert_null(strstr(text, "gravity ="));
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    const dva_override ov = {"gravity.direction_deg", "-33.3"};
+    if (dva_problem_load_with(path, &ov, 1, a, &ctx))
+        fail_msg("%s", dva_ctx_message(&ctx));
+    FILE *f = tu_temp_file(tmp);
+    fprintf(f, "%s\ngravity = { direction_deg = -33.3; };\n", text);
+    fclose(f);
+    if (dva_problem_load(tmp, b, &ctx))
+        fail_msg("%s", dva_ctx_message(&ctx));
+    unlink(tmp);
+    assert_true(a->arm.gravity.present && a->arm.gravity.g == DVA_GRAVITY_DEFAULT_G);
+    tu_assert_same_problem(a, b);
+    static const struct { dva_override ov; const char *want; } bad[] = {
+        {{"gravity.g", "9.81"},
+         "--set gravity.g=9.81: gravity.direction_deg: expected a number"},
+        {{"gravitty.g", "9.81"}, "no \"gravitty\" in the problem file, and "
+         "no such group (a group here is one of: arm, random, device, limits, "
+         "gravity, fatigue, optimize, pareto)"},
+        {{"absorbers.absorber1.tipp.mass", "1"}, "one of: pendulum, beam, tip)"},
+        {{"absorbers.absorber3.beta", "1"}, "no \"absorber3\" in the problem file"},
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof *bad; i++) {
+        assert_int_equal(dva_problem_load_with(path, &bad[i].ov, 1, a, &ctx),
+                         DVA_EINPUT);
+        tu_assert_contains(dva_ctx_message(&ctx), bad[i].want);
+    }
+    free(text);
+    free(a);
+    free(b);
+}
+
 /* dva_problem_edit rewrites only the named values: the second "length" of
  * a line is the nested group's, a string keeps its quotes, a comment that
  * names the key is left alone, and a key not written is refused. The
@@ -1799,6 +1845,7 @@ int main(void)
         {"tip.mount, clearance_m, fe: read, write, read back",
          test_beam_as_built_keys},
         {"a bad --set value is blamed on the argument", test_set_blames_argument},
+        {"--set makes a missing group the grammar has", test_set_makes_group},
         {"values edited in place, comments kept", test_edit_in_place},
         {"limits.small_angle_deg read, written, refused outside (0, 90]",
          test_limits_small_angle},

@@ -37,7 +37,8 @@ void help_analyze(FILE *out)
         "                    applicable (no beam, no S-N line)\n"
         "  --set KEY=VALUE   override a key of FILE (dotted path, list entries by\n"
         "                    index or name:\n"
-        "                    absorbers.absorber1.pendulum.beta=0.002)\n"
+        "                    absorbers.absorber1.pendulum.beta=0.002; a group\n"
+        "                    the file lacks is made: gravity.direction_deg=0)\n"
         "  --angles NAME=P:M judge absorber NAME's beam at a swing of peak P and\n"
         "                    envelope minimum M degrees (a published or measured\n"
         "                    swing) instead of the computed one\n");
