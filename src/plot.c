@@ -900,6 +900,7 @@ static const sweep_kind sweep_kinds[] = {
 };
 #define N_SWEEP_KINDS ((int)(sizeof sweep_kinds / sizeof *sweep_kinds))
 #define N_SWEEP_PANELS 5
+#define LIFE_PANEL 4 /* on a log axis */
 #define SWEEP_MAX_CURVES 16
 
 static const char *const sweep_panel_label[N_SWEEP_PANELS] = {
@@ -912,6 +913,7 @@ static const char *const sweep_panel_label[N_SWEEP_PANELS] = {
 
 typedef struct {
     char column[NAME_BUF], legend[NAME_BUF];
+    int n, n_inf; /* rows finite, infinite (a life's: drawn at the top) */
 } sweep_curve;
 
 typedef struct {
@@ -925,6 +927,7 @@ typedef struct {
     double lo[2], hi[2];        /* the axes' ranges */
     sweep_panel panel[N_SWEEP_PANELS];
     int n_panels;
+    double life_top; /* where the life panel draws infinite lives */
 } sweep_plot;
 
 /* Per column of csv: rows with a finite value (a positive one when
@@ -932,6 +935,7 @@ typedef struct {
 typedef struct {
     int col, positive, n;
     double lo, hi;
+    int n_inf; /* rows at +infinity ("inf") */
 } column_scan;
 
 static double field_value(const char *line, int k)
@@ -949,7 +953,7 @@ static double field_value(const char *line, int k)
 static void scan_columns(const char *csv, column_scan *sc, int n)
 {
     for (int i = 0; i < n; i++) {
-        sc[i].n = 0;
+        sc[i].n = sc[i].n_inf = 0;
         sc[i].lo = INFINITY;
         sc[i].hi = -INFINITY;
     }
@@ -961,6 +965,7 @@ static void scan_columns(const char *csv, column_scan *sc, int n)
     for (int first = 1; getline(&line, &cap, f) > 0; first = 0)
         for (int i = 0; !first && i < n; i++) {
             double v = field_value(line, sc[i].col);
+            sc[i].n_inf += v == INFINITY;
             if (!isfinite(v) || (sc[i].positive && !(v > 0)))
                 continue;
             sc[i].n++;
@@ -971,13 +976,13 @@ static void scan_columns(const char *csv, column_scan *sc, int n)
     fclose(f);
 }
 
-/* Rows with a finite (positive) value in column col of csv. */
-static int column_count(const char *csv, const char *header, const char *col,
-                        int positive)
+/* Column col of csv scanned (positive: only values > 0 count). */
+static column_scan column_of(const char *csv, const char *header,
+                             const char *col, int positive)
 {
-    column_scan sc = {field_index(header, col), positive, 0, 0, 0};
+    column_scan sc = {field_index(header, col), positive, 0, 0, 0, 0};
     scan_columns(csv, &sc, 1);
-    return sc.n;
+    return sc;
 }
 
 /* The header's columns into the panels, those without data left out. */
@@ -991,10 +996,18 @@ static void find_curves(const char *csv, const char *header, sweep_plot *sp)
             const sweep_kind *kd = &sweep_kinds[k];
             size_t sl = strlen(kd->suffix), nl = strlen(name);
             sweep_panel *pn = &sp->panel[kd->panel];
+            int life = kd->panel == LIFE_PANEL;
             if (nl <= sl || strcmp(name + nl - sl, kd->suffix) != 0
-                || pn->n >= SWEEP_MAX_CURVES
-                || column_count(csv, header, name, kd->panel == 4) == 0)
+                || pn->n >= SWEEP_MAX_CURVES)
                 continue;
+            column_scan sc = column_of(csv, header, name, life);
+            if (sc.n + (life ? sc.n_inf : 0) == 0)
+                continue;
+            /* an infinite life a decade and a half above the finite ones */
+            if (life && sc.n > 0)
+                sp->life_top = fmax(sp->life_top, 30.0 * sc.hi);
+            pn->c[pn->n].n = sc.n;
+            pn->c[pn->n].n_inf = life ? sc.n_inf : 0;
             char prefix[NAME_BUF];
             snprintf(prefix, sizeof prefix, "%.*s", (int)(nl - sl), name);
             snprintf(pn->c[pn->n].column, NAME_BUF, "%s", name);
@@ -1008,6 +1021,8 @@ static void find_curves(const char *csv, const char *header, sweep_plot *sp)
     }
     for (int k = 0; k < N_SWEEP_PANELS; k++)
         sp->n_panels += sp->panel[k].n > 0;
+    if (!(sp->life_top > 0)) /* every life infinite */
+        sp->life_top = 1.0;
 }
 
 static const char *panel_label(const sweep_plot *sp, int k)
@@ -1058,14 +1073,32 @@ static void put_curves_panel(FILE *f, const sweep_plot *sp, int k)
     const sweep_panel *pn = &sp->panel[k];
     fputs("\n    set ylabel ", f);
     put_str(f, panel_label(sp, k));
-    fprintf(f, "\n    %s\n    plot ", k == 4 ? "set logscale y" : "unset logscale y");
-    for (int i = 0; i < pn->n; i++) {
-        fputs(i ? ", \\\n         data using " : "data using ", f);
+    fprintf(f, "\n    %s\n    plot ", k == LIFE_PANEL ? "set logscale y"
+                                               : "unset logscale y");
+    for (int i = 0, first = 1; i < pn->n; i++) {
+        int ls = 1 + i % (N_PALETTE + 1);
+        if (pn->c[i].n > 0) {
+            fputs(first ? "data using " : ", \\\n         data using ", f);
+            put_str(f, sp->spec.axis[0]);
+            fputc(':', f);
+            put_str(f, pn->c[i].column);
+            fprintf(f, " with linespoints ls %d title ", ls);
+            put_str(f, pn->c[i].legend);
+            first = 0;
+        }
+        if (pn->c[i].n_inf == 0)
+            continue;
+        /* a log axis cannot hold infinity: triangles above the finite lives */
+        char t[NAME_BUF + 32];
+        snprintf(t, sizeof t, "%s: infinite", pn->c[i].legend);
+        fputs(first ? "data using " : ", \\\n         data using ", f);
+        first = 0;
         put_str(f, sp->spec.axis[0]);
-        fputc(':', f);
+        fputs(":(strcol(", f);
         put_str(f, pn->c[i].column);
-        fprintf(f, " with linespoints ls %d title ", 1 + i % (N_PALETTE + 1));
-        put_str(f, pn->c[i].legend);
+        fprintf(f, ") eq 'inf' ? %.17g : NaN) with points ls %d pt 9 ps 1.2 "
+                "title ", sp->life_top, ls);
+        put_str(f, t);
     }
     if (k == 2)
         fputs(", \\\n         1 with lines ls 20 title 'factor 1'", f);
@@ -1123,7 +1156,8 @@ static dva_status write_sweep_script(FILE *f, void *arg, dva_ctx *ctx)
         "Sweep of one key: against the swept value, one panel each for the",
         "tremor reduction of every joint, the absorbers' angles, the beams'",
         "fatigue and yield safety factors (dashed: 1), their largest stress",
-        "and their fatigue life (infinite life is not drawn).", NULL};
+        "and their fatigue life (an infinite life, at or below the endurance",
+        "limit, as triangles above the finite ones).", NULL};
     static const char *const maps[] = {
         "Sweep of two keys: heat maps of every joint's tremor reduction and",
         "every beam's fatigue safety factor over the grid of both.", NULL};
@@ -1172,7 +1206,7 @@ static dva_status check_sweep(const char *csv, sweep_plot *sp, dva_ctx *ctx)
     for (int i = 0; !st && i < na; i++) {
         st = need_column(csv, header, sp->spec.axis[i], "", ctx);
         sc[i] = (column_scan){field_index(header, sp->spec.axis[i]),
-                              sp->spec.axis_log[i], 0, 0, 0};
+                              sp->spec.axis_log[i], 0, 0, 0, 0};
     }
     if (!st) {
         scan_columns(csv, sc, na);

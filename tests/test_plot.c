@@ -335,7 +335,7 @@ static int svg_has_text(const char *path, const char *want)
 
 /* A `dva sweep` table of one key over 7 values x0 * ratio^k: a joint's
  * reduction, an absorber's angle, factors, stress and life (infinite,
- * "inf", above k = 3; the second beam's always: left out), and a column
+ * "inf", above k = 3; the second beam's always), and a column
  * the plot does not draw. */
 static void write_sweep_csv(const char *path, double x0, double ratio)
 {
@@ -378,7 +378,13 @@ static void test_sweep(void **state)
     tu_assert_contains(gp, "'absorbers.a1.beta':'a1_stress_max_mpa'");
     tu_assert_contains(gp, "'absorbers.a1.beta':'a1_life_hours'");
     tu_assert_contains(gp, "multiplot layout 5,1 title 'beta sweep'");
-    assert_null(strstr(gp, "a2_life_hours"));  /* no finite value */
+    /* infinite lives as triangles 30 times the largest finite one (40 h);
+     * a2's, never finite, only so */
+    tu_assert_contains(gp, "'absorbers.a1.beta':(strcol('a1_life_hours') eq "
+                           "'inf' ? 1200 : NaN) with points");
+    tu_assert_contains(gp, "'absorbers.a1.beta':(strcol('a2_life_hours') eq "
+                           "'inf' ? 1200 : NaN) with points");
+    assert_null(strstr(gp, "'absorbers.a1.beta':'a2_life_hours'"));
     assert_null(strstr(gp, "controlled_rms")); /* not a figure drawn */
     tu_assert_contains(gp, "set logscale x");
     free(gp);
@@ -387,7 +393,8 @@ static void test_sweep(void **state)
     /* the axes and legends in words; ticks of a log x (0.01) */
     assert_svg_texts(f.svg, "a1 beta (s)", "tremor reduction (%)",
                      "safety factor", "a1 fatigue", "a1 yield",
-                     "fatigue life (h)", "wrist", NULL);
+                     "fatigue life (h)", "wrist", "a1: infinite",
+                     "a2: infinite", NULL);
     assert_false(svg_has_text(f.svg, "a1_fatigue_sf"));
     assert_true(svg_has_text(f.svg, "0.01"));
 
