@@ -1075,6 +1075,7 @@ static void put_curves_panel(FILE *f, const sweep_plot *sp, int k)
     put_str(f, panel_label(sp, k));
     fprintf(f, "\n    %s\n    plot ", k == LIFE_PANEL ? "set logscale y"
                                                : "unset logscale y");
+    double top = sp->life_top;
     for (int i = 0, first = 1; i < pn->n; i++) {
         int ls = 1 + i % (N_PALETTE + 1);
         if (pn->c[i].n > 0) {
@@ -1088,7 +1089,8 @@ static void put_curves_panel(FILE *f, const sweep_plot *sp, int k)
         }
         if (pn->c[i].n_inf == 0)
             continue;
-        /* a log axis cannot hold infinity: triangles above the finite lives */
+        /* a log axis cannot hold infinity: triangles above the finite
+         * lives, each curve's a factor 2 above the last's (none hidden) */
         char t[NAME_BUF + 32];
         snprintf(t, sizeof t, "%s: infinite", pn->c[i].legend);
         fputs(first ? "data using " : ", \\\n         data using ", f);
@@ -1097,8 +1099,9 @@ static void put_curves_panel(FILE *f, const sweep_plot *sp, int k)
         fputs(":(strcol(", f);
         put_str(f, pn->c[i].column);
         fprintf(f, ") eq 'inf' ? %.17g : NaN) with points ls %d pt 9 ps 1.2 "
-                "title ", sp->life_top, ls);
+                "title ", top, ls);
         put_str(f, t);
+        top *= 2.0;
     }
     if (k == 2)
         fputs(", \\\n         1 with lines ls 20 title 'factor 1'", f);

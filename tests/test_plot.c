@@ -378,12 +378,12 @@ static void test_sweep(void **state)
     tu_assert_contains(gp, "'absorbers.a1.beta':'a1_stress_max_mpa'");
     tu_assert_contains(gp, "'absorbers.a1.beta':'a1_life_hours'");
     tu_assert_contains(gp, "multiplot layout 5,1 title 'beta sweep'");
-    /* infinite lives as triangles 30 times the largest finite one (40 h);
-     * a2's, never finite, only so */
+    /* infinite lives as triangles 30 times the largest finite one (40 h),
+     * the next curve's twice as high; a2's, never finite, only so */
     tu_assert_contains(gp, "'absorbers.a1.beta':(strcol('a1_life_hours') eq "
                            "'inf' ? 1200 : NaN) with points");
     tu_assert_contains(gp, "'absorbers.a1.beta':(strcol('a2_life_hours') eq "
-                           "'inf' ? 1200 : NaN) with points");
+                           "'inf' ? 2400 : NaN) with points");
     assert_null(strstr(gp, "'absorbers.a1.beta':'a2_life_hours'"));
     assert_null(strstr(gp, "controlled_rms")); /* not a figure drawn */
     tu_assert_contains(gp, "set logscale x");

@@ -1,7 +1,8 @@
 # Sweep of one key: against the swept value, one panel each for the
 # tremor reduction of every joint, the absorbers' angles, the beams'
 # fatigue and yield safety factors (dashed: 1), their largest stress
-# and their fatigue life (infinite life is not drawn).
+# and their fatigue life (an infinite life, at or below the endurance
+# limit, as triangles above the finite ones).
 #
 # Render from any directory: gnuplot sweep.gp
 #   writes sweep.svg and sweep.png beside this script; one format only:

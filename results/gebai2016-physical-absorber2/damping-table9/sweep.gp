@@ -1,7 +1,8 @@
 # Sweep of one key: against the swept value, one panel each for the
 # tremor reduction of every joint, the absorbers' angles, the beams'
 # fatigue and yield safety factors (dashed: 1), their largest stress
-# and their fatigue life (infinite life is not drawn).
+# and their fatigue life (an infinite life, at or below the endurance
+# limit, as triangles above the finite ones).
 #
 # Render from any directory: gnuplot sweep.gp
 #   writes sweep.svg and sweep.png beside this script; one format only:
@@ -78,7 +79,8 @@ do for [fmt in formats] {
 
     set ylabel 'fatigue life (h)'
     set logscale y
-    plot data using 'absorbers.absorber2.beta':'absorber2_life_hours' with linespoints ls 1 title 'absorber2'
+    plot data using 'absorbers.absorber2.beta':'absorber2_life_hours' with linespoints ls 1 title 'absorber2', \
+         data using 'absorbers.absorber2.beta':(strcol('absorber2_life_hours') eq 'inf' ? 469.91584570055369 : NaN) with points ls 1 pt 9 ps 1.2 title 'absorber2: infinite'
     unset multiplot
     set output
 }
