@@ -913,6 +913,9 @@ static const char *const sweep_panel_label[N_SWEEP_PANELS] = {
 
 typedef struct {
     char column[NAME_BUF], legend[NAME_BUF];
+    char owner[NAME_BUF]; /* the column's prefix: a joint or an absorber */
+    int second;           /* a second figure of its owner's (a yield factor) */
+    int colour;           /* its owner's, 0 for the first owner */
     int n, n_inf; /* rows finite, infinite (a life's: drawn at the top) */
 } sweep_curve;
 
@@ -1008,10 +1011,17 @@ static void find_curves(const char *csv, const char *header, sweep_plot *sp)
                 sp->life_top = fmax(sp->life_top, 30.0 * sc.hi);
             pn->c[pn->n].n = sc.n;
             pn->c[pn->n].n_inf = life ? sc.n_inf : 0;
-            char prefix[NAME_BUF];
-            snprintf(prefix, sizeof prefix, "%.*s", (int)(nl - sl), name);
-            snprintf(pn->c[pn->n].column, NAME_BUF, "%s", name);
-            snprintf(pn->c[pn->n].legend, NAME_BUF, kd->legend, prefix);
+            sweep_curve *cv = &pn->c[pn->n];
+            snprintf(cv->owner, NAME_BUF, "%.*s", (int)(nl - sl), name);
+            snprintf(cv->column, NAME_BUF, "%s", name);
+            snprintf(cv->legend, NAME_BUF, kd->legend, cv->owner);
+            cv->second = 0;
+            cv->colour = 0;
+            for (int i = 0; i < pn->n && !cv->second; i++) {
+                cv->second = strcmp(pn->c[i].owner, cv->owner) == 0;
+                cv->colour = cv->second ? pn->c[i].colour
+                                        : cv->colour + !pn->c[i].second;
+            }
             pn->n++;
         }
         c += len;
@@ -1077,13 +1087,16 @@ static void put_curves_panel(FILE *f, const sweep_plot *sp, int k)
                                                : "unset logscale y");
     double top = sp->life_top;
     for (int i = 0, first = 1; i < pn->n; i++) {
-        int ls = 1 + i % (N_PALETTE + 1);
+        /* a colour per owner: an absorber's fatigue factor solid, its
+         * yield factor dash-dotted in the same colour */
+        int ls = 1 + pn->c[i].colour % (N_PALETTE + 1);
         if (pn->c[i].n > 0) {
             fputs(first ? "data using " : ", \\\n         data using ", f);
             put_str(f, sp->spec.axis[0]);
             fputc(':', f);
             put_str(f, pn->c[i].column);
-            fprintf(f, " with linespoints ls %d title ", ls);
+            fprintf(f, " with linespoints ls %d%s title ", ls,
+                    pn->c[i].second ? " dt 4" : "");
             put_str(f, pn->c[i].legend);
             first = 0;
         }
@@ -1158,7 +1171,8 @@ static dva_status write_sweep_script(FILE *f, void *arg, dva_ctx *ctx)
     static const char *const curves[] = {
         "Sweep of one key: against the swept value, one panel each for the",
         "tremor reduction of every joint, the absorbers' angles, the beams'",
-        "fatigue and yield safety factors (dashed: 1), their largest stress",
+        "fatigue (solid) and yield (dash-dotted) safety factors in the",
+        "absorber's colour (dashed: 1), their largest stress",
         "and their fatigue life (an infinite life, at or below the endurance",
         "limit, as triangles above the finite ones).", NULL};
     static const char *const maps[] = {

@@ -374,7 +374,11 @@ static void test_sweep(void **state)
     char *gp = tu_read_file(f.script, NULL);
     tu_assert_contains(gp, "data using 'absorbers.a1.beta':'wrist_reduction_pct'");
     tu_assert_contains(gp, "'absorbers.a1.beta':'a1_fatigue_sf'");
-    tu_assert_contains(gp, "'absorbers.a1.beta':'a1_yield_sf'");
+    /* an absorber's factors in its colour, the yield factor dash-dotted */
+    tu_assert_contains(gp, "'absorbers.a1.beta':'a1_fatigue_sf' with "
+                           "linespoints ls 1 title");
+    tu_assert_contains(gp, "'absorbers.a1.beta':'a1_yield_sf' with "
+                           "linespoints ls 1 dt 4 title");
     tu_assert_contains(gp, "'absorbers.a1.beta':'a1_stress_max_mpa'");
     tu_assert_contains(gp, "'absorbers.a1.beta':'a1_life_hours'");
     tu_assert_contains(gp, "multiplot layout 5,1 title 'beta sweep'");

@@ -1,6 +1,7 @@
 # Sweep of one key: against the swept value, one panel each for the
 # tremor reduction of every joint, the absorbers' angles, the beams'
-# fatigue and yield safety factors (dashed: 1), their largest stress
+# fatigue (solid) and yield (dash-dotted) safety factors in the
+# absorber's colour (dashed: 1), their largest stress
 # and their fatigue life (an infinite life, at or below the endurance
 # limit, as triangles above the finite ones).
 #

@@ -1,6 +1,7 @@
 # Sweep of one key: against the swept value, one panel each for the
 # tremor reduction of every joint, the absorbers' angles, the beams'
-# fatigue and yield safety factors (dashed: 1), their largest stress
+# fatigue (solid) and yield (dash-dotted) safety factors in the
+# absorber's colour (dashed: 1), their largest stress
 # and their fatigue life (an infinite life, at or below the endurance
 # limit, as triangles above the finite ones).
 #
@@ -70,7 +71,7 @@ do for [fmt in formats] {
     set ylabel 'safety factor'
     unset logscale y
     plot data using 'absorbers.absorber2.beta':'absorber2_fatigue_sf' with linespoints ls 1 title 'absorber2 fatigue', \
-         data using 'absorbers.absorber2.beta':'absorber2_yield_sf' with linespoints ls 2 title 'absorber2 yield', \
+         data using 'absorbers.absorber2.beta':'absorber2_yield_sf' with linespoints ls 1 dt 4 title 'absorber2 yield', \
          1 with lines ls 20 title 'factor 1'
 
     set ylabel 'largest beam stress (MPa)'
