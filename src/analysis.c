@@ -1,6 +1,7 @@
 #include "dva/analysis.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -278,6 +279,20 @@ static double own_frequency_hz(const dva_problem *p, const dva_pendulum *q,
     return dva_pendulum_frequency_hz(&lin);
 }
 
+/* Every figure of out zeroed; the warnings' text too only where it will be
+ * written (words): the optimiser's judgements count warnings and never
+ * read their text, which is 1280 of the result's 1560 bytes. */
+static void clear_result(dva_absorber_result *out, int words)
+{
+    if (words) {
+        memset(out, 0, sizeof *out);
+        return;
+    }
+    size_t text = offsetof(dva_absorber_result, warn), after = text + sizeof out->warn;
+    memset(out, 0, text);
+    memset((char *)out + after, 0, sizeof *out - after);
+}
+
 static void judge(const dva_problem *p, int i, const dva_pendulum *pend,
                   double angle_peak, double angle_envmin, double dominant_hz,
                   double top_hz, const double *mom, double rest, int words,
@@ -285,7 +300,7 @@ static void judge(const dva_problem *p, int i, const dva_pendulum *pend,
 {
     const dva_absorber *a = &p->abs[i];
     dva_pendulum q = *pend; /* pend may point into *out */
-    memset(out, 0, sizeof *out);
+    clear_result(out, words);
     out->pend = q;
     out->random = mom != NULL;
     out->angle_rms = mom ? sqrt(mom[0]) : NAN;

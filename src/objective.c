@@ -422,11 +422,16 @@ static dva_status judge_at(ws *w, int b, double peak, double envmin,
                            int design, double *c)
 {
     int dof = w->r.n_arm + b;
+    double peak0 = w->r.peak[dof], envmin0 = w->r.envmin[dof];
     dva_status st = DVA_OK;
-    w->rl.peak[dof] = peak;
-    w->rl.envmin[dof] = envmin;
-    dva_analysis_absorber_figures(&w->p, b, &w->sys->pend[b], &w->rl,
+    /* the evaluated response with b's swing moved, in place (a copy of
+     * the response was 6 % of a gradient); restored below */
+    w->r.peak[dof] = peak;
+    w->r.envmin[dof] = envmin;
+    dva_analysis_absorber_figures(&w->p, b, &w->sys->pend[b], &w->r,
                                   &w->sys->exc, &w->ar[b]);
+    w->r.peak[dof] = peak0;
+    w->r.envmin[dof] = envmin0;
     if (w->as_built[b])
         st = dva_analysis_absorber_beam(&w->p, b, w->beam, 0, w->top_hz,
                                         &w->ar[b], &w->ctx);
@@ -434,8 +439,6 @@ static dva_status judge_at(ws *w, int b, double peak, double envmin,
         if ((w->cons[k].absorber == b && swing_constraint(w->cons[k]))
             || (design && w->cons[k].absorber < 0))
             c[k] = constraint_value(w, w->cons[k]);
-    w->rl.peak[dof] = w->r.peak[dof];
-    w->rl.envmin[dof] = w->r.envmin[dof];
     return st;
 }
 
@@ -574,7 +577,6 @@ static dva_status analytic_gradient(ws *w, const double *u)
     dva_status st = DVA_OK;
     memcpy(ar0, w->ar, sizeof ar0[0] * n_abs);
     memcpy(up, u, sizeof(double) * n);
-    w->rl = w->r;
     _Static_assert(DVA_MAX_ABSORBERS <= DVA_ELASTICA_ANCHORS,
                    "an elastica anchor per absorber");
     for (int b = 0; !st && b < n_abs; b++) {

@@ -58,7 +58,6 @@ typedef struct dva_objective {
     int as_built[DVA_MAX_ABSORBERS]; /* absorber needs the beam as built */
     int analytic;    /* gradients through the receptance, else central
                         differences of whole evaluations */
-    dva_response rl; /* scratch: the response with one swing moved */
 } dva_objective;
 
 /* A workspace for p (kept by pointer: p must outlive it): its evaluator,
