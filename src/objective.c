@@ -131,6 +131,7 @@ static double constraint_value(const ws *w, con c)
 void dva_objective_forget(ws *w)
 {
     w->cache_ok = 0;
+    w->td_have = 0;
     if (w->td)
         dva_timedomain_forget(w->td);
 }
@@ -275,15 +276,26 @@ static dva_status band_objective(ws *w, double *f)
     return DVA_OK;
 }
 
-/* Start-up peaks from rest and their yield factors (only when a limit
- * asks: they cost about as much as the rest of an evaluation). */
-static dva_status transient_figures(ws *w)
+/* Start-up peaks from rest at design x and their yield factors (only when
+ * a limit asks: they cost about ten times the rest of an evaluation). At
+ * the design solved last they are that solve's, whose modes the time
+ * domain still holds: SLSQP asks for the gradient at the point its line
+ * search just valued. */
+static dva_status transient_figures(ws *w, const double *x)
 {
-    double peak[DVA_MAX_ABSORBERS], *time = w->td_time;
-    dva_status st = dva_timedomain_absorber_peaks(w->td, w->sys, peak, time,
-                                                  &w->ctx);
-    for (int i = 0; !st && i < w->p.n_abs; i++)
-        dva_analysis_transient(&w->p, i, peak[i], &w->ar[i]);
+    size_t xb = sizeof(double) * w->n;
+    dva_status st = DVA_OK;
+    if (!w->td_have || memcmp(x, w->td_x, xb) != 0) {
+        w->td_have = 0;
+        st = dva_timedomain_absorber_peaks(w->td, w->sys, w->td_peak,
+                                           w->td_time, &w->ctx);
+        if (st)
+            return st;
+        memcpy(w->td_x, x, xb);
+        w->td_have = 1;
+    }
+    for (int i = 0; i < w->p.n_abs; i++)
+        dva_analysis_transient(&w->p, i, w->td_peak[i], &w->ar[i]);
     return st;
 }
 
@@ -318,7 +330,7 @@ static dva_status evaluate(ws *w, const double *x, double *f, double *c,
     }
     if (st)
         return st;
-    if (w->td && (st = transient_figures(w)))
+    if (w->td && (st = transient_figures(w, x)))
         return st;
     if (p->opt.measure == DVA_MEASURE_BAND)
         st = band_objective(w, f);

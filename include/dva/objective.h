@@ -47,6 +47,10 @@ typedef struct dva_objective {
     double *field[DVA_MAX_VARIABLES]; /* each variable's place in p */
     dva_timedomain *td; /* start-up peaks, only when a limit needs them */
     double td_time[DVA_MAX_ABSORBERS]; /* their times at the last design */
+    /* the last design's start-up peaks, kept for a gradient asked at the
+     * design a value just had (a line search's accepted step) */
+    double td_x[DVA_MAX_VARIABLES], td_peak[DVA_MAX_ABSORBERS];
+    int td_have;
     /* their slopes in the system's matrices there (analytic gradients):
      * one per absorber, with td (77 kB in place would double the
      * workspace's pages for every problem) */
