@@ -128,6 +128,45 @@ static void test_design_gradients_match_fd(void **state)
     free(p);
 }
 
+/* SLSQP asks for the gradient at the point its line search just valued:
+ * the start-up peaks are that value's, bit for bit (not solved again from
+ * their own warm start), and the gradient is a fresh workspace's to 1e-9.
+ * After dva_objective_forget the peaks are solved afresh: bit for bit a
+ * fresh workspace's, whatever was kept. */
+static void test_startup_peaks_kept(void **state)
+{
+    (void)state;
+    dva_problem *p = tu_load_problem(DESIGN);
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    dva_objective *w = dva_objective_create(p, &ctx), *f;
+    assert_non_null(w);
+    assert_non_null(w->td);
+    int n = w->n, m = w->n_con;
+    double u[DVA_MAX_VARIABLES], v[DVA_MAX_VARIABLES], c[DVA_MAX_CONSTRAINTS];
+    unsigned long seed = 777;
+    for (int i = 0; i < n; i++) {
+        u[i] = next_unit(&seed);
+        v[i] = next_unit(&seed);
+    }
+    assert_int_equal(dva_objective_compute(w, v, 1), DVA_OK); /* a warm start */
+    assert_int_equal(dva_objective_compute(w, u, 0), DVA_OK);
+    memcpy(c, w->cc, sizeof(double) * m);
+    assert_int_equal(dva_objective_compute(w, u, 1), DVA_OK);
+    assert_memory_equal(c, w->cc, sizeof(double) * m);
+    f = dva_objective_create(p, &ctx);
+    assert_non_null(f);
+    assert_int_equal(dva_objective_compute(f, u, 1), DVA_OK);
+    for (int k = 0; k < m; k++)
+        assert_grad(w->ccg + k * n, f->ccg + k * n, n, 1e-9, "constraint");
+    dva_objective_forget(w);
+    assert_int_equal(dva_objective_compute(w, u, 1), DVA_OK);
+    assert_memory_equal(f->cc, w->cc, sizeof(double) * m);
+    dva_objective_destroy(f);
+    dva_objective_destroy(w);
+    free(p);
+}
+
 /* One occurrence of `from` in text replaced by `to`, into a new string. */
 static char *replaced(const char *text, const char *from, const char *to)
 {
@@ -273,6 +312,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_design_gradients_match_fd),
+        cmocka_unit_test(test_startup_peaks_kept),
         cmocka_unit_test(test_fe_linearity_clearance_gradients_match_fd),
         cmocka_unit_test(test_rigid_body_gradients_match_fd),
         cmocka_unit_test(test_band_falls_back_to_fd),
