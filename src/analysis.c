@@ -288,7 +288,8 @@ static void clear_result(dva_absorber_result *out, int words)
         memset(out, 0, sizeof *out);
         return;
     }
-    size_t text = offsetof(dva_absorber_result, warn), after = text + sizeof out->warn;
+    size_t text = offsetof(dva_absorber_result, warn),
+           after = text + sizeof out->warn;
     memset(out, 0, text);
     memset((char *)out + after, 0, sizeof *out - after);
 }

@@ -988,6 +988,27 @@ static column_scan column_of(const char *csv, const char *header,
     return sc;
 }
 
+/* Column name (its owner the first `owner` characters) into panel pn:
+ * n finite rows, n_inf infinite ones; the colour its owner's. */
+static void add_curve(sweep_panel *pn, const sweep_kind *kd, const char *name,
+                      int owner, int n, int n_inf)
+{
+    sweep_curve *cv = &pn->c[pn->n];
+    snprintf(cv->owner, NAME_BUF, "%.*s", owner, name);
+    snprintf(cv->column, NAME_BUF, "%s", name);
+    snprintf(cv->legend, NAME_BUF, kd->legend, cv->owner);
+    cv->n = n;
+    cv->n_inf = n_inf;
+    cv->second = 0;
+    cv->colour = 0;
+    for (int i = 0; i < pn->n && !cv->second; i++) {
+        cv->second = strcmp(pn->c[i].owner, cv->owner) == 0;
+        cv->colour = cv->second ? pn->c[i].colour
+                                : cv->colour + !pn->c[i].second;
+    }
+    pn->n++;
+}
+
 /* The header's columns into the panels, those without data left out. */
 static void find_curves(const char *csv, const char *header, sweep_plot *sp)
 {
@@ -1009,20 +1030,7 @@ static void find_curves(const char *csv, const char *header, sweep_plot *sp)
             /* an infinite life a decade and a half above the finite ones */
             if (life && sc.n > 0)
                 sp->life_top = fmax(sp->life_top, 30.0 * sc.hi);
-            pn->c[pn->n].n = sc.n;
-            pn->c[pn->n].n_inf = life ? sc.n_inf : 0;
-            sweep_curve *cv = &pn->c[pn->n];
-            snprintf(cv->owner, NAME_BUF, "%.*s", (int)(nl - sl), name);
-            snprintf(cv->column, NAME_BUF, "%s", name);
-            snprintf(cv->legend, NAME_BUF, kd->legend, cv->owner);
-            cv->second = 0;
-            cv->colour = 0;
-            for (int i = 0; i < pn->n && !cv->second; i++) {
-                cv->second = strcmp(pn->c[i].owner, cv->owner) == 0;
-                cv->colour = cv->second ? pn->c[i].colour
-                                        : cv->colour + !pn->c[i].second;
-            }
-            pn->n++;
+            add_curve(pn, kd, name, (int)(nl - sl), sc.n, life ? sc.n_inf : 0);
         }
         c += len;
         if (*c != ',')
@@ -1078,6 +1086,36 @@ static void put_sweep_styles(FILE *f)
     fputs("set style line 20 lc rgb '#444444' lw 1 dt 2  # factor 1\n", f);
 }
 
+/* One curve's plot item: its finite values as a line in line style ls
+ * (dash-dotted for its owner's second figure), and its infinite lives as
+ * triangles at height top (a log axis cannot hold infinity). */
+static void put_curve(FILE *f, const sweep_plot *sp, const sweep_curve *c,
+                      int ls, double top, int *first)
+{
+    if (c->n > 0) {
+        fputs(*first ? "data using " : ", \\\n         data using ", f);
+        put_str(f, sp->spec.axis[0]);
+        fputc(':', f);
+        put_str(f, c->column);
+        fprintf(f, " with linespoints ls %d%s title ", ls,
+                c->second ? " dt 4" : "");
+        put_str(f, c->legend);
+        *first = 0;
+    }
+    if (c->n_inf == 0)
+        return;
+    char t[NAME_BUF + 32];
+    snprintf(t, sizeof t, "%s: infinite", c->legend);
+    fputs(*first ? "data using " : ", \\\n         data using ", f);
+    put_str(f, sp->spec.axis[0]);
+    fputs(":(strcol(", f);
+    put_str(f, c->column);
+    fprintf(f, ") eq 'inf' ? %.17g : NaN) with points ls %d pt 9 ps 1.2 "
+            "title ", top, ls);
+    put_str(f, t);
+    *first = 0;
+}
+
 static void put_curves_panel(FILE *f, const sweep_plot *sp, int k)
 {
     const sweep_panel *pn = &sp->panel[k];
@@ -1085,36 +1123,13 @@ static void put_curves_panel(FILE *f, const sweep_plot *sp, int k)
     put_str(f, panel_label(sp, k));
     fprintf(f, "\n    %s\n    plot ", k == LIFE_PANEL ? "set logscale y"
                                                : "unset logscale y");
+    /* a colour per owner (an absorber's fatigue and yield factors alike);
+     * each curve's infinite lives a factor 2 above the last's, none hidden */
     double top = sp->life_top;
     for (int i = 0, first = 1; i < pn->n; i++) {
-        /* a colour per owner: an absorber's fatigue factor solid, its
-         * yield factor dash-dotted in the same colour */
-        int ls = 1 + pn->c[i].colour % (N_PALETTE + 1);
-        if (pn->c[i].n > 0) {
-            fputs(first ? "data using " : ", \\\n         data using ", f);
-            put_str(f, sp->spec.axis[0]);
-            fputc(':', f);
-            put_str(f, pn->c[i].column);
-            fprintf(f, " with linespoints ls %d%s title ", ls,
-                    pn->c[i].second ? " dt 4" : "");
-            put_str(f, pn->c[i].legend);
-            first = 0;
-        }
-        if (pn->c[i].n_inf == 0)
-            continue;
-        /* a log axis cannot hold infinity: triangles above the finite
-         * lives, each curve's a factor 2 above the last's (none hidden) */
-        char t[NAME_BUF + 32];
-        snprintf(t, sizeof t, "%s: infinite", pn->c[i].legend);
-        fputs(first ? "data using " : ", \\\n         data using ", f);
-        first = 0;
-        put_str(f, sp->spec.axis[0]);
-        fputs(":(strcol(", f);
-        put_str(f, pn->c[i].column);
-        fprintf(f, ") eq 'inf' ? %.17g : NaN) with points ls %d pt 9 ps 1.2 "
-                "title ", top, ls);
-        put_str(f, t);
-        top *= 2.0;
+        put_curve(f, sp, &pn->c[i], 1 + pn->c[i].colour % (N_PALETTE + 1), top,
+                  &first);
+        top *= pn->c[i].n_inf > 0 ? 2.0 : 1.0;
     }
     if (k == 2)
         fputs(", \\\n         1 with lines ls 20 title 'factor 1'", f);

@@ -80,9 +80,10 @@ void dva_analysis_absorber(const dva_problem *p, int i, const dva_pendulum *pend
                            dva_absorber_result *out);
 
 /* dva_analysis_absorber without the warnings' text (n_warn still counts
- * them; their text is neither written nor cleared) and without the life figures (life_cycles, life_hours and
- * damage_per_hour stay NaN; no constraint reads them): the optimiser's
- * inner loop, which formats nothing. */
+ * them; their text is neither written nor cleared) and without the life
+ * figures (life_cycles, life_hours and damage_per_hour stay NaN; no
+ * constraint reads them): the optimiser's inner loop, which formats
+ * nothing. */
 void dva_analysis_absorber_figures(const dva_problem *p, int i,
                                    const dva_pendulum *pend,
                                    const dva_response *r,
