@@ -6,6 +6,8 @@
 
 #include "dva/random.h"
 
+#include "cmul.h" /* finite operands: all_finite checks the solutions */
+
 /* One dense complex system of size n, factored in place in storage the
  * evaluator owns (n x n, sized to the problem). */
 typedef struct {
@@ -84,20 +86,6 @@ struct dva_eval {
     int gravity;   /* gravity acts (the arm is fixed at creation) */
 };
 
-/* glibc's <complex.h> defines CMPLX only for GCC (>= 4.7); clang has the
- * same builtin. */
-#ifndef CMPLX
-#define CMPLX(x, y) __builtin_complex((double)(x), (double)(y))
-#endif
-
-/* a b without Annex G's care for infinities: GCC's inline product tests
- * for NaN and may call __muldc3, a branch on every product of these small
- * kernels, whose operands are finite (all_finite checks the solutions). */
-static inline double complex cmul(double complex a, double complex b)
-{
-    return CMPLX(creal(a) * creal(b) - cimag(a) * cimag(b),
-                 creal(a) * cimag(b) + cimag(a) * creal(b));
-}
 
 /* LU factorisation with partial pivoting in place (Golub & Van Loan,
  * Matrix Computations, alg. 3.4.1), the reciprocal pivots kept on the

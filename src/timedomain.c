@@ -11,6 +11,8 @@
 #include <gsl/gsl_linalg.h>
 #include <gsl/gsl_odeiv2.h>
 
+#include "cmul.h"
+
 #define TD_MAX_STATE (2 * DVA_MAX_DOF)
 /* a ramped piece carries three harmonics per excitation frequency */
 #define TD_MAX_HARM (3 * DVA_MAX_FREQ)
@@ -238,12 +240,13 @@ static void quadratic(const dva_td_linear *s, double complex lam,
                       double complex *b)
 {
     int n = s->n;
+    double complex l2 = cmul(lam, lam), tl = 2 * lam;
     for (int r = 0; r < n; r++) {
         double complex d = 0;
         for (int c = 0; c < n; c++) {
             int k = r * n + c;
-            A[k] = lam * lam * s->M[k] + lam * s->C[k] + s->K[k];
-            d += (2 * lam * s->M[k] + s->C[k]) * phi[c];
+            A[k] = l2 * s->M[k] + lam * s->C[k] + s->K[k];
+            d += cmul(tl * s->M[k] + s->C[k], phi[c]);
         }
         if (b)
             b[r] = d;
@@ -1076,8 +1079,8 @@ static void duhamel_kernel(const dva_timedomain *td, const piece *p, int j,
             W[i][r] = 0;
         for (int m = 0; m < N; m++) {
             double complex k = pj[m] * duhamel(mu, td->lam[m], z[i], el[m], t);
-            for (int r = 0; r < n; r++)
-                W[i][r] += k * td->phi[m][r];
+            for (int r = 0; r < n; r++) /* finite: the modes are checked */
+                W[i][r] += cmul(k, td->phi[m][r]);
         }
     }
 }
@@ -1096,9 +1099,11 @@ dva_status dva_timedomain_peak_sensitivity(const dva_timedomain *td,
                         "a start-up from rest without a ramp");
     const piece *p = &td->pc[0];
     int n = td->n, T = p->n_harm + td->n_red;
-    double complex mu[TD_MAX_TERMS];
-    for (int i = 0; i < T; i++)
+    double complex mu[TD_MAX_TERMS], mu2[TD_MAX_TERMS];
+    for (int i = 0; i < T; i++) {
         mu[i] = rate(td, p, i);
+        mu2[i] = mu[i] * mu[i];
+    }
     for (int d = 0; d < count; d++) {
         int j = first + d;
         double complex W[TD_MAX_TERMS][DVA_MAX_DOF], z[TD_MAX_TERMS];
@@ -1113,16 +1118,19 @@ dva_status dva_timedomain_peak_sensitivity(const dva_timedomain *td,
         double sign = q < 0 ? 1.0 : -1.0;
         for (int r = 0; r < n; r++)
             for (int c = 0; c < n; c++) {
-                double complex gm = 0, gc = 0, gk = 0;
+                /* only the real parts are summed: Re(mu wc) = Re mu Re wc
+                 * - Im mu Im wc, the same products a complex one forms */
+                double gm = 0, gc = 0, gk = 0;
                 for (int i = 0; i < T; i++) {
-                    double complex wc = W[i][r] * coef(p, i, c);
-                    gk += wc;
-                    gc += mu[i] * wc;
-                    gm += mu[i] * mu[i] * wc;
+                    double complex wc = cmul(W[i][r], coef(p, i, c));
+                    double wr = creal(wc), wi = cimag(wc);
+                    gk += wr;
+                    gc += creal(mu[i]) * wr - cimag(mu[i]) * wi;
+                    gm += creal(mu2[i]) * wr - cimag(mu2[i]) * wi;
                 }
-                out[d].M[r * n + c] = sign * creal(gm);
-                out[d].C[r * n + c] = sign * creal(gc);
-                out[d].K[r * n + c] = sign * creal(gk);
+                out[d].M[r * n + c] = sign * gm;
+                out[d].C[r * n + c] = sign * gc;
+                out[d].K[r * n + c] = sign * gk;
             }
     }
     return DVA_OK;

@@ -1,0 +1,23 @@
+/* The complex product of dva's small kernels (internal). */
+#ifndef DVA_CMUL_H
+#define DVA_CMUL_H
+
+#include <complex.h>
+
+/* glibc's <complex.h> defines CMPLX only for GCC (>= 4.7); clang has the
+ * same builtin. */
+#ifndef CMPLX
+#define CMPLX(x, y) __builtin_complex((double)(x), (double)(y))
+#endif
+
+/* a b without Annex G's care for infinities: GCC's inline product tests
+ * for NaN and may call __muldc3, a branch on every product of a small
+ * kernel whose operands are finite. The same four products and two sums,
+ * so the same rounding. */
+static inline double complex cmul(double complex a, double complex b)
+{
+    return CMPLX(creal(a) * creal(b) - cimag(a) * cimag(b),
+                 creal(a) * cimag(b) + cimag(a) * creal(b));
+}
+
+#endif
