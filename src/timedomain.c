@@ -168,6 +168,12 @@ static double zabs(double complex z)
     return sqrt(creal(z) * creal(z) + cimag(z) * cimag(z));
 }
 
+/* fmax inline (glibc's is a call): the larger, a NaN losing to a number. */
+static inline double max2(double a, double b)
+{
+    return a > b || b != b ? a : b;
+}
+
 static double complex zinv(double complex z)
 {
     return conj(z) / (creal(z) * creal(z) + cimag(z) * cimag(z));
@@ -296,10 +302,10 @@ static int refine_mode(const dva_td_linear *s, double complex *lam,
         double complex q = 0;
         for (int c = 0; c < n; c++) {
             q += A[r * n + c] * phi[c];
-            scale = fmax(scale, (l * l * fabs(s->M[r * n + c]) + l * fabs(s->C[r * n + c])
+            scale = max2(scale, (l * l * fabs(s->M[r * n + c]) + l * fabs(s->C[r * n + c])
                                  + fabs(s->K[r * n + c])) * pa[c]);
         }
-        res = fmax(res, zabs(q));
+        res = max2(res, zabs(q));
     }
     return res <= 1e-10 * scale ? 0 : -1;
 }
@@ -720,7 +726,7 @@ typedef struct {
 static void cand_add(cands *c, double t, double val, double h)
 {
     int at;
-    c->best = fmax(c->best, val);
+    c->best = max2(c->best, val);
     if (c->n > 0 && fabs(t - c->t[c->last]) <= h) {
         at = c->last;
     } else if (c->n < MAX_CAND) {
@@ -780,7 +786,7 @@ static double hermite_max(double q0, double m0, double q1, double m1, double h,
 static double hermite_bound(double q0, double m0, double q1, double m1,
                             double h)
 {
-    return fmax(fabs(q0), fabs(q1)) + 4.0 / 27.0 * h * (fabs(m0) + fabs(m1));
+    return max2(fabs(q0), fabs(q1)) + 4.0 / 27.0 * h * (fabs(m0) + fabs(m1));
 }
 
 /* Newton on q'(t) = 0 from an interpolated maximum at t (step h): |q(t)|
@@ -922,7 +928,7 @@ static double q4_from(const dva_timedomain *td, int j, double t)
             double a = zabs(l), c = zabs(coef(p, i, j));
             b += a * a * a * a * c * (i < p->n_harm ? 1.0 : exp(creal(l) * from));
         }
-        q4 = fmax(q4, b);
+        q4 = max2(q4, b);
     }
     return q4;
 }
@@ -944,7 +950,7 @@ static double scan_step(const dva_timedomain *td, int first, int count,
     if (!isfinite(h)) /* nothing moves */
         return 1.0;
     for (int d = 0; d < count; d++)
-        err[d] = fmax(err[d], q4[d] * h * h * h * h / 384);
+        err[d] = max2(err[d], q4[d] * h * h * h * h / 384);
     return h;
 }
 
