@@ -292,11 +292,12 @@ static void print_report(const dva_problem *p, const dva_opt_result *r,
         const dva_variable *v = &p->opt.var[i];
         const dva_free_range *f = &r->free[i];
         double tol = 1e-9 * (v->max - v->min);
+        int is_free = r->has_free && f->free;
         char free[96] = "";
-        if (r->has_free && f->free)
+        if (is_free)
             snprintf(free, sizeof free, "  (free: %.4g to %.4g give the same)",
                      f->lo, f->hi);
-        n_free += r->has_free && f->free;
+        n_free += is_free;
         printf("  %-12s %-16s %.10g%s%s\n", p->abs[v->absorber].name, v->key,
                b->x[i], b->x[i] <= v->min + tol ? "  (at its minimum)"
                : b->x[i] >= v->max - tol ? "  (at its maximum)" : "", free);
