@@ -57,6 +57,12 @@ double *dva_absorber_field(dva_absorber *abs, const char *key)
     return NULL;
 }
 
+int dva_absorber_field_damping_only(const char *key)
+{
+    const char *leaf = strncmp(key, "pendulum.", 9) == 0 ? key + 9 : key;
+    return strcmp(leaf, "beta") == 0 || strcmp(leaf, "damping") == 0;
+}
+
 const char *dva_absorber_field_names(dva_absorber_form form)
 {
     return form == DVA_ABSORBER_PENDULUM

@@ -172,8 +172,9 @@ static double beam_endurance(const dva_material *bm, const dva_absorber *a)
     return marin.se_pa;
 }
 
+/* se: the beam's endurance limit (beam_endurance, a design figure). */
 static void beam_strength(const dva_problem *p, const dva_absorber *a,
-                          int life, dva_absorber_result *r)
+                          double se, int life, dva_absorber_result *r)
 {
     const dva_material *bm = &p->mat[a->beam_material];
     dva_strength_stress_state s = {NAN, NAN, NAN};
@@ -189,7 +190,6 @@ static void beam_strength(const dva_problem *p, const dva_absorber *a,
         || method->fn(sig_pk, sig_min, &s)
         || dva_strength_add_static_mean(r->static_stress, &s))
         s = (dva_strength_stress_state){NAN, NAN, NAN};
-    double se = beam_endurance(bm, a);
     r->stress_max = s.smax_pa;
     r->stress_alt = s.sa_pa;
     r->stress_mean = s.sm_pa;
@@ -329,7 +329,8 @@ static void judge(const dva_problem *p, int i, const dva_pendulum *pend,
                 || dva_specfatigue_method_find(p->fatigue_method, &method) == 0))
         random_strength(p, a, mom, words, out);
     else
-        beam_strength(p, a, words, out);
+        beam_strength(p, a, beam_endurance(&p->mat[a->beam_material], a),
+                      words, out);
     if (!dva_absorber_is_fe(a)) /* "fe": its second FE mode, below */
         beam_mode_warning(out, words, top_hz);
     if (words) /* a report, not the optimiser's loop: a workspace of its own */
@@ -344,45 +345,23 @@ static double linearity_limit(const dva_problem *p)
                                           : DVA_LINEARITY_WARN_PCT;
 }
 
-dva_status dva_analysis_absorber_beam(const dva_problem *p, int i,
-                                      dva_beam_workspace *ws, int words,
-                                      double top_hz, dva_absorber_result *out,
-                                      dva_ctx *ctx)
+/* The beam as built's swing figures: the elastica at the largest bend
+ * (its linearity error and the block's envelope) and their warnings. */
+static void beam_swing(const dva_problem *p, const dva_absorber *a,
+                       dva_beam_workspace *ws, int words,
+                       dva_absorber_result *out)
 {
-    const dva_absorber *a = &p->abs[i];
-    if (a->form != DVA_ABSORBER_BEAM)
-        return DVA_OK;
-    dva_beam_spec sp;
-    dva_beam_modes md;
     dva_absorber_deflection d;
-    dva_absorber_beam_spec(a, p->mat, &sp);
-    /* a trial design with the block off the beam (the geometry constraints
-     * reject it) has no FE figures */
-    dva_ctx quiet;
-    dva_ctx_init(&quiet);
-    /* the optimiser reads FE figures only of an "fe" beam (its beam mode);
-     * of the closed forms they are for the report */
-    dva_status st = words || dva_absorber_is_fe(a)
-        ? dva_beam_solve(ws, &sp, &md, &quiet) : DVA_EINPUT;
-    if (st && st != DVA_EINPUT)
-        return dva_fail(ctx, st, "%s: %s", a->name, quiet.msg);
     /* under gravity the beam swings about its sag: its largest bend is the
      * static deflection plus the swing (+ 0 without gravity) */
-    double bend = out->angle_peak + fabs(out->static_angle);
+    double bend = out->angle_peak + fabs(out->static_angle),
+           lim = linearity_limit(p);
     if (words) /* a report: the exact figures */
         dva_absorber_large_deflection(a, p->mat, ws, bend, &d);
     else
-        dva_absorber_large_deflection_bounded(a, p->mat, ws, bend,
-                                              linearity_limit(p), &d);
-    out->fixed_base_hz[0] = st ? NAN : md.freq_hz[0];
-    out->fixed_base_hz[1] = st ? NAN : md.freq_hz[1];
+        dva_absorber_large_deflection_bounded(a, p->mat, ws, bend, lim, &d);
     out->linearity_error_pct = d.linearity_error_pct;
     out->envelope = d.envelope;
-    if (dva_absorber_is_fe(a) && !st) {
-        out->beam_frequency_hz = md.freq_hz[1];
-        beam_mode_warning(out, words, top_hz);
-    }
-    double lim = linearity_limit(p);
     if (!d.exact)
         warn(out, words, "the swing (%.4g deg) is beyond what any dead-load "
              "elastica of this beam reaches (about %.3g deg): no beam model holds "
@@ -394,6 +373,36 @@ dva_status dva_analysis_absorber_beam(const dva_problem *p, int i,
     if (a->clearance > 0 && d.envelope > a->clearance)
         warn(out, words, "the block sweeps %.4g mm across, beyond its clearance "
              "of %.4g mm", d.envelope * 1e3, a->clearance * 1e3);
+}
+
+dva_status dva_analysis_absorber_beam(const dva_problem *p, int i,
+                                      dva_beam_workspace *ws, int words,
+                                      double top_hz, dva_absorber_result *out,
+                                      dva_ctx *ctx)
+{
+    const dva_absorber *a = &p->abs[i];
+    if (a->form != DVA_ABSORBER_BEAM)
+        return DVA_OK;
+    dva_beam_spec sp;
+    dva_beam_modes md;
+    dva_absorber_beam_spec(a, p->mat, &sp);
+    /* a trial design with the block off the beam (the geometry constraints
+     * reject it) has no FE figures */
+    dva_ctx quiet;
+    dva_ctx_init(&quiet);
+    /* the optimiser reads FE figures only of an "fe" beam (its beam mode);
+     * of the closed forms they are for the report */
+    dva_status st = words || dva_absorber_is_fe(a)
+        ? dva_beam_solve(ws, &sp, &md, &quiet) : DVA_EINPUT;
+    if (st && st != DVA_EINPUT)
+        return dva_fail(ctx, st, "%s: %s", a->name, quiet.msg);
+    out->fixed_base_hz[0] = st ? NAN : md.freq_hz[0];
+    out->fixed_base_hz[1] = st ? NAN : md.freq_hz[1];
+    if (dva_absorber_is_fe(a) && !st) {
+        out->beam_frequency_hz = md.freq_hz[1];
+        beam_mode_warning(out, words, top_hz);
+    }
+    beam_swing(p, a, ws, words, out);
     return DVA_OK;
 }
 
@@ -442,6 +451,21 @@ void dva_analysis_absorber_figures(const dva_problem *p, int i,
                                    dva_absorber_result *out)
 {
     from_response(p, i, pend, r, e, 0, out);
+}
+
+void dva_analysis_absorber_swing(const dva_problem *p, int i,
+                                 double angle_peak, double angle_envmin,
+                                 dva_beam_workspace *ws,
+                                 dva_absorber_result *out)
+{
+    const dva_absorber *a = &p->abs[i];
+    out->angle_peak = angle_peak;
+    out->angle_envmin = angle_envmin;
+    if (!out->has_beam || out->random)
+        return;
+    beam_strength(p, a, out->endurance_limit, 0, out);
+    if (ws)
+        beam_swing(p, a, ws, 0, out);
 }
 
 double dva_analysis_reduction(const dva_response *r, dva_measure m, int j)

@@ -189,9 +189,11 @@ ws *dva_objective_create(const dva_problem *p, dva_ctx *ctx)
     w->p0 = p;
     w->p = *p;
     w->n = p->opt.n_var;
-    for (int i = 0; i < w->n; i++)
+    for (int i = 0; i < w->n; i++) {
         w->field[i] = dva_absorber_field(&w->p.abs[p->opt.var[i].absorber],
                                          p->opt.var[i].key);
+        w->damping_only[i] = dva_absorber_field_damping_only(p->opt.var[i].key);
+    }
     dva_ctx_init(&w->ctx);
     dva_status st = dva_problem_system(p, sys, ctx);
     if (!st && !(w->ev = dva_eval_create(sys, ctx)))
@@ -429,24 +431,32 @@ static int swing_constraint(dva_con c)
 /* Absorber b's figures with its swing summaries set to (peak, envmin), at
  * the workspace's design and pendulums, into w->ar[b] (the beam as built
  * included where a constraint reads it); then the swing constraints that
- * read them (and, with design, the added mass) into c. */
+ * read them (and, with design, the added mass) into c. Without design the
+ * design is the evaluated one, whose own figures w->ar[b] holds: only the
+ * swing's are redone (dva_analysis_absorber_swing; an "fe" beam's modes,
+ * a fifth of its gradient, are not solved again). */
 static dva_status judge_at(ws *w, int b, double peak, double envmin,
                            int design, double *c)
 {
     int dof = w->r.n_arm + b;
     double peak0 = w->r.peak[dof], envmin0 = w->r.envmin[dof];
     dva_status st = DVA_OK;
-    /* the evaluated response with b's swing moved, in place (a copy of
-     * the response was 6 % of a gradient); restored below */
-    w->r.peak[dof] = peak;
-    w->r.envmin[dof] = envmin;
-    dva_analysis_absorber_figures(&w->p, b, &w->sys->pend[b], &w->r,
-                                  &w->sys->exc, &w->ar[b]);
-    w->r.peak[dof] = peak0;
-    w->r.envmin[dof] = envmin0;
-    if (w->as_built[b])
-        st = dva_analysis_absorber_beam(&w->p, b, w->beam, 0, w->top_hz,
-                                        &w->ar[b], &w->ctx);
+    if (design) {
+        /* the evaluated response with b's swing moved, in place (a copy
+         * of the response was 6 % of a gradient), then restored */
+        w->r.peak[dof] = peak;
+        w->r.envmin[dof] = envmin;
+        dva_analysis_absorber_figures(&w->p, b, &w->sys->pend[b], &w->r,
+                                      &w->sys->exc, &w->ar[b]);
+        w->r.peak[dof] = peak0;
+        w->r.envmin[dof] = envmin0;
+        if (w->as_built[b])
+            st = dva_analysis_absorber_beam(&w->p, b, w->beam, 0, w->top_hz,
+                                            &w->ar[b], &w->ctx);
+    } else {
+        dva_analysis_absorber_swing(&w->p, b, peak, envmin,
+                                    w->as_built[b] ? w->beam : NULL, &w->ar[b]);
+    }
     for (int k = 0; k < w->n_con; k++)
         if ((w->cons[k].absorber == b && swing_constraint(w->cons[k]))
             || (design && w->cons[k].absorber < 0))
@@ -559,6 +569,23 @@ static dva_status judge_side(ws *w, int a, int i, double u_i, double at,
     return st;
 }
 
+/* judge_side for a variable that moves absorber a's damping alone: no
+ * judgement reads the damping (dva_absorber_field_damping_only), so every
+ * swing constraint moves through its swing's partials (the caller's), the
+ * added mass not at all, and only the start-up limits need their sides:
+ * the peaks moved to first order, at the evaluated stiffness. c holds the
+ * evaluated constraints with those. */
+static void damping_side(ws *w, double du, const step_slopes *sl,
+                         const dva_absorber_result *ar0, double *c)
+{
+    double tp[DVA_MAX_ABSORBERS];
+    memcpy(c, w->cc, sizeof(double) * w->n_con);
+    for (int b = 0; w->td && b < w->p.n_abs; b++)
+        tp[b] = ar0[b].transient_peak + du * sl->dtp[b];
+    if (w->td)
+        transient_at(w, tp, c);
+}
+
 /* Gradients in u at u, whose response w->r holds. The receptance's
  * derivative is exact, dX = -A^-1 (dA) X, at the rows the summaries read
  * from those rows of A^-1, once (dva_eval_adjoint: A is symmetric), with dA
@@ -628,9 +655,14 @@ static dva_status analytic_gradient(ws *w, const double *u)
         if (w->td)
             transient_slopes(w, a, &pplus, &pminus, hi - lo, sl.dtp);
         dva_beam_elastica_anchor(w->beam, a, 0);
-        if (!st)
+        int direct = !w->damping_only[i];
+        if (!direct) {
+            damping_side(w, hi - u[i], &sl, ar0, cp);
+            damping_side(w, lo - u[i], &sl, ar0, cm);
+        }
+        if (!st && direct)
             st = judge_side(w, a, i, u[i], hi, up, &pplus, &sl, ar0, cp);
-        if (!st)
+        if (!st && direct)
             st = judge_side(w, a, i, u[i], lo, up, &pminus, &sl, ar0, cm);
         up[i] = u[i];
         w->sys->pend[a] = p0;
@@ -639,9 +671,10 @@ static dva_status analytic_gradient(ws *w, const double *u)
             : (w->r.peak0[j] > 0 ? -100.0 * dj / w->r.peak0[j] : 0.0);
         for (int k = 0; k < w->n_con; k++) {
             int b = w->cons[k].absorber;
-            w->ccg[k * n + i] = b == a || b < 0 || !swing_constraint(w->cons[k])
-                ? (cp[k] - cm[k]) / (hi - lo)
-                : pp[k] * sl.dpk[b] + pe[k] * sl.den[b];
+            int swing = b >= 0 && swing_constraint(w->cons[k])
+                     && (b != a || !direct);
+            w->ccg[k * n + i] = swing ? pp[k] * sl.dpk[b] + pe[k] * sl.den[b]
+                                      : (cp[k] - cm[k]) / (hi - lo);
         }
     }
     memcpy(w->ar, ar0, sizeof ar0[0] * n_abs);

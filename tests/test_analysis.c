@@ -23,6 +23,7 @@
 #include "dva/report.h"
 
 #include "dva/analysis.h"
+#include "dva/beam.h"
 #include "dva/problem.h"
 #include "dva/strength.h"
 
@@ -362,11 +363,7 @@ static void test_life_dominant_frequency(void **state)
     dva_system *s = tu_problem_system(p);
     assert_int_equal(s->exc.n_freq, 2);
     dva_eval *ev = tu_make_eval(s);
-    dva_response *resp = malloc(sizeof *resp);
-    assert_non_null(resp);
-    dva_ctx ctx;
-    dva_ctx_init(&ctx);
-    assert_int_equal(dva_eval_run(ev, resp, &ctx), DVA_OK);
+    dva_response *resp = tu_run(ev);
     dva_analysis *a = tu_analyse(p);
     assert_int_equal(p->n_abs, 2);
     for (int i = 0; i < p->n_abs; i++) {
@@ -405,6 +402,79 @@ static void test_life_dominant_frequency(void **state)
     dva_eval_destroy(ev);
     free(s);
     free(p);
+}
+
+/* The figures of absorber i at response r, the beam as built included
+ * (as the optimiser judges them: no words). */
+static void judge_whole(const dva_problem *p, int i, const dva_system *s,
+                        const dva_response *r, dva_beam_workspace *ws,
+                        dva_absorber_result *out)
+{
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    dva_analysis_absorber_figures(p, i, &s->pend[i], r, &s->exc, out);
+    assert_int_equal(dva_analysis_absorber_beam(p, i, ws, 0, 10.0, out, &ctx),
+                     DVA_OK);
+}
+
+/* dva_analysis_absorber_swing (the optimiser's slopes in the swing alone)
+ * against a whole judgement of the response with that swing: the same
+ * figures bit for bit, under both fatigue conventions (the paper's takes
+ * the envelope minimum as the cycle's trough), for closed-form and FE
+ * beams. */
+static void test_swing_update_matches_judgement(void **state)
+{
+    (void)state;
+    static const char *const methods[] = {"fully-reversed", "gebai2016"};
+    dva_beam_workspace *ws = dva_beam_alloc(DVA_BEAM_ELEMENTS,
+                                            DVA_BEAM_OVERHANG_ELEMENTS);
+    assert_non_null(ws);
+    for (int m = 0; m < 4; m++) {
+        dva_problem *p = m < 2 ? tu_load_problem_eb(PHYSICAL)
+                               : tu_load_problem(PHYSICAL);
+        snprintf(p->fatigue_method, sizeof p->fatigue_method, "%s",
+                 methods[m % 2]);
+        dva_system *s = tu_problem_system(p);
+        dva_eval *ev = tu_make_eval(s);
+        dva_response *r = tu_run(ev);
+        for (int i = 0; i < p->n_abs; i++) {
+            int dof = r->n_arm + i;
+            dva_absorber_result up, whole;
+            judge_whole(p, i, s, r, ws, &up);
+            double fsf0 = up.fatigue_sf, lin0 = up.linearity_error_pct;
+            r->peak[dof] *= 1.3;
+            r->envmin[dof] *= 0.5;
+            dva_analysis_absorber_swing(p, i, r->peak[dof], r->envmin[dof], ws,
+                                        &up);
+            judge_whole(p, i, s, r, ws, &whole);
+            const double got[] = {up.angle_peak, up.angle_envmin, up.stress_max,
+                                  up.stress_alt, up.stress_mean, up.fatigue_sf,
+                                  up.yield_sf, up.endurance_limit,
+                                  up.frequency_hz, up.beam_frequency_hz,
+                                  up.fixed_base_hz[1], up.linearity_error_pct,
+                                  up.envelope};
+            const double want[] = {whole.angle_peak, whole.angle_envmin,
+                                   whole.stress_max, whole.stress_alt,
+                                   whole.stress_mean, whole.fatigue_sf,
+                                   whole.yield_sf, whole.endurance_limit,
+                                   whole.frequency_hz, whole.beam_frequency_hz,
+                                   whole.fixed_base_hz[1],
+                                   whole.linearity_error_pct, whole.envelope};
+            for (size_t k = 0; k < sizeof got / sizeof got[0]; k++)
+                if (memcmp(&got[k], &want[k], sizeof got[k]) != 0)
+                    fail_msg("%s (%s), absorber %d, figure %zu: moved %.17g, "
+                             "judged %.17g", methods[m % 2], m < 2 ? "eb" : "fe",
+                             i, k, got[k], want[k]);
+            /* the swing moved the figures: the update did something */
+            assert_true(fabs(up.fatigue_sf - fsf0) > 1e-3 * fsf0);
+            assert_true(fabs(up.linearity_error_pct - lin0) > 1e-3 * fabs(lin0));
+        }
+        free(r);
+        dva_eval_destroy(ev);
+        free(s);
+        free(p);
+    }
+    dva_beam_free(ws);
 }
 
 /* ---- the beam-mode warning ------------------------------------------------ */
@@ -713,6 +783,7 @@ int main(void)
         cmocka_unit_test(test_pendulum_form_has_no_beam),
         cmocka_unit_test(test_report_json_refuses_bad_text),
         cmocka_unit_test(test_start_up_figures),
+        cmocka_unit_test(test_swing_update_matches_judgement),
         cmocka_unit_test(test_small_angle_warning),
         cmocka_unit_test(test_implausible_values),
     };

@@ -453,11 +453,9 @@ static void test_evaluator_no_allocation(void **state)
     dva_problem *p = tu_load_problem(VERTICAL);
     dva_system *s = tu_problem_system(p);
     dva_eval *ev = tu_make_eval(s);
-    dva_response *r = malloc(sizeof *r);
-    assert_non_null(r);
+    dva_response *r = tu_run(ev);
     dva_ctx ctx;
     dva_ctx_init(&ctx);
-    assert_int_equal(dva_eval_run(ev, r, &ctx), DVA_OK);
     dva_eval_system(ev)->pend[0].stiffness *= 1.1;
     long before = tu_allocations();
     assert_int_equal(dva_eval_run(ev, r, &ctx), DVA_OK);

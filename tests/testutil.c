@@ -124,6 +124,17 @@ dva_eval *tu_make_eval(const dva_system *s)
     return ev;
 }
 
+dva_response *tu_run(dva_eval *ev)
+{
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    dva_response *r = malloc(sizeof *r);
+    assert_non_null(r);
+    if (dva_eval_run(ev, r, &ctx) != DVA_OK)
+        fail_msg("dva_eval_run: %s", dva_ctx_message(&ctx));
+    return r;
+}
+
 void tu_full_solve(const dva_system *s, double w, const double complex *F,
                    double complex *x)
 {

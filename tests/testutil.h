@@ -60,6 +60,8 @@ dva_problem *tu_parse_problem(const char *text, const char *name);
 dva_system *tu_problem_system(const dva_problem *p);
 /* An evaluator of s (dva_eval_create; free with dva_eval_destroy). */
 dva_eval *tu_make_eval(const dva_system *s);
+/* ev's response (dva_eval_run, which must succeed), on the heap: free. */
+dva_response *tu_run(dva_eval *ev);
 /* x = A^-1 F (F: arm moments, the absorbers' entries 0) by GSL's complex
  * LU, A = K - w^2 M + j w C of s assembled about its sags
  * (dva_gravity_assemble; dva_model_assemble without gravity): the dense

@@ -127,6 +127,11 @@ void dva_absorber_large_deflection_bounded(const dva_absorber *abs,
  * uses). Cannot fail otherwise. */
 double *dva_absorber_field(dva_absorber *abs, const char *key);
 
+/* 1 when key's field moves the equivalent pendulum's damping alone (beta,
+ * damping, pendulum.beta, pendulum.damping): no strength, geometry, mass
+ * or beam figure reads the damping, only the response does. */
+int dva_absorber_field_damping_only(const char *key);
+
 /* The keys dva_absorber_field knows for a form, for messages. */
 const char *dva_absorber_field_names(dva_absorber_form form);
 

@@ -90,6 +90,18 @@ void dva_analysis_absorber_figures(const dva_problem *p, int i,
                                    const dva_excitation *e,
                                    dva_absorber_result *out);
 
+/* out, judged by dva_analysis_absorber_figures (and, with ws, by
+ * dva_analysis_absorber_beam) at this design under tones, with the swing
+ * moved to (angle_peak, angle_envmin): the swing's figures afresh (the
+ * angles, stresses, safety factors and, with ws, the elastica's linearity
+ * error and envelope), the design's own (frequencies, beam and FE modes,
+ * endurance limit) as they stand, and the warning count not redone. The
+ * optimiser's slopes in the swing alone. */
+void dva_analysis_absorber_swing(const dva_problem *p, int i,
+                                 double angle_peak, double angle_envmin,
+                                 dva_beam_workspace *ws,
+                                 dva_absorber_result *out);
+
 /* The same figures (the beam as built included) at given angles (rad): the peak and the envelope
  * minimum of the swing, the frequency it swings at most (life) and the
  * highest excitation frequency (beam-mode warning). pend may point into

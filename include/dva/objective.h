@@ -45,6 +45,9 @@ typedef struct dva_objective {
     int cache_ok, cache_grad;
     double margin; /* the optimiser's constraint margin */
     double *field[DVA_MAX_VARIABLES]; /* each variable's place in p */
+    /* the variable moves its absorber's damping alone: its constraints
+     * move through the swing and the start-up only (analytic gradients) */
+    int damping_only[DVA_MAX_VARIABLES];
     dva_timedomain *td; /* start-up peaks, only when a limit needs them */
     double td_time[DVA_MAX_ABSORBERS]; /* their times at the last design */
     /* the last design's start-up peaks, kept for a gradient asked at the
