@@ -131,7 +131,7 @@ dva_status dva_absorber_equivalent(const dva_absorber *abs,
     dva_beam_pendulum(&md, out);
     if (abs->point_mass)
         dva_pendulum_fold_inertia(out);
-    out->damping = abs->use_beta ? abs->beta * out->stiffness : abs->damping;
+    out->damping = dva_absorber_damping(abs, out->stiffness);
     return DVA_OK;
 }
 
@@ -166,7 +166,12 @@ void dva_absorber_pendulum(const dva_absorber *abs, const dva_material *mats,
         abs->stiffness_model->fn(bm->E, Ib, abs->beam_length, a, &kx);
         out->stiffness = kx * a * a; /* eq. (37): k_a = k_x a^2 */
     }
-    out->damping = abs->use_beta ? abs->beta * out->stiffness : abs->damping;
+    out->damping = dva_absorber_damping(abs, out->stiffness);
+}
+
+double dva_absorber_damping(const dva_absorber *abs, double stiffness)
+{
+    return abs->use_beta ? abs->beta * stiffness : abs->damping;
 }
 
 void dva_pendulum_fold_inertia(dva_pendulum *p)

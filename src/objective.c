@@ -376,6 +376,17 @@ static dva_status pendulum_at(ws *w, int a, const double *u, dva_pendulum *out)
                                    &w->ctx);
 }
 
+/* Absorber a's pendulum at unit design u for a variable that moves its
+ * damping alone (the workspace's design is left there): the evaluated one,
+ * p0, with that damping (an "fe" beam is not solved again). */
+static void damping_pendulum_at(ws *w, int a, const double *u,
+                                const dva_pendulum *p0, dva_pendulum *out)
+{
+    set_unit_design(w, u);
+    *out = *p0;
+    out->damping = dva_absorber_damping(&w->p.abs[a], p0->stiffness);
+}
+
 /* d(pendulum)/du from the two pendulums a step h apart. A parameter added
  * to dva_pendulum that the model reads (a gravity term, say) must be
  * differenced here too and differentiated in response.c's d_system_times,
@@ -635,11 +646,17 @@ static dva_status analytic_gradient(ws *w, const double *u)
         step_slopes sl;
         double dj, dje, djr;
         dva_pendulum p0 = w->sys->pend[a], pplus, pminus, dp;
+        int direct = !w->damping_only[i];
         up[i] = hi;
-        st = pendulum_at(w, a, up, &pplus);
+        if (direct)
+            st = pendulum_at(w, a, up, &pplus);
+        else
+            damping_pendulum_at(w, a, up, &p0, &pplus);
         up[i] = lo;
-        if (!st)
+        if (!st && direct)
             st = pendulum_at(w, a, up, &pminus);
+        else if (!st)
+            damping_pendulum_at(w, a, up, &p0, &pminus);
         if (st)
             break;
         pendulum_slope(&pplus, &pminus, hi - lo, &dp);
@@ -655,7 +672,6 @@ static dva_status analytic_gradient(ws *w, const double *u)
         if (w->td)
             transient_slopes(w, a, &pplus, &pminus, hi - lo, sl.dtp);
         dva_beam_elastica_anchor(w->beam, a, 0);
-        int direct = !w->damping_only[i];
         if (!direct) {
             damping_side(w, hi - u[i], &sl, ar0, cp);
             damping_side(w, lo - u[i], &sl, ar0, cm);

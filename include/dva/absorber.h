@@ -127,6 +127,10 @@ void dva_absorber_large_deflection_bounded(const dva_absorber *abs,
  * uses). Cannot fail otherwise. */
 double *dva_absorber_field(dva_absorber *abs, const char *key);
 
+/* The equivalent pendulum's damping c_a at its stiffness: beta k_a, or the
+ * damping given (eq. 25). Cannot fail. */
+double dva_absorber_damping(const dva_absorber *abs, double stiffness);
+
 /* 1 when key's field moves the equivalent pendulum's damping alone (beta,
  * damping, pendulum.beta, pendulum.damping): no strength, geometry, mass
  * or beam figure reads the damping, only the response does. */
