@@ -388,37 +388,53 @@ typedef struct {
     double best;
 } run_job;
 
-/* The parallel part: a workspace per thread, starts shared dynamically;
- * each start's result depends on its start point only, so the outcome is
- * the same for any thread count. */
-static void run_starts(run_job *J)
+/* Start s on workspace w, then its share of the run's bookkeeping. */
+static void one_start(run_job *J, ws *w, int s, dva_ctx *tctx)
 {
-    int total = J->out->n_starts;
-#pragma omp parallel num_threads(dva_optimise_threads(J->o->threads))
+    dva_start_result *r = &J->out->starts[s];
+    r->start = s;
+    dva_status st = w ? run_start(w, J->alg, J->maxeval,
+                                  J->U + s * J->p->opt.n_var, r, tctx)
+                      : tctx->status;
+#pragma omp critical(dva_optimise)
+    {
+        if (st && !J->st) {
+            J->st = st;
+            dva_fail(J->ctx, st, "%s", tctx->msg);
+        }
+        J->done++;
+        if (r->feasible && r->objective > J->best)
+            J->best = r->objective;
+        if (J->o->progress)
+            J->o->progress(J->done, J->out->n_starts, J->best,
+                           J->o->progress_arg);
+    }
+}
+
+/* The parallel part: a workspace per thread, starts shared dynamically;
+ * each start's result depends on its start point only (run_start forgets
+ * what its workspace ran before), so the outcome is the same for any
+ * thread count. On one thread (a Pareto level's run inside the sweep's
+ * own team) the starts run on the run's workspace w0: no team, and no
+ * second workspace (creating one is 0.3-1 ms of page faults here). */
+static void run_starts(run_job *J, ws *w0)
+{
+    int total = J->out->n_starts, threads = dva_optimise_threads(J->o->threads);
+    if (threads == 1) {
+        dva_ctx tctx;
+        dva_ctx_init(&tctx);
+        for (int s = 0; s < total; s++)
+            one_start(J, w0, s, &tctx);
+        return;
+    }
+#pragma omp parallel num_threads(threads)
     {
         dva_ctx tctx;
         dva_ctx_init(&tctx);
         ws *w = dva_objective_create(J->p, &tctx);
 #pragma omp for schedule(dynamic, 1)
-        for (int s = 0; s < total; s++) {
-            dva_start_result *r = &J->out->starts[s];
-            r->start = s;
-            dva_status st = w ? run_start(w, J->alg, J->maxeval,
-                                          J->U + s * J->p->opt.n_var, r, &tctx)
-                              : tctx.status;
-#pragma omp critical(dva_optimise)
-            {
-                if (st && !J->st) {
-                    J->st = st;
-                    dva_fail(J->ctx, st, "%s", tctx.msg);
-                }
-                J->done++;
-                if (r->feasible && r->objective > J->best)
-                    J->best = r->objective;
-                if (J->o->progress)
-                    J->o->progress(J->done, total, J->best, J->o->progress_arg);
-            }
-        }
+        for (int s = 0; s < total; s++)
+            one_start(J, w, s, &tctx);
         dva_objective_destroy(w);
     }
 }
@@ -466,7 +482,7 @@ dva_status dva_optimise_run(const dva_problem *p, const dva_opt_options *o,
     }
     if (!st) {
         J.U = U;
-        run_starts(&J);
+        run_starts(&J, w0);
         st = J.st;
     }
     if (!st) {
