@@ -3,6 +3,7 @@
 #include "dva/synth.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -71,8 +72,12 @@ struct dva_timedomain {
     int from_rest; /* q0 = v0 = 0 (dva_timedomain_peak_sensitivity) */
     dva_gravity_solver *grav; /* the absorbers' sag under gravity */
     int n_piece;
-    piece pc[2];
     double steady[DVA_MAX_DOF], tau;
+    /* From here on not cleared at creation (dva_timedomain_create): written
+     * before they are read, and 110 kB at the largest sizes, of which a
+     * small system touches a few pages (clearing them all was a tenth of
+     * creating an optimiser's workspace). */
+    piece pc[2];
     /* build_piece's scratch: harmonic forces, modal steady amplitudes */
     double complex G[TD_MAX_HARM][DVA_MAX_DOF], P[TD_MAX_STATE][TD_MAX_HARM];
 };
@@ -84,8 +89,13 @@ dva_timedomain *dva_timedomain_create(int n, dva_ctx *ctx)
                  DVA_MAX_DOF, n);
         return NULL;
     }
-    dva_timedomain *td = calloc(1, sizeof *td);
+    dva_timedomain *td = malloc(sizeof *td);
     if (td) {
+        memset(td, 0, offsetof(dva_timedomain, pc));
+        for (int k = 0; k < 2; k++) { /* no harmonics until set */
+            td->pc[k].n_harm = 0;
+            td->pc[k].start = td->pc[k].end = 0.0;
+        }
         td->n = n;
         td->N = 2 * n;
         td->S = gsl_matrix_alloc(td->N, td->N);
