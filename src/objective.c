@@ -376,15 +376,18 @@ static dva_status pendulum_at(ws *w, int a, const double *u, dva_pendulum *out)
                                    &w->ctx);
 }
 
-/* Absorber a's pendulum at unit design u for a variable that moves its
- * damping alone (the workspace's design is left there): the evaluated one,
- * p0, with that damping (an "fe" beam is not solved again). */
-static void damping_pendulum_at(ws *w, int a, const double *u,
+/* pendulum_at for a step of variable i of absorber a; a variable that
+ * moves the damping alone (w->damping_only) gets the evaluated pendulum p0
+ * with the damping at u (an "fe" beam is not solved again). */
+static dva_status side_pendulum(ws *w, int a, int i, const double *u,
                                 const dva_pendulum *p0, dva_pendulum *out)
 {
+    if (!w->damping_only[i])
+        return pendulum_at(w, a, u, out);
     set_unit_design(w, u);
     *out = *p0;
     out->damping = dva_absorber_damping(&w->p.abs[a], p0->stiffness);
+    return DVA_OK;
 }
 
 /* d(pendulum)/du from the two pendulums a step h apart. A parameter added
@@ -648,15 +651,10 @@ static dva_status analytic_gradient(ws *w, const double *u)
         dva_pendulum p0 = w->sys->pend[a], pplus, pminus, dp;
         int direct = !w->damping_only[i];
         up[i] = hi;
-        if (direct)
-            st = pendulum_at(w, a, up, &pplus);
-        else
-            damping_pendulum_at(w, a, up, &p0, &pplus);
+        st = side_pendulum(w, a, i, up, &p0, &pplus);
         up[i] = lo;
-        if (!st && direct)
-            st = pendulum_at(w, a, up, &pminus);
-        else if (!st)
-            damping_pendulum_at(w, a, up, &p0, &pminus);
+        if (!st)
+            st = side_pendulum(w, a, i, up, &p0, &pminus);
         if (st)
             break;
         pendulum_slope(&pplus, &pminus, hi - lo, &dp);
@@ -672,14 +670,14 @@ static dva_status analytic_gradient(ws *w, const double *u)
         if (w->td)
             transient_slopes(w, a, &pplus, &pminus, hi - lo, sl.dtp);
         dva_beam_elastica_anchor(w->beam, a, 0);
-        if (!direct) {
+        if (!st && !direct) {
             damping_side(w, hi - u[i], &sl, ar0, cp);
             damping_side(w, lo - u[i], &sl, ar0, cm);
-        }
-        if (!st && direct)
+        } else if (!st) {
             st = judge_side(w, a, i, u[i], hi, up, &pplus, &sl, ar0, cp);
-        if (!st && direct)
-            st = judge_side(w, a, i, u[i], lo, up, &pminus, &sl, ar0, cm);
+            if (!st)
+                st = judge_side(w, a, i, u[i], lo, up, &pminus, &sl, ar0, cm);
+        }
         up[i] = u[i];
         w->sys->pend[a] = p0;
         w->cg[i] = w->p.opt.measure == DVA_MEASURE_RMS

@@ -74,7 +74,7 @@ struct dva_timedomain {
     int n_piece;
     double steady[DVA_MAX_DOF], tau;
     /* From here on not cleared at creation (dva_timedomain_create): written
-     * before they are read, and 110 kB at the largest sizes, of which a
+     * before they are read, and 100 kB at the largest sizes, of which a
      * small system touches a few pages (clearing them all was a tenth of
      * creating an optimiser's workspace). */
     piece pc[2];
