@@ -181,6 +181,58 @@ int dva_complex_solve(double complex *A, double complex *b, int n,
     return 0;
 }
 
+int dva_complex_solve_leaves(const double complex *A, double complex *b,
+                             int n, int m)
+{
+    int na = n - m, piv[DVA_MAX_DOF];
+    double complex S[DVA_MAX_DOF * DVA_MAX_DOF], inv[DVA_MAX_DOF],
+        y[DVA_MAX_DOF];
+    double lo;
+    if (m < 1 || na < 1)
+        return -1;
+    for (int i = 0; i < m; i++) { /* every pivot checked before b moves */
+        int q = na + i;
+        double complex d = A[q * n + q];
+        double big = 0.0, d2 = creal(d) * creal(d) + cimag(d) * cimag(d);
+        for (int r = 0; r < na; r++) { /* squared magnitudes: no hypot */
+            double complex u = A[r * n + q], v = A[q * n + r];
+            double u2 = creal(u) * creal(u) + cimag(u) * cimag(u),
+                   v2 = creal(v) * creal(v) + cimag(v) * cimag(v);
+            big = u2 > big ? u2 : big;
+            big = v2 > big ? v2 : big;
+        }
+        if (!(d2 > 1e-6 * big))
+            return -1;
+        inv[i] = conj(d) / d2;
+    }
+    /* S = A_aa - sum_i A_ai A_ia / d_i, y_a = b_a - sum_i A_ai b_i / d_i */
+    for (int r = 0; r < na; r++) {
+        y[r] = b[r];
+        for (int c = 0; c < na; c++)
+            S[r * na + c] = A[r * n + c];
+        for (int i = 0; i < m; i++) {
+            int q = na + i;
+            double complex t = cmul(A[r * n + q], inv[i]);
+            for (int c = 0; c < na; c++)
+                S[r * na + c] -= cmul(t, A[q * n + c]);
+            y[r] -= cmul(t, b[q]);
+        }
+    }
+    if (lu_factor(S, na, piv, &lo) != 0)
+        return -1;
+    lu_solve(S, piv, na, y, y);
+    for (int i = 0; i < m; i++) { /* x_i = (b_i - A_ia x_a) / d_i */
+        int q = na + i;
+        double complex t = b[q];
+        for (int c = 0; c < na; c++)
+            t -= cmul(A[q * n + c], y[c]);
+        y[q] = cmul(t, inv[i]);
+    }
+    for (int k = 0; k < n; k++)
+        b[k] = y[k];
+    return 0;
+}
+
 /* The size of the terms of K - w^2 M + j w C before they cancel: M, K and
  * C are symmetric positive semi-definite, so their largest entries are on
  * the diagonal (|a_ij| <= sqrt(a_ii a_jj)). */

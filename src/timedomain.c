@@ -269,6 +269,26 @@ static void quadratic(const dva_td_linear *s, double complex lam,
     }
 }
 
+/* Trailing DOFs of s that no entry of M, C or K couples to each other
+ * (the absorbers; a last arm segment beyond them too), fewer than n:
+ * Q(lam) solves through their Schur complement (dva_complex_solve_leaves,
+ * a 2x2 instead of a 5x5 elimination on the design problem). */
+static int leaf_count(const dva_td_linear *s)
+{
+    int n = s->n, m = n > 1;
+    for (int j = n - 2; j >= 1; j--) {
+        int alone = 1;
+        for (int i = j + 1; i < n && alone; i++) {
+            int k = j * n + i;
+            alone = s->M[k] == 0 && s->C[k] == 0 && s->K[k] == 0;
+        }
+        if (!alone)
+            break;
+        m++;
+    }
+    return m;
+}
+
 /* Ruhe's nonlinear inverse iteration (SIAM J. Numer. Anal. 10, 1973) on
  * Q(lam) phi = 0 from a nearby (lam, phi): solve Q(lam) x = Q'(lam) phi,
  * lam -= 1 / (u^H x), phi = x / (u^H x), with u^H phi = 1; quadratic
@@ -285,9 +305,11 @@ static int refine_mode(const dva_td_linear *s, double complex *lam,
         u[j] = phi[j] / sqrt(norm);
     for (int j = 0; j < n; j++)
         phi[j] = u[j];
+    int leaves = leaf_count(s);
     for (int it = 0; it < 12; it++) {
         quadratic(s, *lam, phi, A, x);
-        if (dva_complex_solve(A, x, n, NULL))
+        if (dva_complex_solve_leaves(A, x, n, leaves)
+            && dva_complex_solve(A, x, n, NULL))
             break; /* Q(lam) exactly singular: lam is exact */
         double complex ux = 0;
         for (int j = 0; j < n; j++)

@@ -692,6 +692,71 @@ static void test_solver_matches_gsl_lu(void **state)
     free(p);
 }
 
+/* The Schur route of dva_complex_solve_leaves against GSL's complex LU on
+ * Q(lam) = lam^2 M + lam C + K of the dual system (its two absorbers and
+ * the palm are mutually uncoupled, so 1, 2 or 3 leaves) at complex lam
+ * near each of its modes, as the time domain's Newton meets them, and on
+ * a matrix without symmetry; then its refusals, which leave b as it was. */
+static void assert_solves_like_gsl(const double complex *A, int n, int m)
+{
+    double complex b[5], x[5], want[5];
+    for (int r = 0; r < n; r++)
+        b[r] = x[r] = (r + 1.0) - (0.5 * r) * I;
+    tu_gsl_solve(A, b, n, want);
+    assert_int_equal(dva_complex_solve_leaves(A, x, n, m), 0);
+    double big = 0.0;
+    for (int r = 0; r < n; r++)
+        big = fmax(big, cabs(want[r]));
+    for (int r = 0; r < n; r++)
+        if (!(cabs(x[r] - want[r]) <= 1e-12 * big))
+            fail_msg("%d leaves, x[%d] = %.15g%+.15gi, GSL %.15g%+.15gi", m, r,
+                     creal(x[r]), cimag(x[r]), creal(want[r]), cimag(want[r]));
+}
+
+static void test_solve_leaves_matches_gsl_lu(void **state)
+{
+    (void)state;
+    dva_problem *p = tu_load_problem(DUAL);
+    dva_system *s = tu_problem_system(p);
+    double M[25], K[25], C[25], hz[5];
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    dva_model_assemble(&s->arm, &s->device, s->pend, s->n_abs, M, K, C);
+    assert_int_equal(dva_model_natural_frequencies(M, K, 5, hz, NULL, &ctx), DVA_OK);
+    /* the premise: DOFs 2, 3, 4 (palm, absorbers) mutually uncoupled */
+    for (int i = 2; i < 5; i++)
+        for (int k = 2; k < 5; k++)
+            if (i != k)
+                assert_true(M[i * 5 + k] == 0 && K[i * 5 + k] == 0
+                            && C[i * 5 + k] == 0);
+    for (int mode = 0; mode < 5; mode++)
+        for (int side = -1; side <= 1; side++) {
+            double w = 2 * PI * hz[mode] * (1 + 1e-3 * side);
+            double complex lam = -0.02 * w + I * w, A[25];
+            for (int e = 0; e < 25; e++)
+                A[e] = lam * lam * M[e] + lam * C[e] + K[e];
+            for (int m = 1; m <= 3; m++)
+                assert_solves_like_gsl(A, 5, m);
+        }
+    /* no symmetry: the coupling rows and columns differ */
+    double complex B[16] = {4, 1 + I, 2, 0.5,
+                            -1, 3 - I, 0.25, -2 * I,
+                            1 - 2 * I, 0.5, 5 + I, 0,
+                            0.75, 1, 0, -3 + 0.5 * I};
+    assert_solves_like_gsl(B, 4, 2);
+    /* refusals: a leaf pivot under 1e-3 of its coupling, no leaves, no
+     * complement; b as it was */
+    double complex b[4] = {1, 2, 3, 4};
+    B[15] = 1e-4;
+    assert_int_equal(dva_complex_solve_leaves(B, b, 4, 2), -1);
+    assert_int_equal(dva_complex_solve_leaves(B, b, 4, 0), -1);
+    assert_int_equal(dva_complex_solve_leaves(B, b, 4, 4), -1);
+    for (int r = 0; r < 4; r++)
+        assert_true(b[r] == r + 1.0);
+    free(s);
+    free(p);
+}
+
 /* ---- 8: phase ----------------------------------------------------------- */
 
 static void test_phase_rotates_only(void **state)
@@ -1036,6 +1101,7 @@ int main(void)
         cmocka_unit_test(test_same_frequency_different_joints_superpose),
         cmocka_unit_test(test_eval_run_does_not_allocate),
         cmocka_unit_test(test_solver_matches_gsl_lu),
+        cmocka_unit_test(test_solve_leaves_matches_gsl_lu),
         cmocka_unit_test(test_phase_rotates_only),
         cmocka_unit_test(test_eval_create_rejects_bad_systems),
         cmocka_unit_test(test_reduced_matches_full_rigid_body),

@@ -135,40 +135,52 @@ dva_response *tu_run(dva_eval *ev)
     return r;
 }
 
-void tu_full_solve(const dva_system *s, double w, const double complex *F,
-                   double complex *x)
+void tu_gsl_solve(const double complex *A, const double complex *b, int n,
+                  double complex *x)
 {
-    int n = s->arm.n_segments + s->n_abs;
-    double M[DVA_MAX_DOF * DVA_MAX_DOF], K[DVA_MAX_DOF * DVA_MAX_DOF],
-        C[DVA_MAX_DOF * DVA_MAX_DOF];
-    dva_ctx ctx;
-    dva_ctx_init(&ctx);
-    if (dva_gravity_assemble(&s->arm, &s->device, s->pend, s->n_abs, NULL,
-                             NULL, M, K, C, &ctx))
-        fail_msg("%s", dva_ctx_message(&ctx));
-    gsl_matrix_complex *A = gsl_matrix_complex_alloc(n, n);
-    gsl_vector_complex *b = gsl_vector_complex_alloc(n),
+    gsl_matrix_complex *G = gsl_matrix_complex_alloc(n, n);
+    gsl_vector_complex *gb = gsl_vector_complex_alloc(n),
                        *g = gsl_vector_complex_alloc(n);
     gsl_permutation *perm = gsl_permutation_alloc(n);
     int sig;
-    assert_true(A && b && g && perm);
+    assert_true(G && gb && g && perm);
     for (int r = 0; r < n; r++) {
         for (int c = 0; c < n; c++)
-            gsl_matrix_complex_set(A, r, c, gsl_complex_rect(
-                K[r * n + c] - w * w * M[r * n + c], w * C[r * n + c]));
-        double complex f = r < s->arm.n_segments ? F[r] : 0;
-        gsl_vector_complex_set(b, r, gsl_complex_rect(creal(f), cimag(f)));
+            gsl_matrix_complex_set(G, r, c, gsl_complex_rect(
+                creal(A[r * n + c]), cimag(A[r * n + c])));
+        gsl_vector_complex_set(gb, r, gsl_complex_rect(creal(b[r]), cimag(b[r])));
     }
-    assert_int_equal(gsl_linalg_complex_LU_decomp(A, perm, &sig), GSL_SUCCESS);
-    assert_int_equal(gsl_linalg_complex_LU_solve(A, perm, b, g), GSL_SUCCESS);
+    assert_int_equal(gsl_linalg_complex_LU_decomp(G, perm, &sig), GSL_SUCCESS);
+    assert_int_equal(gsl_linalg_complex_LU_solve(G, perm, gb, g), GSL_SUCCESS);
     for (int r = 0; r < n; r++) {
         gsl_complex z = gsl_vector_complex_get(g, r);
         x[r] = GSL_REAL(z) + I * GSL_IMAG(z);
     }
     gsl_permutation_free(perm);
     gsl_vector_complex_free(g);
-    gsl_vector_complex_free(b);
-    gsl_matrix_complex_free(A);
+    gsl_vector_complex_free(gb);
+    gsl_matrix_complex_free(G);
+}
+
+void tu_full_solve(const dva_system *s, double w, const double complex *F,
+                   double complex *x)
+{
+    int n = s->arm.n_segments + s->n_abs;
+    double M[DVA_MAX_DOF * DVA_MAX_DOF], K[DVA_MAX_DOF * DVA_MAX_DOF],
+        C[DVA_MAX_DOF * DVA_MAX_DOF];
+    double complex A[DVA_MAX_DOF * DVA_MAX_DOF], b[DVA_MAX_DOF];
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    if (dva_gravity_assemble(&s->arm, &s->device, s->pend, s->n_abs, NULL,
+                             NULL, M, K, C, &ctx))
+        fail_msg("%s", dva_ctx_message(&ctx));
+    for (int r = 0; r < n; r++) {
+        for (int c = 0; c < n; c++)
+            A[r * n + c] = (K[r * n + c] - w * w * M[r * n + c])
+                         + I * (w * C[r * n + c]);
+        b[r] = r < s->arm.n_segments ? F[r] : 0;
+    }
+    tu_gsl_solve(A, b, n, x);
 }
 
 dva_analysis *tu_analyse(const dva_problem *p)

@@ -62,6 +62,10 @@ dva_system *tu_problem_system(const dva_problem *p);
 dva_eval *tu_make_eval(const dva_system *s);
 /* ev's response (dva_eval_run, which must succeed), on the heap: free. */
 dva_response *tu_run(dva_eval *ev);
+/* x = A^-1 b by GSL's complex LU (A: n x n, row-major): the reference
+ * dense solve. */
+void tu_gsl_solve(const double complex *A, const double complex *b, int n,
+                  double complex *x);
 /* x = A^-1 F (F: arm moments, the absorbers' entries 0) by GSL's complex
  * LU, A = K - w^2 M + j w C of s assembled about its sags
  * (dva_gravity_assemble; dva_model_assemble without gravity): the dense
