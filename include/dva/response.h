@@ -165,14 +165,15 @@ dva_status dva_eval_derivative_rows(dva_eval *ev, int i,
 int dva_complex_solve(double complex *A, double complex *b, int n,
                       double *min_pivot);
 
-/* b = A^-1 b in place for a dense complex A (n x n, row-major, kept) whose
- * last m rows and columns couple none of those m DOFs to each other
- * (A[i][k] = 0 for i != k, both >= n - m: the absorbers, each on the arm
- * alone), through the Schur complement of that diagonal block: the
- * leading (n - m) x (n - m) system, then the m DOFs one by one. -1 and b
- * untouched when a leaf's pivot A[i][i] is under 1e-3 of its largest
- * coupling (the elimination would grow: solve densely instead) or the
- * complement has an exactly zero pivot. No allocation. */
+/* b = A^-1 b in place for a dense complex A (n x n, n <= DVA_MAX_DOF,
+ * row-major, kept) whose last m rows and columns couple none of those m
+ * DOFs to each other (A[i][k] = 0 for i != k, both >= n - m: the
+ * absorbers, each on the arm alone), through the Schur complement of that
+ * diagonal block (1 <= m < n): the leading (n - m) x (n - m) system, then
+ * the m DOFs one by one. -1 and b untouched when a leaf's pivot A[i][i] is
+ * under 1e-3 of its largest coupling (the elimination would grow: solve
+ * densely instead), when m is out of range, or when the complement has
+ * an exactly zero pivot. No allocation. */
 int dva_complex_solve_leaves(const double complex *A, double complex *b,
                              int n, int m);
 
