@@ -279,8 +279,9 @@ static int leaf_count(const dva_td_linear *s)
     for (int j = n - 2; j >= 1; j--) {
         int alone = 1;
         for (int i = j + 1; i < n && alone; i++) {
-            int k = j * n + i;
-            alone = s->M[k] == 0 && s->C[k] == 0 && s->K[k] == 0;
+            int k = j * n + i, t = i * n + j; /* both triangles */
+            alone = s->M[k] == 0 && s->C[k] == 0 && s->K[k] == 0
+                 && s->M[t] == 0 && s->C[t] == 0 && s->K[t] == 0;
         }
         if (!alone)
             break;
