@@ -569,7 +569,7 @@ dva_status dva_optimise_best(const dva_problem *p, const dva_opt_result *r,
     double f;
     dva_optimise_apply(p, x, bp);
     dva_status st = dva_analysis_run(bp, a, ctx);
-    return st ? st : dva_optimise_evaluate(p, x, &f, c, NULL, ctx);
+    return st || !c ? st : dva_optimise_evaluate(p, x, &f, c, NULL, ctx);
 }
 
 dva_opt_result *dva_opt_result_create(void)

@@ -60,8 +60,7 @@ static void fill_row(const dva_problem *q, const dva_opt_result *r,
 {
     dva_problem *bp = malloc(sizeof *bp);
     dva_analysis *an = malloc(sizeof *an);
-    double c[DVA_MAX_CONSTRAINTS];
-    if (!bp || !an || dva_optimise_best(q, r, bp, an, c, ctx)) {
+    if (!bp || !an || dva_optimise_best(q, r, bp, an, NULL, ctx)) {
         row->status = DVA_ROW_FAILED;
         dva_copy_text(row->message, sizeof row->message,
                     bp && an ? ctx->msg : "out of memory");

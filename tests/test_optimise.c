@@ -60,7 +60,8 @@ static void result_free(dva_opt_result *r)
 }
 
 /* run(p, 0), its best design into *bp analysed into *a (constraint values
- * into c); the caller frees the result. */
+ * into c); the caller frees the result. Without c (NULL: no constraints
+ * evaluated) the design and its analysis are the same, bit for bit. */
 static dva_opt_result *run_best(const dva_problem *p, dva_problem *bp,
                                 dva_analysis *a, double *c)
 {
@@ -69,6 +70,19 @@ static dva_opt_result *run_best(const dva_problem *p, dva_problem *bp,
     dva_ctx_init(&ctx);
     if (dva_optimise_best(p, r, bp, a, c, &ctx) != DVA_OK)
         fail_msg("dva_optimise_best: %s", dva_ctx_message(&ctx));
+    dva_problem *bq = malloc(sizeof *bq);
+    dva_analysis *b = dva_analysis_create();
+    assert_true(bq && b);
+    assert_int_equal(dva_optimise_best(p, r, bq, b, NULL, &ctx), DVA_OK);
+    for (int i = 0; i < a->sys.n_abs; i++) {
+        assert_memory_equal(&bq->abs[i], &bp->abs[i], sizeof bp->abs[i]);
+        assert_memory_equal(&b->abs[i].fatigue_sf, &a->abs[i].fatigue_sf,
+                            sizeof(double));
+    }
+    assert_memory_equal(b->resp.reduction, a->resp.reduction,
+                        sizeof a->resp.reduction);
+    dva_analysis_destroy(b);
+    free(bq);
     return r;
 }
 

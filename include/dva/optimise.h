@@ -94,7 +94,8 @@ void dva_opt_result_destroy(dva_opt_result *r);
 
 /* The best design of r: bp = p with the best variables, analysed into a
  * (exactly as `dva analyze` would analyse bp), and its constraint values c
- * (r->n_con entries). DVA_EINPUT when r has no start. */
+ * (r->n_con entries; c NULL: not evaluated, which saves a workspace and
+ * an evaluation). DVA_EINPUT when r has no start. */
 dva_status dva_optimise_best(const dva_problem *p, const dva_opt_result *r,
                              dva_problem *bp, dva_analysis *a, double *c,
                              dva_ctx *ctx);

@@ -211,12 +211,11 @@ static int run_point(const sweep_args *s, const dva_override *ov, int n_ov,
         dva_opt_options o = {s->opt.threads, 0, NULL, NULL, NULL};
         dva_opt_result r = {0};
         dva_problem *q = malloc(sizeof *q);
-        double c[DVA_MAX_CONSTRAINTS];
         dva_status st = !q ? dva_fail(&ctx, DVA_ENOMEM, "out of memory")
             : !p->opt.present ? dva_fail(&ctx, DVA_EINPUT, "%s: no optimize block", p->path)
             : dva_optimise_run(p, &o, &r, &ctx);
         if (!st)
-            st = dva_optimise_best(p, &r, q, a, c, &ctx);
+            st = dva_optimise_best(p, &r, q, a, NULL, &ctx);
         if (!st) {
             feasible = r.feasible;
             t->n_feasible += feasible;
