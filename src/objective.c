@@ -453,11 +453,11 @@ static dva_status judge_at(ws *w, int b, double peak, double envmin,
                            int design, double *c)
 {
     int dof = w->r.n_arm + b;
-    double peak0 = w->r.peak[dof], envmin0 = w->r.envmin[dof];
     dva_status st = DVA_OK;
     if (design) {
         /* the evaluated response with b's swing moved, in place (a copy
          * of the response was 6 % of a gradient), then restored */
+        double peak0 = w->r.peak[dof], envmin0 = w->r.envmin[dof];
         w->r.peak[dof] = peak;
         w->r.envmin[dof] = envmin;
         dva_analysis_absorber_figures(&w->p, b, &w->sys->pend[b], &w->r,
@@ -558,6 +558,20 @@ typedef struct {
         dtp[DVA_MAX_ABSORBERS];
 } step_slopes;
 
+/* The start-up limits into c at a step du along the slopes sl: every
+ * absorber's start-up peak moved to first order from the evaluated
+ * design's (ar0). Nothing without a start-up limit. */
+static void transient_side(ws *w, double du, const step_slopes *sl,
+                           const dva_absorber_result *ar0, double *c)
+{
+    double tp[DVA_MAX_ABSORBERS];
+    if (!w->td)
+        return;
+    for (int b = 0; b < w->p.n_abs; b++)
+        tp[b] = ar0[b].transient_peak + du * sl->dtp[b];
+    transient_at(w, tp, c);
+}
+
 /* One side of variable i's step, to unit value `at` from u_i (up holds the
  * rest of the design; left at `at`): absorber a's own constraints, the
  * added mass and the start-up limits into c, with a's pendulum pend and
@@ -569,17 +583,15 @@ static dva_status judge_side(ws *w, int a, int i, double u_i, double at,
                              const dva_absorber_result *ar0, double *c)
 {
     int dof = w->r.n_arm + a;
-    double du = at - u_i, tp[DVA_MAX_ABSORBERS];
+    double du = at - u_i;
     up[i] = at;
     set_unit_design(w, up);
     w->sys->pend[a] = *pend;
     dva_status st = judge_at(w, a, w->r.peak[dof] + du * sl->dpk[a],
                              fmax(0.0, w->r.envmin[dof] + du * sl->den[a]), 1,
                              c);
-    for (int b = 0; w->td && b < w->p.n_abs; b++)
-        tp[b] = ar0[b].transient_peak + du * sl->dtp[b];
-    if (!st && w->td)
-        transient_at(w, tp, c);
+    if (!st)
+        transient_side(w, du, sl, ar0, c);
     return st;
 }
 
@@ -592,12 +604,8 @@ static dva_status judge_side(ws *w, int a, int i, double u_i, double at,
 static void damping_side(ws *w, double du, const step_slopes *sl,
                          const dva_absorber_result *ar0, double *c)
 {
-    double tp[DVA_MAX_ABSORBERS];
     memcpy(c, w->cc, sizeof(double) * w->n_con);
-    for (int b = 0; w->td && b < w->p.n_abs; b++)
-        tp[b] = ar0[b].transient_peak + du * sl->dtp[b];
-    if (w->td)
-        transient_at(w, tp, c);
+    transient_side(w, du, sl, ar0, c);
 }
 
 /* Gradients in u at u, whose response w->r holds. The receptance's
