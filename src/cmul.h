@@ -20,4 +20,11 @@ static inline double complex cmul(double complex a, double complex b)
                  creal(a) * cimag(b) + cimag(a) * creal(b));
 }
 
+/* |z|^2 without hypot's care for overflow (the kernels' magnitudes are
+ * compared, not taken, or their square root is). */
+static inline double cabs2(double complex z)
+{
+    return creal(z) * creal(z) + cimag(z) * cimag(z);
+}
+
 #endif

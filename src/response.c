@@ -103,8 +103,7 @@ static int lu_factor(double complex *A, int n, int *piv, double *min_pivot)
         int p = k;
         double best = 0.0;
         for (int i = k; i < n; i++) {
-            double m = creal(A[i * n + k]) * creal(A[i * n + k])
-                     + cimag(A[i * n + k]) * cimag(A[i * n + k]);
+            double m = cabs2(A[i * n + k]);
             if (m > best) {
                 best = m;
                 p = i;
@@ -193,11 +192,9 @@ int dva_complex_solve_leaves(const double complex *A, double complex *b,
     for (int i = 0; i < m; i++) { /* every pivot checked before b moves */
         int q = na + i;
         double complex d = A[q * n + q];
-        double big = 0.0, d2 = creal(d) * creal(d) + cimag(d) * cimag(d);
+        double big = 0.0, d2 = cabs2(d);
         for (int r = 0; r < na; r++) { /* squared magnitudes: no hypot */
-            double complex u = A[r * n + q], v = A[q * n + r];
-            double u2 = creal(u) * creal(u) + cimag(u) * cimag(u),
-                   v2 = creal(v) * creal(v) + cimag(v) * cimag(v);
+            double u2 = cabs2(A[r * n + q]), v2 = cabs2(A[q * n + r]);
             big = u2 > big ? u2 : big;
             big = v2 > big ? v2 : big;
         }
@@ -530,8 +527,7 @@ static dva_status schur_factor(dva_eval *ev, double w, schur *f, dva_ctx *ctx)
         f->d[i] = (t->k - w2 * t->mbb) + I * (w * t->c);
         scale = term_scale(t->k, t->mbb, t->c, w, scale);
         /* squared, without hypot's care */
-        double m2 = creal(f->d[i]) * creal(f->d[i])
-                  + cimag(f->d[i]) * cimag(f->d[i]);
+        double m2 = cabs2(f->d[i]);
         dmin = m2 < dmin ? m2 : dmin;
     }
     if (ev->gravity
@@ -543,8 +539,7 @@ static dva_status schur_factor(dva_eval *ev, double w, schur *f, dva_ctx *ctx)
     for (int i = 0; i < ev->sys.n_abs; i++) {
         const abs_terms *t = &ev->terms[i];
         int seg = ev->geom[i].seg;
-        f->inv_d[i] = conj(f->d[i]) / (creal(f->d[i]) * creal(f->d[i])
-                                       + cimag(f->d[i]) * cimag(f->d[i]));
+        f->inv_d[i] = conj(f->d[i]) / cabs2(f->d[i]);
         double complex q = w2 * w2 * f->inv_d[i];
         for (int r = 0; r <= seg; r++)
             for (int c = 0; c <= seg; c++)

@@ -175,7 +175,7 @@ static dva_status minus_minv(const gsl_matrix *L, gsl_vector *x,
  * sit in the warm start's inner loops. */
 static double zabs(double complex z)
 {
-    return sqrt(creal(z) * creal(z) + cimag(z) * cimag(z));
+    return sqrt(cabs2(z));
 }
 
 /* fmax inline (glibc's is a call): the larger, a NaN losing to a number. */
@@ -186,7 +186,7 @@ static inline double max2(double a, double b)
 
 static double complex zinv(double complex z)
 {
-    return conj(z) / (creal(z) * creal(z) + cimag(z) * cimag(z));
+    return conj(z) / cabs2(z);
 }
 
 /* x^T A y with A n x n row-major (no conjugation). */
@@ -383,7 +383,7 @@ static void pair_modes(dva_timedomain *td)
         double dist = INFINITY;
         for (int p = 0; cimag(td->lam[m]) > 0 && p < td->N; p++) {
             double complex e = td->lam[p] - conj(td->lam[m]);
-            double d2 = creal(e) * creal(e) + cimag(e) * cimag(e);
+            double d2 = cabs2(e);
             if (cimag(td->lam[p]) < 0 && d2 < dist) {
                 dist = d2;
                 best = p;
