@@ -843,9 +843,18 @@ static double refine(const dva_timedomain *td, int j, double t, double h,
         double dx = -q1 / q2;
         if (fabs(dx) > h)
             dx = copysign(h, dx);
-        x = fmax(0.0, x + dx);
-        if (fabs(dx) < 1e-13 * (1 + x))
+        if (fabs(dx) < 1e-13 * (1 + x)) {
+            /* converged: this iterate, the stationary point, unless an
+             * earlier one was higher by more than rounding (one higher by
+             * rounding alone may lie 1e-10 s off, and the peak's slope
+             * is taken at its time) */
+            if (fabs(q) >= best * (1 - 1e-12)) {
+                best = fmax(best, fabs(q));
+                tb = x;
+            }
             break;
+        }
+        x = fmax(0.0, x + dx);
     }
     *t_out = tb;
     return best;

@@ -448,6 +448,35 @@ static void test_fast_peak_matches_dense_simulation(void **state)
     }
 }
 
+/* The start-up peak's time is a maximum of the swing: q' vanishes there
+ * to rounding (1e-11 of the peak's rate scale w |q|), so the peak's slope
+ * (Danskin) is taken at the stationary point, not at a Newton iterate a
+ * rounding higher and up to 1e-10 s away from it. */
+static void test_peak_time_is_stationary(void **state)
+{
+    (void)state;
+    const char *files[] = {DUAL, PHYSICAL};
+    for (int k = 0; k < 2; k++) {
+        fixture *f = load(files[k]);
+        double pk[DVA_MAX_ABSORBERS], tm[DVA_MAX_ABSORBERS], w = 0.0;
+        double q[DVA_MAX_DOF], v[DVA_MAX_DOF];
+        dva_ctx ctx;
+        dva_ctx_init(&ctx);
+        assert_int_equal(dva_timedomain_absorber_peaks(f->td, f->sys, pk, tm,
+                                                       &ctx), DVA_OK);
+        for (int m = 0; m < f->sys->exc.n_freq; m++)
+            w = fmax(w, f->sys->exc.omega[m]);
+        for (int i = 0; i < f->sys->n_abs; i++) {
+            dva_timedomain_state(f->td, tm[i], q, v);
+            tu_assert_rel(fabs(q[f->n + i]), pk[i], 1e-14, "peak value");
+            if (!(fabs(v[f->n + i]) <= 1e-11 * w * pk[i]))
+                fail_msg("absorber %d: q' = %g at its peak time, against w q = %g",
+                         i, v[f->n + i], w * pk[i]);
+        }
+        unload(f);
+    }
+}
+
 /* A warm start (the modes of a system 5 % away, refined) and a cold one
  * (GSL's, polished alike) give the same start-up peaks to 1e-14 over 40
  * nearby systems (GSL's vectors alone: 4e-14 here, 4e-11 on the design
@@ -720,6 +749,7 @@ int main(void)
         cmocka_unit_test(test_single_dof_matches_textbook),
         cmocka_unit_test(test_table3_dual_overshoot),
         cmocka_unit_test(test_fast_peak_matches_dense_simulation),
+        cmocka_unit_test(test_peak_time_is_stationary),
         cmocka_unit_test(test_peak_slopes_match_full_search),
         cmocka_unit_test(test_warm_and_cold_starts_agree),
         cmocka_unit_test(test_absorber_peaks_do_not_allocate),
