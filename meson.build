@@ -44,6 +44,7 @@ libdva_sources = files(
   'src/calibrate.c',
   'src/report_spectrum.c',
   'src/timedomain.c',
+  'src/modes.c',
   'src/freedom.c',
 )
 

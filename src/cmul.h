@@ -3,6 +3,7 @@
 #define DVA_CMUL_H
 
 #include <complex.h>
+#include <math.h>
 
 /* glibc's <complex.h> defines CMPLX only for GCC (>= 4.7); clang has the
  * same builtin. */
@@ -25,6 +26,25 @@ static inline double complex cmul(double complex a, double complex b)
 static inline double cabs2(double complex z)
 {
     return creal(z) * creal(z) + cimag(z) * cimag(z);
+}
+
+/* |z| and 1 / z without the care of hypot and of C's complex division
+ * (Annex G): the modal quantities of the time domain and of the modes
+ * are far from overflow, and these sit in their inner loops. */
+static inline double zabs(double complex z)
+{
+    return sqrt(cabs2(z));
+}
+
+static inline double complex zinv(double complex z)
+{
+    return conj(z) / cabs2(z);
+}
+
+/* fmax inline (glibc's is a call): the larger, a NaN losing to a number. */
+static inline double max2(double a, double b)
+{
+    return a > b || b != b ? a : b;
 }
 
 #endif

@@ -1,5 +1,6 @@
 #include "dva/timedomain.h"
 
+#include "dva/modes.h"
 #include "dva/synth.h"
 
 #include <math.h>
@@ -7,7 +8,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include <gsl/gsl_eigen.h>
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_linalg.h>
 #include <gsl/gsl_odeiv2.h>
@@ -26,12 +26,6 @@
 #define SETTLED 1e-3
 /* interval maxima kept for refinement, per DOF */
 #define MAX_CAND 8
-/* modes are a basis when they rebuild a probe state to this (relative):
- * three orders below the start-up peak's 1e-3 (PEAK_MARGIN), loose enough
- * for the nearly repeated pairs of heavily damped absorbers that the
- * optimiser meets with beta near its bound (rebuild errors about 1e-7) */
-#define BASIS_TOL 1e-6
-
 const char *dva_td_method_name(dva_td_method m)
 {
     static const char *const names[] = {"exact", "ode", "rk4"};
@@ -59,16 +53,12 @@ typedef struct {
 
 struct dva_timedomain {
     int n, N, n_red;
-    gsl_matrix *S, *L;
-    gsl_vector *x;
-    gsl_vector_complex *eval;
-    gsl_matrix_complex *evec;
-    gsl_eigen_nonsymmv_workspace *ews;
-    double M[DVA_MAX_DOF * DVA_MAX_DOF], C[DVA_MAX_DOF * DVA_MAX_DOF];
+    dva_modes *md; /* the modes' solver and warm start (modes.h) */
+    /* the last solve's modes (dva_modal), copied where the closed form
+     * reads them */
     double complex lam[TD_MAX_STATE], a[TD_MAX_STATE];
     double complex phi[TD_MAX_STATE][DVA_MAX_DOF];
     int red[TD_MAX_STATE], partner[TD_MAX_STATE]; /* reduced mode -> modes */
-    int warm; /* the last modes are all underdamped pairs: a warm start */
     int from_rest; /* q0 = v0 = 0 (dva_timedomain_peak_sensitivity) */
     dva_gravity_solver *grav; /* the absorbers' sag under gravity */
     int n_piece;
@@ -98,19 +88,10 @@ dva_timedomain *dva_timedomain_create(int n, dva_ctx *ctx)
         }
         td->n = n;
         td->N = 2 * n;
-        td->S = gsl_matrix_alloc(td->N, td->N);
-        td->L = gsl_matrix_alloc(n, n);
-        td->x = gsl_vector_alloc(n);
-        td->eval = gsl_vector_complex_alloc(td->N);
-        td->evec = gsl_matrix_complex_alloc(td->N, td->N);
-        td->ews = gsl_eigen_nonsymmv_alloc(td->N);
+        td->md = dva_modes_create(n, "time domain", ctx);
         td->grav = dva_gravity_solver_alloc();
-        /* balance: the blocks of the state matrix differ by w^2 ~ 1e4 */
-        if (td->ews)
-            gsl_eigen_nonsymmv_params(1, td->ews);
     }
-    if (!td || !td->S || !td->L || !td->x || !td->eval || !td->evec || !td->ews
-        || !td->grav) {
+    if (!td || !td->md || !td->grav) {
         dva_timedomain_destroy(td);
         dva_fail(ctx, DVA_ENOMEM, "out of memory");
         return NULL;
@@ -120,373 +101,16 @@ dva_timedomain *dva_timedomain_create(int n, dva_ctx *ctx)
 
 void dva_timedomain_forget(dva_timedomain *td)
 {
-    td->warm = 0;
+    dva_modes_forget(td->md);
 }
 
 void dva_timedomain_destroy(dva_timedomain *td)
 {
     if (!td)
         return;
-    gsl_matrix_free(td->S);
-    gsl_matrix_free(td->L);
-    gsl_vector_free(td->x);
-    gsl_vector_complex_free(td->eval);
-    gsl_matrix_complex_free(td->evec);
-    gsl_eigen_nonsymmv_free(td->ews);
+    dva_modes_destroy(td->md);
     dva_gravity_solver_free(td->grav);
     free(td);
-}
-
-/* ---- M^-1 products ---------------------------------------------------- */
-
-/* Cholesky factor of M into L; DVA_ECOMPUTE when M is not positive definite. */
-static dva_status factor_mass(gsl_matrix *L, const double *M, int n,
-                              dva_ctx *ctx)
-{
-    for (int r = 0; r < n; r++)
-        for (int c = 0; c < n; c++)
-            gsl_matrix_set(L, r, c, M[r * n + c]);
-    if (gsl_linalg_cholesky_decomp1(L) != GSL_SUCCESS)
-        return dva_fail(ctx, DVA_ECOMPUTE, "time domain: the %dx%d mass "
-                        "matrix is not positive definite", n, n);
-    return DVA_OK;
-}
-
-/* out = -M^-1 A (n x n, leading dimension ld) with L = chol(M); x scratch. */
-static dva_status minus_minv(const gsl_matrix *L, gsl_vector *x,
-                             const double *A, int n, double *out, int ld,
-                             dva_ctx *ctx)
-{
-    for (int c = 0; c < n; c++) {
-        for (int r = 0; r < n; r++)
-            gsl_vector_set(x, r, A[r * n + c]);
-        if (gsl_linalg_cholesky_svx(L, x) != GSL_SUCCESS)
-            return dva_fail(ctx, DVA_ECOMPUTE, "time domain: M^-1 failed");
-        for (int r = 0; r < n; r++)
-            out[r * ld + c] = -gsl_vector_get(x, r);
-    }
-    return DVA_OK;
-}
-
-/* ---- modes ------------------------------------------------------------ */
-
-/* |z| and 1 / z without the care of hypot and of C's complex division
- * (Annex G): the modal quantities here are far from overflow, and these
- * sit in the warm start's inner loops. */
-static double zabs(double complex z)
-{
-    return sqrt(cabs2(z));
-}
-
-/* fmax inline (glibc's is a call): the larger, a NaN losing to a number. */
-static inline double max2(double a, double b)
-{
-    return a > b || b != b ? a : b;
-}
-
-static double complex zinv(double complex z)
-{
-    return conj(z) / cabs2(z);
-}
-
-/* x^T A y with A n x n row-major (no conjugation). */
-static double complex bilinear(const double complex *x, const double *A,
-                               const double complex *y, int n)
-{
-    double complex s = 0;
-    for (int r = 0; r < n; r++) {
-        double complex ay = 0;
-        for (int c = 0; c < n; c++)
-            ay += A[r * n + c] * y[c];
-        s += x[r] * ay;
-    }
-    return s;
-}
-
-/* a_m = v^T A v = phi^T C phi + 2 lambda phi^T M phi, the modal norm under
- * A = [C M; M 0]. */
-static dva_status modal_norms(dva_timedomain *td, const dva_td_linear *s,
-                              dva_ctx *ctx)
-{
-    for (int m = 0; m < td->N; m++) {
-        td->a[m] = bilinear(td->phi[m], s->C, td->phi[m], td->n)
-                 + 2 * td->lam[m] * bilinear(td->phi[m], s->M, td->phi[m], td->n);
-        if (!(zabs(td->a[m]) > 0))
-            return dva_fail(ctx, DVA_ECOMPUTE, "time domain: mode %d has a "
-                            "zero modal norm (a defective eigenvalue)", m);
-    }
-    return DVA_OK;
-}
-
-/* Eigenvalues and mode shapes of the state matrix (GSL), and their norms. */
-static dva_status state_modes(dva_timedomain *td, const dva_td_linear *s,
-                              dva_ctx *ctx)
-{
-    int n = td->n, N = td->N;
-    double *S = td->S->data;
-    size_t ld = td->S->tda;
-    dva_status st = factor_mass(td->L, s->M, n, ctx);
-    gsl_matrix_set_zero(td->S);
-    for (int r = 0; r < n; r++)
-        S[r * ld + n + r] = 1.0;
-    if (!st) st = minus_minv(td->L, td->x, s->K, n, S + n * ld, (int)ld, ctx);
-    if (!st) st = minus_minv(td->L, td->x, s->C, n, S + n * ld + n, (int)ld, ctx);
-    if (st)
-        return st;
-    if (gsl_eigen_nonsymmv(td->S, td->eval, td->evec, td->ews) != GSL_SUCCESS)
-        return dva_fail(ctx, DVA_ECOMPUTE, "time domain: the %dx%d state "
-                        "matrix's eigen-decomposition did not converge", N, N);
-    for (int m = 0; m < N; m++) {
-        gsl_complex l = gsl_vector_complex_get(td->eval, m);
-        td->lam[m] = GSL_REAL(l) + I * GSL_IMAG(l);
-        for (int j = 0; j < n; j++) {
-            gsl_complex z = gsl_matrix_complex_get(td->evec, j, m);
-            td->phi[m][j] = GSL_REAL(z) + I * GSL_IMAG(z);
-        }
-    }
-    return modal_norms(td, s, ctx);
-}
-
-/* ---- warm start ---------------------------------------------------------- */
-
-/* Q(lam) = lam^2 M + lam C + K into A; Q'(lam) phi = (2 lam M + C) phi
- * into b (when b is not NULL). */
-static void quadratic(const dva_td_linear *s, double complex lam,
-                      const double complex *phi, double complex *A,
-                      double complex *b)
-{
-    int n = s->n;
-    double complex l2 = cmul(lam, lam), tl = 2 * lam;
-    for (int r = 0; r < n; r++) {
-        double complex d = 0;
-        for (int c = 0; c < n; c++) {
-            int k = r * n + c;
-            A[k] = l2 * s->M[k] + lam * s->C[k] + s->K[k];
-            d += cmul(tl * s->M[k] + s->C[k], phi[c]);
-        }
-        if (b)
-            b[r] = d;
-    }
-}
-
-/* Trailing DOFs of s that no entry of M, C or K couples to each other
- * (the absorbers; a last arm segment beyond them too), fewer than n:
- * Q(lam) solves through their Schur complement (dva_complex_solve_leaves,
- * a 2x2 instead of a 5x5 elimination on the design problem). */
-static int leaf_count(const dva_td_linear *s)
-{
-    int n = s->n, m = n > 1;
-    for (int j = n - 2; j >= 1; j--) {
-        int alone = 1;
-        for (int i = j + 1; i < n && alone; i++) {
-            int k = j * n + i, t = i * n + j; /* both triangles */
-            alone = s->M[k] == 0 && s->C[k] == 0 && s->K[k] == 0
-                 && s->M[t] == 0 && s->C[t] == 0 && s->K[t] == 0;
-        }
-        if (!alone)
-            break;
-        m++;
-    }
-    return m;
-}
-
-/* Ruhe's nonlinear inverse iteration (SIAM J. Numer. Anal. 10, 1973) on
- * Q(lam) phi = 0 from a nearby (lam, phi): solve Q(lam) x = Q'(lam) phi,
- * lam -= 1 / (u^H x), phi = x / (u^H x), with u^H phi = 1; quadratic
- * convergence. 0 when it converged to a small residual. */
-static int refine_mode(const dva_td_linear *s, double complex *lam,
-                       double complex *phi)
-{
-    double complex A[DVA_MAX_DOF * DVA_MAX_DOF], x[DVA_MAX_DOF], u[DVA_MAX_DOF];
-    int n = s->n;
-    double norm = 0, scale = 0, res = 0;
-    for (int j = 0; j < n; j++)
-        norm += creal(phi[j] * conj(phi[j]));
-    for (int j = 0; j < n; j++)
-        u[j] = phi[j] / sqrt(norm);
-    for (int j = 0; j < n; j++)
-        phi[j] = u[j];
-    int leaves = leaf_count(s);
-    for (int it = 0; it < 12; it++) {
-        quadratic(s, *lam, phi, A, x);
-        if (dva_complex_solve_leaves(A, x, n, leaves)
-            && dva_complex_solve(A, x, n, NULL))
-            break; /* Q(lam) exactly singular: lam is exact */
-        double complex ux = 0;
-        for (int j = 0; j < n; j++)
-            ux += conj(u[j]) * x[j];
-        if (ux == 0)
-            return -1;
-        double complex step = zinv(ux);
-        *lam -= step;
-        for (int j = 0; j < n; j++)
-            phi[j] = x[j] * step;
-        /* quadratic convergence: after a step of 1e-8 |lam| the error is
-         * about 1e-16 |lam| (one more solve would only confirm it; the
-         * residual check below still guards) */
-        if (zabs(step) <= 1e-8 * zabs(*lam))
-            break;
-    }
-    quadratic(s, *lam, phi, A, NULL);
-    double l = zabs(*lam), pa[DVA_MAX_DOF];
-    for (int c = 0; c < n; c++)
-        pa[c] = zabs(phi[c]);
-    for (int r = 0; r < n; r++) {
-        double complex q = 0;
-        for (int c = 0; c < n; c++) {
-            q += A[r * n + c] * phi[c];
-            scale = max2(scale, (l * l * fabs(s->M[r * n + c]) + l * fabs(s->C[r * n + c])
-                                 + fabs(s->K[r * n + c])) * pa[c]);
-        }
-        res = max2(res, zabs(q));
-    }
-    return res <= 1e-10 * scale ? 0 : -1;
-}
-
-/* The last modes refined for this system (an optimiser moves its designs a
- * little at a time): every underdamped pair, then the checks that they are
- * n distinct pairs, so the whole set. -1 when a cold start is needed. */
-static int warm_modes(dva_timedomain *td, const dva_td_linear *s)
-{
-    if (!td->warm)
-        return -1;
-    for (int r = 0; r < td->n_red; r++) {
-        int m = td->red[r], p = td->partner[r];
-        if (refine_mode(s, &td->lam[m], td->phi[m]) || !(cimag(td->lam[m]) > 0))
-            return -1;
-        td->lam[p] = conj(td->lam[m]);
-        for (int j = 0; j < td->n; j++)
-            td->phi[p][j] = conj(td->phi[m][j]);
-    }
-    for (int r = 0; r < td->n_red; r++)
-        for (int q = r + 1; q < td->n_red; q++)
-            if (zabs(td->lam[td->red[r]] - td->lam[td->red[q]])
-                <= 1e-8 * zabs(td->lam[td->red[r]]))
-                return -1;
-    return 0;
-}
-
-/* Reduced modes: Re[h e^{lam t} + h' e^{conj(lam) t}] = Re[(h + conj h')
- * e^{lam t}], so each conjugate pair is one term (its partner the mode
- * closest to conj(lam)); a real mode stands alone. */
-static void pair_modes(dva_timedomain *td)
-{
-    td->n_red = 0;
-    td->tau = 0.0;
-    for (int m = 0; m < td->N; m++) {
-        double sigma = -creal(td->lam[m]);
-        td->tau = sigma > 0 && isfinite(td->tau) ? fmax(td->tau, 1.0 / sigma)
-                                                 : INFINITY;
-        if (cimag(td->lam[m]) < 0)
-            continue;
-        int best = -1;
-        double dist = INFINITY;
-        for (int p = 0; cimag(td->lam[m]) > 0 && p < td->N; p++) {
-            double complex e = td->lam[p] - conj(td->lam[m]);
-            double d2 = cabs2(e);
-            if (cimag(td->lam[p]) < 0 && d2 < dist) {
-                dist = d2;
-                best = p;
-            }
-        }
-        td->red[td->n_red] = m;
-        td->partner[td->n_red++] = best;
-    }
-}
-
-/* Modal coordinates of the state [q; v]: eta_m = v_m^T A y / a_m =
- * phi_m^T (C q + lam_m M q + M v) / a_m, the real products once. */
-static void modal_state(const dva_timedomain *td, const double *q,
-                        const double *v, double complex *eta)
-{
-    int n = td->n;
-    double cq[DVA_MAX_DOF], mq[DVA_MAX_DOF], mv[DVA_MAX_DOF];
-    for (int r = 0; r < n; r++) {
-        cq[r] = mq[r] = mv[r] = 0.0;
-        for (int c = 0; c < n; c++) {
-            double qc = q ? q[c] : 0.0, vc = v ? v[c] : 0.0;
-            cq[r] += td->C[r * n + c] * qc;
-            mq[r] += td->M[r * n + c] * qc;
-            mv[r] += td->M[r * n + c] * vc;
-        }
-    }
-    for (int m = 0; m < td->N; m++) {
-        double complex s = 0;
-        for (int r = 0; r < n; r++)
-            s += td->phi[m][r] * (cq[r] + mv[r] + td->lam[m] * mq[r]);
-        eta[m] = s * zinv(td->a[m]);
-    }
-}
-
-/* The modes rebuild a probe state (1, 2, ..., n; -1, ..., -n) from its
- * modal coordinates: they are a basis and the a_m are right. */
-static dva_status check_basis(const dva_timedomain *td, dva_ctx *ctx)
-{
-    int n = td->n;
-    double q[DVA_MAX_DOF] = {0}, v[DVA_MAX_DOF] = {0}, err = 0, size = 0;
-    double complex eta[TD_MAX_STATE];
-    for (int j = 0; j < n; j++) {
-        q[j] = j + 1.0;
-        v[j] = -(j + 1.0);
-    }
-    modal_state(td, q, v, eta);
-    for (int j = 0; j < n; j++) {
-        double complex rq = 0, rv = 0;
-        for (int m = 0; m < td->N; m++) {
-            rq += eta[m] * td->phi[m][j];
-            rv += eta[m] * td->lam[m] * td->phi[m][j];
-        }
-        err = fmax(err, fmax(zabs(rq - q[j]), zabs(rv - v[j])));
-        size = fmax(size, fabs(q[j]));
-    }
-    if (!(err <= BASIS_TOL * size))
-        return dva_fail(ctx, DVA_ECOMPUTE, "time domain: the modes are not a "
-                        "basis (rebuild error %.3g; repeated eigenvalues?)", err);
-    return DVA_OK;
-}
-
-/* The modes are n underdamped pairs, each with its partner. */
-static int all_pairs(const dva_timedomain *td)
-{
-    int ok = td->n_red == td->n;
-    for (int r = 0; r < td->n_red; r++)
-        ok = ok && td->partner[r] >= 0;
-    return ok;
-}
-
-/* GSL's modes of s refined by the warm start's Newton (warm_modes), kept
- * only when they pass its checks: a cold and a warm start then land on
- * the same modes (GSL's vectors alone left start-up peaks up to 4e-11
- * apart, so an optimiser's result hung on which start a thread had run
- * before). */
-static void polish_modes(dva_timedomain *td, const dva_td_linear *s)
-{
-    static const size_t lam_b = sizeof td->lam, phi_b = sizeof td->phi,
-                        a_b = sizeof td->a;
-    double complex lam[TD_MAX_STATE], a[TD_MAX_STATE];
-    double complex phi[TD_MAX_STATE][DVA_MAX_DOF];
-    int decaying = all_pairs(td);
-    for (int m = 0; m < td->N; m++)
-        decaying = decaying && creal(td->lam[m]) < 0;
-    if (!decaying) /* an undamped mode stays GSL's, its decay exactly 0 */
-        return;
-    memcpy(lam, td->lam, lam_b);
-    memcpy(phi, td->phi, phi_b);
-    memcpy(a, td->a, a_b);
-    td->warm = 1;
-    int ok = warm_modes(td, s) == 0 && modal_norms(td, s, NULL) == DVA_OK;
-    for (int m = 0; ok && m < td->N; m++)
-        ok = creal(td->lam[m]) < 0;
-    if (ok) {
-        pair_modes(td);
-        ok = all_pairs(td) && check_basis(td, NULL) == DVA_OK;
-    }
-    if (!ok) {
-        memcpy(td->lam, lam, lam_b);
-        memcpy(td->phi, phi, phi_b);
-        memcpy(td->a, a, a_b);
-        pair_modes(td);
-    }
 }
 
 /* ---- pieces ------------------------------------------------------------ */
@@ -553,6 +177,19 @@ static void build_piece(dva_timedomain *td, piece *p, const dva_td_linear *s,
     }
 }
 
+/* The modes' solve into the closed form's copy. */
+static void take_modes(dva_timedomain *td)
+{
+    const dva_modal *mo = dva_modes_result(td->md);
+    td->n_red = mo->n_red;
+    td->tau = mo->tau;
+    memcpy(td->lam, mo->lam, sizeof td->lam);
+    memcpy(td->a, mo->a, sizeof td->a);
+    memcpy(td->phi, mo->phi, sizeof td->phi);
+    memcpy(td->red, mo->red, sizeof td->red);
+    memcpy(td->partner, mo->partner, sizeof td->partner);
+}
+
 dva_status dva_timedomain_set(dva_timedomain *td, const dva_td_linear *s,
                               dva_ctx *ctx)
 {
@@ -567,31 +204,16 @@ dva_status dva_timedomain_set(dva_timedomain *td, const dva_td_linear *s,
         return dva_fail(ctx, DVA_EINPUT, "time domain: expected 0 to %d "
                         "frequencies, found %d", DVA_MAX_FREQ, s->exc->n_freq);
     int n = td->n;
-    memcpy(td->M, s->M, sizeof(double) * n * n);
-    memcpy(td->C, s->C, sizeof(double) * n * n);
-    /* a warm start from the last modes, checked like a cold one */
-    int warm = warm_modes(td, s) == 0 && modal_norms(td, s, NULL) == DVA_OK;
-    dva_status st = DVA_OK;
-    if (warm) {
-        pair_modes(td);
-        warm = check_basis(td, NULL) == DVA_OK;
-    }
-    if (!warm) {
-        td->warm = 0;
-        if ((st = state_modes(td, s, ctx)))
-            return st;
-        pair_modes(td);
-        if ((st = check_basis(td, ctx)))
-            return st;
-        polish_modes(td, s);
-    }
-    td->warm = all_pairs(td);
+    dva_status st = dva_modes_solve(td->md, s->M, s->K, s->C, ctx);
+    if (st)
+        return st;
+    take_modes(td);
     double complex eta[TD_MAX_STATE];
     td->from_rest = 1;
     for (int j = 0; j < n; j++)
         td->from_rest = td->from_rest && !(s->q0 && s->q0[j] != 0)
                      && !(s->v0 && s->v0[j] != 0);
-    modal_state(td, s->q0, s->v0, eta);
+    dva_modes_coordinates(td->md, s->q0, s->v0, eta);
     int ramped = s->ramp_s > 0 && s->exc && s->exc->n_freq > 0;
     td->n_piece = ramped ? 2 : 1;
     td->pc[0].start = 0.0;
@@ -1226,8 +848,7 @@ dva_status dva_timedomain_absorber_peaks(dva_timedomain *td,
 typedef struct {
     const dva_td_linear *s;
     double A[DVA_MAX_DOF * DVA_MAX_DOF], B[DVA_MAX_DOF * DVA_MAX_DOF]; /* -M^-1 K, -M^-1 C */
-    gsl_matrix *L;
-    gsl_vector *x;
+    dva_modes *md; /* M's factor (dva_modes_state_blocks) */
 } rhs_data;
 
 /* The joint moments at t: every harmonic Re(F e^{jwt}) times the onset
@@ -1252,12 +873,10 @@ static int rhs(double t, const double y[], double dy[], void *params)
     int n = d->s->n;
     double f[DVA_MAX_DOF];
     td_forcing(d->s, t, f);
-    for (int j = 0; j < n; j++)
-        gsl_vector_set(d->x, j, f[j]);
-    if (gsl_linalg_cholesky_svx(d->L, d->x) != GSL_SUCCESS)
+    if (dva_modes_mass_solve(d->md, f))
         return GSL_EBADFUNC;
     for (int r = 0; r < n; r++) {
-        double a = gsl_vector_get(d->x, r);
+        double a = f[r];
         for (int c = 0; c < n; c++)
             a += d->A[r * n + c] * y[c] + d->B[r * n + c] * y[n + c];
         dy[r] = y[n + r];
@@ -1324,16 +943,15 @@ dva_status dva_timedomain_integrate(const dva_td_linear *s,
                         "%d DOFs", DVA_MAX_DOF);
     int n = s->n;
     rhs_data *d = calloc(1, sizeof *d);
+    dva_modes *md = d ? dva_modes_create(n, "time domain", ctx) : NULL;
     double y[TD_MAX_STATE];
-    dva_status st = d ? DVA_OK : dva_fail(ctx, DVA_ENOMEM, "out of memory");
-    if (!st && (!(d->L = gsl_matrix_alloc(n, n)) || !(d->x = gsl_vector_alloc(n))))
-        st = dva_fail(ctx, DVA_ENOMEM, "out of memory");
+    dva_status st = !d ? dva_fail(ctx, DVA_ENOMEM, "out of memory")
+                  : !md ? ctx->status : DVA_OK;
     if (!st) {
         d->s = s;
-        st = factor_mass(d->L, s->M, n, ctx);
+        d->md = md;
+        st = dva_modes_state_blocks(md, s->M, s->K, s->C, d->A, d->B, ctx);
     }
-    if (!st) st = minus_minv(d->L, d->x, s->K, n, d->A, n, ctx);
-    if (!st) st = minus_minv(d->L, d->x, s->C, n, d->B, n, ctx);
     if (!st) {
         for (int j = 0; j < n; j++) {
             y[j] = s->q0 ? s->q0[j] : 0.0;
@@ -1342,10 +960,7 @@ dva_status dva_timedomain_integrate(const dva_td_linear *s,
         gsl_odeiv2_system sys = {rhs, NULL, (size_t)(2 * n), d};
         st = march(&sys, method, tol, dt, n_t, y, q, v, ld, ctx);
     }
-    if (d) {
-        gsl_matrix_free(d->L);
-        gsl_vector_free(d->x);
-    }
+    dva_modes_destroy(md);
     free(d);
     return st;
 }

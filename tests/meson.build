@@ -10,7 +10,8 @@ cmocka_dep = dependency('cmocka')
 test_modules = ['model', 'response', 'problem', 'problem_keys', 'strength', 'absorber', 'beam',
                 'recording', 'spectrum', 'calibrate',
                 'analysis', 'objective', 'optimise', 'study', 'cli', 'plot', 'random',
-                'rainflow', 'specfatigue', 'timedomain', 'io', 'synth', 'gravity', 'freedom']
+                'rainflow', 'specfatigue', 'timedomain', 'modes', 'io', 'synth', 'gravity',
+                'freedom']
 
 # testutil.c counts allocations through the linker (see there)
 wrap_args = ['-Wl,--wrap=malloc', '-Wl,--wrap=calloc', '-Wl,--wrap=realloc']

@@ -66,8 +66,8 @@ void dva_timedomain_destroy(dva_timedomain *td);
 void dva_timedomain_forget(dva_timedomain *td);
 
 /* Build the closed-form solution of sys (sys->n must be the workspace's n).
- * The modes come from GSL's nonsymmv on the balanced state matrix or, when
- * the last set had only underdamped pairs, from those refined by Ruhe's
+ * The modes are modes.h's: GSL's nonsymmv on the balanced state matrix or,
+ * when the last set had only underdamped pairs, those refined by Ruhe's
  * nonlinear inverse iteration on (lam^2 M + lam C + K) phi = 0 (an
  * optimiser's next design is near its last); a warm start that does not
  * give n distinct pairs that rebuild a probe state falls back to GSL.

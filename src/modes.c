@@ -1,0 +1,472 @@
+#include "dva/modes.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <gsl/gsl_eigen.h>
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_linalg.h>
+
+#include "cmul.h"
+#include "dva/response.h"
+
+/* modes are a basis when they rebuild a probe state to this (relative):
+ * three orders below the start-up peak's 1e-3 interpolation margin
+ * (timedomain.c), loose enough for the nearly repeated pairs of heavily
+ * damped absorbers that the optimiser meets with beta near its bound
+ * (rebuild errors about 1e-7) */
+#define BASIS_TOL 1e-6
+
+/* The system of one solve. */
+typedef struct {
+    int n;
+    const double *M, *K, *C;
+} qsys;
+
+struct dva_modes {
+    dva_modal o;
+    const char *who;
+    int warm; /* the last modes are all underdamped pairs: a warm start */
+    double M[DVA_MAX_DOF * DVA_MAX_DOF], C[DVA_MAX_DOF * DVA_MAX_DOF];
+    gsl_matrix *S, *L;
+    gsl_vector *x;
+    gsl_vector_complex *eval;
+    gsl_matrix_complex *evec;
+    gsl_eigen_nonsymmv_workspace *ews;
+};
+
+dva_modes *dva_modes_create(int n, const char *who, dva_ctx *ctx)
+{
+    if (n < 1 || n > DVA_MAX_DOF) {
+        dva_fail(ctx, DVA_EINPUT, "%s: expected 1 to %d DOFs, found %d", who,
+                 DVA_MAX_DOF, n);
+        return NULL;
+    }
+    /* calloc: the modes are a few kB, all of them read by the first solve */
+    dva_modes *md = calloc(1, sizeof *md);
+    if (md) {
+        md->who = who;
+        md->o.n = n;
+        md->o.N = 2 * n;
+        md->S = gsl_matrix_alloc(md->o.N, md->o.N);
+        md->L = gsl_matrix_alloc(n, n);
+        md->x = gsl_vector_alloc(n);
+        md->eval = gsl_vector_complex_alloc(md->o.N);
+        md->evec = gsl_matrix_complex_alloc(md->o.N, md->o.N);
+        md->ews = gsl_eigen_nonsymmv_alloc(md->o.N);
+        /* balance: the blocks of the state matrix differ by w^2 ~ 1e4 */
+        if (md->ews)
+            gsl_eigen_nonsymmv_params(1, md->ews);
+    }
+    if (!md || !md->S || !md->L || !md->x || !md->eval || !md->evec || !md->ews) {
+        dva_modes_destroy(md);
+        dva_fail(ctx, DVA_ENOMEM, "out of memory");
+        return NULL;
+    }
+    return md;
+}
+
+void dva_modes_destroy(dva_modes *md)
+{
+    if (!md)
+        return;
+    gsl_matrix_free(md->S);
+    gsl_matrix_free(md->L);
+    gsl_vector_free(md->x);
+    gsl_vector_complex_free(md->eval);
+    gsl_matrix_complex_free(md->evec);
+    gsl_eigen_nonsymmv_free(md->ews);
+    free(md);
+}
+
+void dva_modes_forget(dva_modes *md)
+{
+    md->warm = 0;
+}
+
+const dva_modal *dva_modes_result(const dva_modes *md)
+{
+    return &md->o;
+}
+
+/* ---- M^-1 products -------------------------------------------------- */
+
+/* Cholesky factor of M into L; DVA_ECOMPUTE when M is not positive definite. */
+static dva_status factor_mass(gsl_matrix *L, const double *M, int n,
+                              const char *who, dva_ctx *ctx)
+{
+    for (int r = 0; r < n; r++)
+        for (int c = 0; c < n; c++)
+            gsl_matrix_set(L, r, c, M[r * n + c]);
+    if (gsl_linalg_cholesky_decomp1(L) != GSL_SUCCESS)
+        return dva_fail(ctx, DVA_ECOMPUTE, "%s: the %dx%d mass matrix is "
+                        "not positive definite", who, n, n);
+    return DVA_OK;
+}
+
+/* out = -M^-1 A (n x n, leading dimension ld) with L = chol(M); x scratch. */
+static dva_status minus_minv(const gsl_matrix *L, gsl_vector *x,
+                             const double *A, int n, double *out, int ld,
+                             const char *who, dva_ctx *ctx)
+{
+    for (int c = 0; c < n; c++) {
+        for (int r = 0; r < n; r++)
+            gsl_vector_set(x, r, A[r * n + c]);
+        if (gsl_linalg_cholesky_svx(L, x) != GSL_SUCCESS)
+            return dva_fail(ctx, DVA_ECOMPUTE, "%s: M^-1 failed", who);
+        for (int r = 0; r < n; r++)
+            out[r * ld + c] = -gsl_vector_get(x, r);
+    }
+    return DVA_OK;
+}
+
+/* ---- modes ------------------------------------------------------------ */
+
+/* x^T A y with A n x n row-major (no conjugation). */
+static double complex bilinear(const double complex *x, const double *A,
+                               const double complex *y, int n)
+{
+    double complex s = 0;
+    for (int r = 0; r < n; r++) {
+        double complex ay = 0;
+        for (int c = 0; c < n; c++)
+            ay += A[r * n + c] * y[c];
+        s += x[r] * ay;
+    }
+    return s;
+}
+
+/* a_m = v^T A v = phi^T C phi + 2 lambda phi^T M phi, the modal norm under
+ * A = [C M; M 0]. */
+static dva_status modal_norms(dva_modes *md, const qsys *s,
+                              dva_ctx *ctx)
+{
+    for (int m = 0; m < md->o.N; m++) {
+        md->o.a[m] = bilinear(md->o.phi[m], s->C, md->o.phi[m], md->o.n)
+                 + 2 * md->o.lam[m] * bilinear(md->o.phi[m], s->M, md->o.phi[m], md->o.n);
+        if (!(zabs(md->o.a[m]) > 0))
+            return dva_fail(ctx, DVA_ECOMPUTE, "%s: mode %d has a zero "
+                            "modal norm (a defective eigenvalue)", md->who, m);
+    }
+    return DVA_OK;
+}
+
+/* Eigenvalues and mode shapes of the state matrix (GSL), and their norms. */
+static dva_status state_modes(dva_modes *md, const qsys *s,
+                              dva_ctx *ctx)
+{
+    int n = md->o.n, N = md->o.N;
+    double *S = md->S->data;
+    size_t ld = md->S->tda;
+    dva_status st = factor_mass(md->L, s->M, n, md->who, ctx);
+    gsl_matrix_set_zero(md->S);
+    for (int r = 0; r < n; r++)
+        S[r * ld + n + r] = 1.0;
+    if (!st) st = minus_minv(md->L, md->x, s->K, n, S + n * ld, (int)ld, md->who, ctx);
+    if (!st) st = minus_minv(md->L, md->x, s->C, n, S + n * ld + n, (int)ld, md->who, ctx);
+    if (st)
+        return st;
+    if (gsl_eigen_nonsymmv(md->S, md->eval, md->evec, md->ews) != GSL_SUCCESS)
+        return dva_fail(ctx, DVA_ECOMPUTE, "%s: the %dx%d state matrix's "
+                        "eigen-decomposition did not converge", md->who, N, N);
+    for (int m = 0; m < N; m++) {
+        gsl_complex l = gsl_vector_complex_get(md->eval, m);
+        md->o.lam[m] = GSL_REAL(l) + I * GSL_IMAG(l);
+        for (int j = 0; j < n; j++) {
+            gsl_complex z = gsl_matrix_complex_get(md->evec, j, m);
+            md->o.phi[m][j] = GSL_REAL(z) + I * GSL_IMAG(z);
+        }
+    }
+    return modal_norms(md, s, ctx);
+}
+
+/* ---- warm start ---------------------------------------------------------- */
+
+/* Q(lam) = lam^2 M + lam C + K into A; Q'(lam) phi = (2 lam M + C) phi
+ * into b (when b is not NULL). */
+static void quadratic(const qsys *s, double complex lam,
+                      const double complex *phi, double complex *A,
+                      double complex *b)
+{
+    int n = s->n;
+    double complex l2 = cmul(lam, lam), tl = 2 * lam;
+    for (int r = 0; r < n; r++) {
+        double complex d = 0;
+        for (int c = 0; c < n; c++) {
+            int k = r * n + c;
+            A[k] = l2 * s->M[k] + lam * s->C[k] + s->K[k];
+            d += cmul(tl * s->M[k] + s->C[k], phi[c]);
+        }
+        if (b)
+            b[r] = d;
+    }
+}
+
+/* Trailing DOFs of s that no entry of M, C or K couples to each other
+ * (the absorbers; a last arm segment beyond them too), fewer than n:
+ * Q(lam) solves through their Schur complement (dva_complex_solve_leaves,
+ * a 2x2 instead of a 5x5 elimination on the design problem). */
+static int leaf_count(const qsys *s)
+{
+    int n = s->n, m = n > 1;
+    for (int j = n - 2; j >= 1; j--) {
+        int alone = 1;
+        for (int i = j + 1; i < n && alone; i++) {
+            int k = j * n + i, t = i * n + j; /* both triangles */
+            alone = s->M[k] == 0 && s->C[k] == 0 && s->K[k] == 0
+                 && s->M[t] == 0 && s->C[t] == 0 && s->K[t] == 0;
+        }
+        if (!alone)
+            break;
+        m++;
+    }
+    return m;
+}
+
+/* Ruhe's nonlinear inverse iteration (SIAM J. Numer. Anal. 10, 1973) on
+ * Q(lam) phi = 0 from a nearby (lam, phi): solve Q(lam) x = Q'(lam) phi,
+ * lam -= 1 / (u^H x), phi = x / (u^H x), with u^H phi = 1; quadratic
+ * convergence. 0 when it converged to a small residual. */
+static int refine_mode(const qsys *s, double complex *lam,
+                       double complex *phi)
+{
+    double complex A[DVA_MAX_DOF * DVA_MAX_DOF], x[DVA_MAX_DOF], u[DVA_MAX_DOF];
+    int n = s->n;
+    double norm = 0, scale = 0, res = 0;
+    for (int j = 0; j < n; j++)
+        norm += creal(phi[j] * conj(phi[j]));
+    for (int j = 0; j < n; j++)
+        u[j] = phi[j] / sqrt(norm);
+    for (int j = 0; j < n; j++)
+        phi[j] = u[j];
+    int leaves = leaf_count(s);
+    for (int it = 0; it < 12; it++) {
+        quadratic(s, *lam, phi, A, x);
+        if (dva_complex_solve_leaves(A, x, n, leaves)
+            && dva_complex_solve(A, x, n, NULL))
+            break; /* Q(lam) exactly singular: lam is exact */
+        double complex ux = 0;
+        for (int j = 0; j < n; j++)
+            ux += conj(u[j]) * x[j];
+        if (ux == 0)
+            return -1;
+        double complex step = zinv(ux);
+        *lam -= step;
+        for (int j = 0; j < n; j++)
+            phi[j] = x[j] * step;
+        /* quadratic convergence: after a step of 1e-8 |lam| the error is
+         * about 1e-16 |lam| (one more solve would only confirm it; the
+         * residual check below still guards) */
+        if (zabs(step) <= 1e-8 * zabs(*lam))
+            break;
+    }
+    quadratic(s, *lam, phi, A, NULL);
+    double l = zabs(*lam), pa[DVA_MAX_DOF];
+    for (int c = 0; c < n; c++)
+        pa[c] = zabs(phi[c]);
+    for (int r = 0; r < n; r++) {
+        double complex q = 0;
+        for (int c = 0; c < n; c++) {
+            q += A[r * n + c] * phi[c];
+            scale = max2(scale, (l * l * fabs(s->M[r * n + c]) + l * fabs(s->C[r * n + c])
+                                 + fabs(s->K[r * n + c])) * pa[c]);
+        }
+        res = max2(res, zabs(q));
+    }
+    return res <= 1e-10 * scale ? 0 : -1;
+}
+
+/* The last modes refined for this system (an optimiser moves its designs a
+ * little at a time): every underdamped pair, then the checks that they are
+ * n distinct pairs, so the whole set. -1 when a cold start is needed. */
+static int warm_modes(dva_modes *md, const qsys *s)
+{
+    if (!md->warm)
+        return -1;
+    for (int r = 0; r < md->o.n_red; r++) {
+        int m = md->o.red[r], p = md->o.partner[r];
+        if (refine_mode(s, &md->o.lam[m], md->o.phi[m]) || !(cimag(md->o.lam[m]) > 0))
+            return -1;
+        md->o.lam[p] = conj(md->o.lam[m]);
+        for (int j = 0; j < md->o.n; j++)
+            md->o.phi[p][j] = conj(md->o.phi[m][j]);
+    }
+    for (int r = 0; r < md->o.n_red; r++)
+        for (int q = r + 1; q < md->o.n_red; q++)
+            if (zabs(md->o.lam[md->o.red[r]] - md->o.lam[md->o.red[q]])
+                <= 1e-8 * zabs(md->o.lam[md->o.red[r]]))
+                return -1;
+    return 0;
+}
+
+/* Reduced modes: Re[h e^{lam t} + h' e^{conj(lam) t}] = Re[(h + conj h')
+ * e^{lam t}], so each conjugate pair is one term (its partner the mode
+ * closest to conj(lam)); a real mode stands alone. */
+static void pair_modes(dva_modes *md)
+{
+    md->o.n_red = 0;
+    md->o.tau = 0.0;
+    for (int m = 0; m < md->o.N; m++) {
+        double sigma = -creal(md->o.lam[m]);
+        md->o.tau = sigma > 0 && isfinite(md->o.tau) ? fmax(md->o.tau, 1.0 / sigma)
+                                                 : INFINITY;
+        if (cimag(md->o.lam[m]) < 0)
+            continue;
+        int best = -1;
+        double dist = INFINITY;
+        for (int p = 0; cimag(md->o.lam[m]) > 0 && p < md->o.N; p++) {
+            double complex e = md->o.lam[p] - conj(md->o.lam[m]);
+            double d2 = cabs2(e);
+            if (cimag(md->o.lam[p]) < 0 && d2 < dist) {
+                dist = d2;
+                best = p;
+            }
+        }
+        md->o.red[md->o.n_red] = m;
+        md->o.partner[md->o.n_red++] = best;
+    }
+}
+
+/* eta_m = v_m^T A y / a_m = phi_m^T (C q + lam_m M q + M v) / a_m, the
+ * real products once. */
+void dva_modes_coordinates(const dva_modes *md, const double *q,
+                           const double *v, double complex *eta)
+{
+    int n = md->o.n;
+    double cq[DVA_MAX_DOF], mq[DVA_MAX_DOF], mv[DVA_MAX_DOF];
+    for (int r = 0; r < n; r++) {
+        cq[r] = mq[r] = mv[r] = 0.0;
+        for (int c = 0; c < n; c++) {
+            double qc = q ? q[c] : 0.0, vc = v ? v[c] : 0.0;
+            cq[r] += md->C[r * n + c] * qc;
+            mq[r] += md->M[r * n + c] * qc;
+            mv[r] += md->M[r * n + c] * vc;
+        }
+    }
+    for (int m = 0; m < md->o.N; m++) {
+        double complex s = 0;
+        for (int r = 0; r < n; r++)
+            s += md->o.phi[m][r] * (cq[r] + mv[r] + md->o.lam[m] * mq[r]);
+        eta[m] = s * zinv(md->o.a[m]);
+    }
+}
+
+/* The modes rebuild a probe state (1, 2, ..., n; -1, ..., -n) from its
+ * modal coordinates: they are a basis and the a_m are right. */
+static dva_status check_basis(const dva_modes *md, dva_ctx *ctx)
+{
+    int n = md->o.n;
+    double q[DVA_MAX_DOF] = {0}, v[DVA_MAX_DOF] = {0}, err = 0, size = 0;
+    double complex eta[DVA_MODES_MAX];
+    for (int j = 0; j < n; j++) {
+        q[j] = j + 1.0;
+        v[j] = -(j + 1.0);
+    }
+    dva_modes_coordinates(md, q, v, eta);
+    for (int j = 0; j < n; j++) {
+        double complex rq = 0, rv = 0;
+        for (int m = 0; m < md->o.N; m++) {
+            rq += eta[m] * md->o.phi[m][j];
+            rv += eta[m] * md->o.lam[m] * md->o.phi[m][j];
+        }
+        err = fmax(err, fmax(zabs(rq - q[j]), zabs(rv - v[j])));
+        size = fmax(size, fabs(q[j]));
+    }
+    if (!(err <= BASIS_TOL * size))
+        return dva_fail(ctx, DVA_ECOMPUTE, "%s: the modes are not a basis "
+                        "(rebuild error %.3g; repeated eigenvalues?)", md->who,
+                        err);
+    return DVA_OK;
+}
+
+/* The modes are n underdamped pairs, each with its partner. */
+static int all_pairs(const dva_modes *md)
+{
+    int ok = md->o.n_red == md->o.n;
+    for (int r = 0; r < md->o.n_red; r++)
+        ok = ok && md->o.partner[r] >= 0;
+    return ok;
+}
+
+/* GSL's modes of s refined by the warm start's Newton (warm_modes), kept
+ * only when they pass its checks: a cold and a warm start then land on
+ * the same modes (GSL's vectors alone left start-up peaks up to 4e-11
+ * apart, so an optimiser's result hung on which start a thread had run
+ * before). */
+static void polish_modes(dva_modes *md, const qsys *s)
+{
+    static const size_t lam_b = sizeof md->o.lam, phi_b = sizeof md->o.phi,
+                        a_b = sizeof md->o.a;
+    double complex lam[DVA_MODES_MAX], a[DVA_MODES_MAX];
+    double complex phi[DVA_MODES_MAX][DVA_MAX_DOF];
+    int decaying = all_pairs(md);
+    for (int m = 0; m < md->o.N; m++)
+        decaying = decaying && creal(md->o.lam[m]) < 0;
+    if (!decaying) /* an undamped mode stays GSL's, its decay exactly 0 */
+        return;
+    memcpy(lam, md->o.lam, lam_b);
+    memcpy(phi, md->o.phi, phi_b);
+    memcpy(a, md->o.a, a_b);
+    md->warm = 1;
+    int ok = warm_modes(md, s) == 0 && modal_norms(md, s, NULL) == DVA_OK;
+    for (int m = 0; ok && m < md->o.N; m++)
+        ok = creal(md->o.lam[m]) < 0;
+    if (ok) {
+        pair_modes(md);
+        ok = all_pairs(md) && check_basis(md, NULL) == DVA_OK;
+    }
+    if (!ok) {
+        memcpy(md->o.lam, lam, lam_b);
+        memcpy(md->o.phi, phi, phi_b);
+        memcpy(md->o.a, a, a_b);
+        pair_modes(md);
+    }
+}
+
+
+dva_status dva_modes_solve(dva_modes *md, const double *M, const double *K,
+                           const double *C, dva_ctx *ctx)
+{
+    int n = md->o.n;
+    qsys s = {n, M, K, C};
+    memcpy(md->M, M, sizeof(double) * n * n);
+    memcpy(md->C, C, sizeof(double) * n * n);
+    /* a warm start from the last modes, checked like a cold one */
+    int warm = warm_modes(md, &s) == 0 && modal_norms(md, &s, NULL) == DVA_OK;
+    dva_status st = DVA_OK;
+    if (warm) {
+        pair_modes(md);
+        warm = check_basis(md, NULL) == DVA_OK;
+    }
+    if (!warm) {
+        md->warm = 0;
+        if ((st = state_modes(md, &s, ctx)))
+            return st;
+        pair_modes(md);
+        if ((st = check_basis(md, ctx)))
+            return st;
+        polish_modes(md, &s);
+    }
+    md->warm = all_pairs(md);
+    return DVA_OK;
+}
+
+dva_status dva_modes_state_blocks(dva_modes *md, const double *M,
+                                  const double *K, const double *C, double *A,
+                                  double *B, dva_ctx *ctx)
+{
+    int n = md->o.n;
+    dva_status st = factor_mass(md->L, M, n, md->who, ctx);
+    if (!st)
+        st = minus_minv(md->L, md->x, K, n, A, n, md->who, ctx);
+    if (!st)
+        st = minus_minv(md->L, md->x, C, n, B, n, md->who, ctx);
+    return st;
+}
+
+int dva_modes_mass_solve(const dva_modes *md, double *b)
+{
+    gsl_vector_view x = gsl_vector_view_array(b, (size_t)md->o.n);
+    return gsl_linalg_cholesky_svx(md->L, &x.vector) == GSL_SUCCESS ? 0 : -1;
+}
