@@ -132,6 +132,7 @@ void dva_objective_forget(ws *w)
 {
     w->cache_ok = 0;
     w->td_have = 0;
+    dva_eval_forget(w->ev);
     if (w->td)
         dva_timedomain_forget(w->td);
 }

@@ -7,12 +7,12 @@
 
 #include <gsl/gsl_cdf.h>
 #include <gsl/gsl_complex_math.h>
-#include <gsl/gsl_eigen.h>
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_integration.h>
 #include <gsl/gsl_linalg.h>
 
 #include "dva/model.h"
+#include "dva/modes.h"
 
 #define EULER_GAMMA 0.57721566490153286
 /* Gaussian FWHM = 2 sqrt(2 ln 2) sigma */
@@ -176,11 +176,7 @@ static double gaussian_tail_mass(const dva_excitation *e, int k)
 struct dva_random {
     int n, n2;
     const dva_excitation *e;
-    gsl_matrix *A, *L;
-    gsl_vector *col;
-    gsl_vector_complex *eval;
-    gsl_matrix_complex *evec;
-    gsl_eigen_nonsymmv_workspace *ews;
+    dva_modes *md; /* the complex modes and their warm start (modes.h) */
     gsl_integration_workspace *iw;
     double complex z[MAX_POLES], zp[MAX_POLES][4];
     double complex phi[MAX_POLES][DVA_MAX_DOF]; /* phi_r, scaled by
@@ -194,12 +190,7 @@ void dva_random_destroy(dva_random *rw)
 {
     if (!rw)
         return;
-    gsl_matrix_free(rw->A);
-    gsl_matrix_free(rw->L);
-    gsl_vector_free(rw->col);
-    gsl_vector_complex_free(rw->eval);
-    gsl_matrix_complex_free(rw->evec);
-    gsl_eigen_nonsymmv_free(rw->ews);
+    dva_modes_destroy(rw->md);
     gsl_integration_workspace_free(rw->iw);
     free(rw);
 }
@@ -216,16 +207,10 @@ dva_random *dva_random_create(int n, const dva_excitation *e, dva_ctx *ctx)
         rw->n = n;
         rw->n2 = 2 * n;
         rw->e = e;
-        rw->A = gsl_matrix_alloc(2 * n, 2 * n);
-        rw->L = gsl_matrix_alloc(n, n);
-        rw->col = gsl_vector_alloc(n);
-        rw->eval = gsl_vector_complex_alloc(2 * n);
-        rw->evec = gsl_matrix_complex_alloc(2 * n, 2 * n);
-        rw->ews = gsl_eigen_nonsymmv_alloc(2 * n);
+        rw->md = dva_modes_create(n, "random response", ctx);
         rw->iw = gsl_integration_workspace_alloc(QUAD_LIMIT);
     }
-    if (!rw || !rw->A || !rw->L || !rw->col || !rw->eval || !rw->evec
-        || !rw->ews || !rw->iw) {
+    if (!rw || !rw->md || !rw->iw) {
         dva_random_destroy(rw);
         dva_fail(ctx, DVA_ENOMEM, "out of memory (random response)");
         return NULL;
@@ -233,40 +218,14 @@ dva_random *dva_random_create(int n, const dva_excitation *e, dva_ctx *ctx)
     return rw;
 }
 
+void dva_random_forget(dva_random *rw)
+{
+    dva_modes_forget(rw->md);
+}
+
 long dva_random_last_quadrature_points(const dva_random *rw)
 {
     return rw->qpoints;
-}
-
-/* A = [0 I; -M^-1 K  -M^-1 C], by Cholesky solves of M (no allocation). */
-static dva_status state_matrix(dva_random *rw, const double *M, const double *K,
-                               const double *C, dva_ctx *ctx)
-{
-    int n = rw->n;
-    gsl_matrix_set_zero(rw->A);
-    for (int i = 0; i < n; i++) {
-        gsl_matrix_set(rw->A, i, n + i, 1.0);
-        for (int j = 0; j < n; j++)
-            gsl_matrix_set(rw->L, i, j, M[i * n + j]);
-    }
-    int gs = gsl_linalg_cholesky_decomp1(rw->L);
-    if (gs)
-        return dva_fail(ctx, DVA_ECOMPUTE, "random response: the mass matrix "
-                        "is not positive definite (%s)", gsl_strerror(gs));
-    for (int pass = 0; pass < 2; pass++) {
-        const double *B = pass ? C : K;
-        for (int j = 0; j < n; j++) {
-            for (int i = 0; i < n; i++)
-                gsl_vector_set(rw->col, i, B[i * n + j]);
-            if ((gs = gsl_linalg_cholesky_svx(rw->L, rw->col)))
-                return dva_fail(ctx, DVA_ECOMPUTE, "random response: %s",
-                                gsl_strerror(gs));
-            for (int i = 0; i < n; i++)
-                gsl_matrix_set(rw->A, n + i, pass * n + j,
-                               -gsl_vector_get(rw->col, i));
-        }
-    }
-    return DVA_OK;
 }
 
 /* Complex modes: poles z_r = -i lambda_r (upper half plane when damped)
@@ -276,28 +235,17 @@ static dva_status modes(dva_random *rw, const double *M, const double *K,
                         const double *C, dva_ctx *ctx)
 {
     int n = rw->n, n2 = rw->n2;
-    dva_status st = state_matrix(rw, M, K, C, ctx);
+    dva_status st = dva_modes_solve(rw->md, M, K, C, ctx);
     if (st)
         return st;
-    int gs = gsl_eigen_nonsymmv(rw->A, rw->eval, rw->evec, rw->ews);
-    if (gs)
-        return dva_fail(ctx, DVA_ECOMPUTE, "random response: the state "
-                        "eigenproblem failed (%s)", gsl_strerror(gs));
+    const dva_modal *mo = dva_modes_result(rw->md);
     for (int r = 0; r < n2; r++) {
-        gsl_complex l = gsl_vector_complex_get(rw->eval, r);
-        double complex lam = GSL_REAL(l) + I * GSL_IMAG(l), a = 0.0;
-        if (!(GSL_REAL(l) < 0))
+        double complex lam = mo->lam[r], a = mo->a[r];
+        const double complex *v = mo->phi[r];
+        if (!(creal(lam) < 0))
             return dva_fail(ctx, DVA_ECOMPUTE, "random response: a mode at "
                             "%.6g Hz is undamped, so its response to a band "
-                            "is unbounded", fabs(GSL_IMAG(l)) / (2 * M_PI));
-        double complex v[DVA_MAX_DOF];
-        for (int i = 0; i < n; i++) {
-            gsl_complex c = gsl_matrix_complex_get(rw->evec, i, r);
-            v[i] = GSL_REAL(c) + I * GSL_IMAG(c);
-        }
-        for (int i = 0; i < n; i++)
-            for (int j = 0; j < n; j++)
-                a += v[i] * (2 * lam * M[i * n + j] + C[i * n + j]) * v[j];
+                            "is unbounded", fabs(cimag(lam)) / (2 * M_PI));
         double complex s = csqrt(I * a);
         if (s == 0)
             return dva_fail(ctx, DVA_ECOMPUTE, "random response: a defective "

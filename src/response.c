@@ -433,6 +433,12 @@ fail:
     return NULL;
 }
 
+void dva_eval_forget(dva_eval *ev)
+{
+    if (ev->rnd)
+        dva_random_forget(ev->rnd);
+}
+
 void dva_eval_destroy(dva_eval *ev)
 {
     if (!ev)

@@ -21,10 +21,12 @@
 #include "dva/model.h"
 #include "dva/modes.h"
 #include "dva/problem.h"
+#include "dva/random.h"
 
 #include "testutil.h"
 
 #define DUAL DVA_SOURCE_ROOT "/problems/gebai2016-dual.cfg"
+#define RANDOM DVA_SOURCE_ROOT "/problems/gebai2016-random.cfg"
 
 /* The dual problem's controlled matrices (5 DOFs: 3 arm, 2 absorbers). */
 typedef struct {
@@ -266,6 +268,41 @@ static void test_refusals(void **state)
     dva_modes_destroy(NULL);
 }
 
+/* The random response's moments through a warm solve agree with a new
+ * workspace's to 1e-12, and after dva_random_forget they are a new
+ * workspace's bit for bit. */
+static void test_random_warm_start(void **state)
+{
+    (void)state;
+    dva_problem *p = tu_load_problem(RANDOM);
+    dva_system *s = tu_problem_system(p);
+    int n = s->arm.n_segments + s->n_abs;
+    matrices a, b;
+    a.n = b.n = n;
+    dva_model_assemble(&s->arm, &s->device, s->pend, s->n_abs, b.M, b.K, b.C);
+    for (int i = 0; i < s->n_abs; i++)
+        s->pend[i].stiffness *= 1.05;
+    dva_model_assemble(&s->arm, &s->device, s->pend, s->n_abs, a.M, a.K, a.C);
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    dva_random *rw = dva_random_create(n, &s->exc, &ctx),
+               *nw = dva_random_create(n, &s->exc, &ctx);
+    double mw[DVA_MAX_DOF][4], mc[DVA_MAX_DOF][4], mf[DVA_MAX_DOF][4];
+    assert_int_equal(dva_random_moments(rw, a.M, a.K, a.C, NULL, n, mw, &ctx), DVA_OK);
+    assert_int_equal(dva_random_moments(rw, b.M, b.K, b.C, NULL, n, mw, &ctx), DVA_OK);
+    assert_int_equal(dva_random_moments(nw, b.M, b.K, b.C, NULL, n, mc, &ctx), DVA_OK);
+    for (int j = 0; j < n; j++)
+        for (int k = 0; k < 4; k++)
+            tu_assert_rel(mw[j][k], mc[j][k], 1e-12, "warm moment");
+    dva_random_forget(rw);
+    assert_int_equal(dva_random_moments(rw, b.M, b.K, b.C, NULL, n, mf, &ctx), DVA_OK);
+    assert_memory_equal(mf, mc, sizeof(double) * 4 * n);
+    dva_random_destroy(nw);
+    dva_random_destroy(rw);
+    free(s);
+    free(p);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off();
@@ -276,6 +313,7 @@ int main(void)
         cmocka_unit_test(test_warm_cold_and_forget),
         cmocka_unit_test(test_state_blocks),
         cmocka_unit_test(test_refusals),
+        cmocka_unit_test(test_random_warm_start),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

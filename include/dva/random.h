@@ -9,7 +9,8 @@
  *
  * The response moments m_k = int_0^inf w^k S_y(w) dw (k = 0, 1, 2, 4; w in
  * rad/s) are computed in closed form: the receptance is expanded in the
- * complex modes of the state matrix, H(jw) = sum_r phi_r phi_r^T /
+ * complex modes of the state matrix (modes.h, warm-started from the
+ * workspace's last system), H(jw) = sum_r phi_r phi_r^T /
  * (a_r (jw - lambda_r)), a_r = phi_r^T (2 lambda_r M + C) phi_r (Lancaster,
  * Lambda-matrices and Vibrating Systems, 1966, sec. 7.3), so that |Y(w)|^2
  * is a sum of simple fractions and each one's integral against the
@@ -50,6 +51,10 @@ dva_random *dva_random_create(int n, const dva_excitation *e, dva_ctx *ctx);
 
 /* Free a workspace; accepts NULL. */
 void dva_random_destroy(dva_random *rw);
+
+/* Forget the last modes (a warm start, modes.h): the next moments are a
+ * new workspace's, bit for bit. Cannot fail. */
+void dva_random_forget(dva_random *rw);
 
 /* Moments of n_out outputs y = W q (W row-major n_out x n; NULL means the
  * n DOF themselves) of the system (M, K, C) of size n, summed over every

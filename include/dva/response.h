@@ -104,6 +104,11 @@ dva_eval *dva_eval_create(const dva_system *sys, dva_ctx *ctx);
 /* Free an evaluator; accepts NULL. */
 void dva_eval_destroy(dva_eval *ev);
 
+/* Forget what a run leaves for the next (the random response's modes, a
+ * warm start): the next run is a new evaluator's, bit for bit. Cannot
+ * fail. */
+void dva_eval_forget(dva_eval *ev);
+
 /* The evaluator's copy of the system; change pend[] parameters in place
  * between runs (count, hosts and the arm are fixed at creation). */
 dva_system *dva_eval_system(dva_eval *ev);
