@@ -200,10 +200,15 @@ typedef struct {
 } kernel;
 
 /* ln(w (c sigma lambda / a)^k Gamma(alpha, x)), x the cutoff in this
- * component's gamma variable; -inf when the term is 0 or underflows. */
+ * component's gamma variable; -inf when the term is 0 or underflows. With
+ * slope, its derivative in u = ln lambda: x = x1 e^(-p u) moves Q(alpha, x)
+ * by x^(alpha-1) e^(-x) / Gamma(alpha) per unit of -x (DLMF 8.8.13), so
+ * the slope is k + p x^alpha e^(-x) / (Gamma(alpha) Q). */
 static int log_term(const kernel *kn, const component *cp, double u,
-                    double *out)
+                    double *out, double *slope)
 {
+    if (slope)
+        *slope = 0.0;
     if (!(cp->w > 0.0) || !(cp->c > 0.0)) {
         *out = -HUGE_VAL;
         return DVA_STRENGTH_OK;
@@ -219,26 +224,39 @@ static int log_term(const kernel *kn, const component *cp, double u,
     if (st != GSL_SUCCESS)
         return DVA_STRENGTH_BAD_INPUT;
     *out = log(cp->w) + kn->k * log_scale + cp->lg + log(q.val);
+    if (slope)
+        *slope = kn->k + (x > 0.0 ? cp->p * exp(cp->alpha * log(x) - x - cp->lg
+                                                 - log(q.val))
+                                  : 0.0);
     return DVA_STRENGTH_OK;
 }
 
-/* ln D(lambda = e^u), -inf for no damage. */
-static int kernel_log_damage(const kernel *kn, double u, double *out)
+/* ln D(lambda = e^u), -inf for no damage; with slope (not NULL), its
+ * derivative in u, the terms' slopes weighted by their shares. */
+static int kernel_log_damage(const kernel *kn, double u, double *out,
+                             double *slope)
 {
-    double t[3], top = -HUGE_VAL;
+    double t[3], dt[3], top = -HUGE_VAL;
     for (size_t i = 0; i < kn->n; i++) {
-        if (log_term(kn, &kn->comp[i], u, &t[i]))
+        if (log_term(kn, &kn->comp[i], u, &t[i], slope ? &dt[i] : NULL))
             return DVA_STRENGTH_BAD_INPUT;
         top = fmax(top, t[i]);
     }
+    if (slope)
+        *slope = 0.0;
     if (isinf(top) || !(kn->rate > 0.0)) {
         *out = -HUGE_VAL;
         return DVA_STRENGTH_OK;
     }
-    double sum = 0.0; /* log-sum-exp */
-    for (size_t i = 0; i < kn->n; i++)
-        sum += exp(t[i] - top);
+    double sum = 0.0, dsum = 0.0; /* log-sum-exp */
+    for (size_t i = 0; i < kn->n; i++) {
+        double e = exp(t[i] - top);
+        sum += e;
+        dsum += slope ? e * dt[i] : 0.0;
+    }
     *out = log(kn->rate) + top + log(sum);
+    if (slope)
+        *slope = dsum / sum;
     return DVA_STRENGTH_OK;
 }
 
@@ -318,7 +336,7 @@ int dva_specfatigue_damage_rate(dva_spectral_method m, const dva_moments *mo,
         *damage_per_s = 0.0;
         return DVA_STRENGTH_OK;
     }
-    if (kernel_log_damage(&kn, 0.0, &logd))
+    if (kernel_log_damage(&kn, 0.0, &logd, NULL))
         return DVA_STRENGTH_BAD_INPUT;
     *damage_per_s = exp(logd);
     return DVA_STRENGTH_OK;
@@ -326,11 +344,13 @@ int dva_specfatigue_damage_rate(dva_spectral_method m, const dva_moments *mo,
 
 /* ---- stress factor ---------------------------------------------------- */
 
-/* f(u) = ln D(e^u) + ln life: increasing in u, root where life is met. */
-static int residual(const kernel *kn, double u, double log_life, double *f)
+/* f(u) = ln D(e^u) + ln life: increasing in u, root where life is met;
+ * with df (not NULL) its slope. */
+static int residual(const kernel *kn, double u, double log_life, double *f,
+                    double *df)
 {
     double logd;
-    if (kernel_log_damage(kn, u, &logd))
+    if (kernel_log_damage(kn, u, &logd, df))
         return DVA_STRENGTH_BAD_INPUT;
     *f = logd + log_life;
     return DVA_STRENGTH_OK;
@@ -341,56 +361,34 @@ static int residual(const kernel *kn, double u, double log_life, double *f)
 #define ROOT_TOL_U 1e-14
 #define ROOT_TOL_F 1e-13
 
-/* Upper bracket: from u_lo (f <= 0) step u by 1 until f > 0, moving u_lo
- * along while f stays <= 0. */
-static int bracket(const kernel *kn, double log_life, double *u_lo,
-                   double *f_lo, double *u_hi, double *f_hi)
+/* Newton's method on f from a (f(a) = fa < 0, slope dfa), kept inside the bracket
+ * [a, b] it narrows: a step that leaves it, or a point where f = -inf
+ * (damage underflow) or its slope vanishes, is replaced by a bisection of
+ * the bracket, or by a step of 1 in u while no upper end is known.
+ * Quadratic convergence where f is smooth; the bracket only shrinks. */
+static int newton(const kernel *kn, double log_life, double a, double fa,
+                  double dfa, double *root)
 {
-    for (int i = 0; i < BRACKET_STEPS; i++) {
-        double u = *u_lo + 1.0, f;
-        if (residual(kn, u, log_life, &f))
+    double b = HUGE_VAL, x = a, fx = fa, dfx = dfa;
+    for (int i = 0; i < BRACKET_STEPS + ROOT_STEPS; i++) {
+        double next = isfinite(fx) && dfx > 0.0 ? x - fx / dfx : NAN;
+        if (!(next > a && next < b))
+            next = isfinite(b) ? 0.5 * (a + b) : a + 1.0;
+        double fn, dfn;
+        if (residual(kn, next, log_life, &fn, &dfn))
             return DVA_STRENGTH_BAD_INPUT;
-        if (f > 0.0) {
-            *u_hi = u;
-            *f_hi = f;
+        if (fabs(fn) <= ROOT_TOL_F || fabs(next - x) <= ROOT_TOL_U
+            || b - a <= ROOT_TOL_U) {
+            *root = next;
             return DVA_STRENGTH_OK;
         }
-        *u_lo = u;
-        *f_lo = f;
-    }
-    return DVA_STRENGTH_BAD_INPUT;
-}
-
-/* Illinois regula falsi (Dowell & Jarratt 1971, BIT 11): the false-position
- * step, halving the kept end's f after two steps on the same side;
- * bisection while an end has f = -inf (damage underflow). */
-static int illinois(const kernel *kn, double log_life, double a, double fa,
-                    double b, double fb, double *root)
-{
-    int side = 0;
-    for (int i = 0; i < ROOT_STEPS; i++) {
-        double x = isfinite(fa) ? b - fb * (b - a) / (fb - fa)
-                                : 0.5 * (a + b);
-        double fx;
-        if (residual(kn, x, log_life, &fx))
-            return DVA_STRENGTH_BAD_INPUT;
-        if (fabs(fx) <= ROOT_TOL_F || fabs(b - a) <= ROOT_TOL_U) {
-            *root = x;
-            return DVA_STRENGTH_OK;
-        }
-        if (fx > 0.0) {
-            b = x;
-            fb = fx;
-            if (side == 1)
-                fa *= 0.5;
-            side = 1;
-        } else {
-            a = x;
-            fa = fx;
-            if (side == -1)
-                fb *= 0.5;
-            side = -1;
-        }
+        if (fn > 0.0)
+            b = next;
+        else
+            a = next;
+        x = next;
+        fx = fn;
+        dfx = dfn;
     }
     return DVA_STRENGTH_BAD_INPUT;
 }
@@ -411,20 +409,19 @@ int dva_specfatigue_stress_factor(dva_spectral_method m,
     }
     /* Without the cutoff ln D is ln D(1) + k u: the root is the closed
      * form. The cutoff only removes damage, so that root is a lower end. */
-    double log_life = log(life_s), f0, u0, u_hi, f_hi, u;
+    double log_life = log(life_s), f0, df0, u0, u;
     kernel open = kn;
     open.s_e = 0.0;
-    if (residual(&open, 0.0, log_life, &f0))
+    if (residual(&open, 0.0, log_life, &f0, NULL))
         return DVA_STRENGTH_BAD_INPUT;
     u0 = -f0 / kn.k;
-    if (residual(&kn, u0, log_life, &f0))
+    if (residual(&kn, u0, log_life, &f0, &df0))
         return DVA_STRENGTH_BAD_INPUT;
     if (f0 >= -ROOT_TOL_F) {
         *factor = exp(u0);
         return DVA_STRENGTH_OK;
     }
-    if (bracket(&kn, log_life, &u0, &f0, &u_hi, &f_hi) ||
-        illinois(&kn, log_life, u0, f0, u_hi, f_hi, &u))
+    if (newton(&kn, log_life, u0, f0, df0, &u))
         return DVA_STRENGTH_BAD_INPUT;
     *factor = exp(u);
     return DVA_STRENGTH_OK;
