@@ -278,19 +278,24 @@ static int refine_mode(const qsys *s, double complex *lam,
 }
 
 /* The last modes refined for this system (an optimiser moves its designs a
- * little at a time): every underdamped pair, then the checks that they are
- * n distinct pairs, so the whole set. -1 when a cold start is needed. */
+ * little at a time): every underdamped pair and every overdamped (real)
+ * mode, then the checks that they are distinct, so the whole set. A real
+ * mode's iteration stays real (real Q(lam) and start). -1 when a cold
+ * start is needed: a pair that turned real or a real mode that turned
+ * complex (they meet at critical damping), or one that did not converge. */
 static int warm_modes(dva_modes *md, const qsys *s)
 {
     if (!md->warm)
         return -1;
     for (int r = 0; r < md->o.n_red; r++) {
         int m = md->o.red[r], p = md->o.partner[r];
-        if (refine_mode(s, &md->o.lam[m], md->o.phi[m]) || !(cimag(md->o.lam[m]) > 0))
+        if (refine_mode(s, &md->o.lam[m], md->o.phi[m])
+            || (p >= 0 ? !(cimag(md->o.lam[m]) > 0) : cimag(md->o.lam[m]) != 0))
             return -1;
-        md->o.lam[p] = conj(md->o.lam[m]);
-        for (int j = 0; j < md->o.n; j++)
+        for (int j = 0; p >= 0 && j < md->o.n; j++)
             md->o.phi[p][j] = conj(md->o.phi[m][j]);
+        if (p >= 0)
+            md->o.lam[p] = conj(md->o.lam[m]);
     }
     for (int r = 0; r < md->o.n_red; r++)
         for (int q = r + 1; q < md->o.n_red; q++)
@@ -380,13 +385,20 @@ static dva_status check_basis(const dva_modes *md, dva_ctx *ctx)
     return DVA_OK;
 }
 
-/* The modes are n underdamped pairs, each with its partner. */
-static int all_pairs(const dva_modes *md)
+/* The modes decay, and each is a pair with its partner or a real mode
+ * standing alone (GSL's real eigenvalues have an imaginary part of 0
+ * exactly): the set a warm start refines. */
+static int refinable(const dva_modes *md)
 {
-    int ok = md->o.n_red == md->o.n;
-    for (int r = 0; r < md->o.n_red; r++)
-        ok = ok && md->o.partner[r] >= 0;
-    return ok;
+    int ok = 1, modes = 0;
+    for (int r = 0; r < md->o.n_red; r++) {
+        int m = md->o.red[r];
+        ok = ok && (md->o.partner[r] >= 0 || cimag(md->o.lam[m]) == 0);
+        modes += md->o.partner[r] >= 0 ? 2 : 1;
+    }
+    for (int m = 0; m < md->o.N; m++)
+        ok = ok && creal(md->o.lam[m]) < 0;
+    return ok && modes == md->o.N;
 }
 
 /* GSL's modes of s refined by the warm start's Newton (warm_modes), kept
@@ -400,10 +412,7 @@ static void polish_modes(dva_modes *md, const qsys *s)
                         a_b = sizeof md->o.a;
     double complex lam[DVA_MODES_MAX], a[DVA_MODES_MAX];
     double complex phi[DVA_MODES_MAX][DVA_MAX_DOF];
-    int decaying = all_pairs(md);
-    for (int m = 0; m < md->o.N; m++)
-        decaying = decaying && creal(md->o.lam[m]) < 0;
-    if (!decaying) /* an undamped mode stays GSL's, its decay exactly 0 */
+    if (!refinable(md)) /* an undamped mode stays GSL's, its decay exactly 0 */
         return;
     memcpy(lam, md->o.lam, lam_b);
     memcpy(phi, md->o.phi, phi_b);
@@ -414,7 +423,7 @@ static void polish_modes(dva_modes *md, const qsys *s)
         ok = creal(md->o.lam[m]) < 0;
     if (ok) {
         pair_modes(md);
-        ok = all_pairs(md) && check_basis(md, NULL) == DVA_OK;
+        ok = refinable(md) && check_basis(md, NULL) == DVA_OK;
     }
     if (!ok) {
         memcpy(md->o.lam, lam, lam_b);
@@ -439,6 +448,7 @@ dva_status dva_modes_solve(dva_modes *md, const double *M, const double *K,
         pair_modes(md);
         warm = check_basis(md, NULL) == DVA_OK;
     }
+    md->o.warm = warm;
     if (!warm) {
         md->warm = 0;
         if ((st = state_modes(md, &s, ctx)))
@@ -448,7 +458,7 @@ dva_status dva_modes_solve(dva_modes *md, const double *M, const double *K,
             return st;
         polish_modes(md, &s);
     }
-    md->warm = all_pairs(md);
+    md->warm = refinable(md);
     return DVA_OK;
 }
 

@@ -200,6 +200,7 @@ static void test_warm_cold_and_forget(void **state)
     dva_modes *warm = solved(&a), *cold = solved(&b);
     assert_int_equal(dva_modes_solve(warm, b.M, b.K, b.C, &ctx), DVA_OK);
     const dva_modal *w = dva_modes_result(warm), *c = dva_modes_result(cold);
+    assert_int_equal(w->warm, 1);
     for (int r = 0; r < c->N; r++) {
         double complex z = nearest(w, c->lam[r]);
         assert_true(cabs(z - c->lam[r]) <= 1e-13 * cabs(c->lam[r]));
@@ -212,6 +213,80 @@ static void test_warm_cold_and_forget(void **state)
     dva_modes_destroy(fresh);
     dva_modes_destroy(warm);
     dva_modes_destroy(cold);
+}
+
+/* An overdamped oscillator (zeta = 2): two real modes, -w (zeta -+
+ * sqrt(zeta^2 - 1)), each standing alone; a warm solve from zeta = 2.1
+ * lands on them to 1e-13 and stays real. */
+static void test_overdamped_real_modes(void **state)
+{
+    (void)state;
+    double m = 2.0, k = 800.0, w = 20.0;
+    matrices s = {1, {m}, {k}, {2 * 2.0 * w * m}}, t = {1, {m}, {k}, {2 * 2.1 * w * m}};
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    dva_modes *cold = solved(&s), *warm = solved(&t);
+    assert_int_equal(dva_modes_solve(warm, s.M, s.K, s.C, &ctx), DVA_OK);
+    double want[2] = {-w * (2.0 - sqrt(3.0)), -w * (2.0 + sqrt(3.0))};
+    assert_int_equal(dva_modes_result(warm)->warm, 1);
+    assert_int_equal(dva_modes_result(cold)->warm, 0);
+    for (int v = 0; v < 2; v++) {
+        const dva_modal *mo = dva_modes_result(v ? warm : cold);
+        assert_int_equal(mo->n_red, 2);
+        for (int r = 0; r < 2; r++) {
+            assert_int_equal(mo->partner[r], -1);
+            assert_true(cimag(mo->lam[mo->red[r]]) == 0);
+        }
+        for (int i = 0; i < 2; i++) {
+            double complex z = nearest(mo, want[i]);
+            tu_assert_rel(creal(z), want[i], 1e-13, "real mode");
+        }
+        tu_assert_rel(mo->tau, 1 / (w * (2.0 - sqrt(3.0))), 1e-12, "decay time");
+    }
+    dva_modes_destroy(warm);
+    dva_modes_destroy(cold);
+}
+
+/* The dual with both absorbers overdamped (each at twice its critical
+ * damping 2 sqrt(k J) on its own, J = m a^2 + I): its real modes and
+ * pairs from a warm solve (2.1 times) agree with a new workspace's to
+ * 1e-13. */
+static void test_dual_overdamped_warm(void **state)
+{
+    (void)state;
+    dva_problem *p = tu_load_problem_eb(DUAL);
+    dva_system *sy = tu_problem_system(p);
+    matrices a, b;
+    a.n = b.n = sy->arm.n_segments + sy->n_abs;
+    double crit[DVA_MAX_ABSORBERS];
+    for (int i = 0; i < sy->n_abs; i++) {
+        const dva_pendulum *q = &sy->pend[i];
+        crit[i] = 2 * sqrt(q->stiffness * (q->mass * q->arm * q->arm + q->inertia));
+    }
+    for (int i = 0; i < sy->n_abs; i++)
+        sy->pend[i].damping = 2.1 * crit[i];
+    dva_model_assemble(&sy->arm, &sy->device, sy->pend, sy->n_abs, a.M, a.K, a.C);
+    for (int i = 0; i < sy->n_abs; i++)
+        sy->pend[i].damping = 2.0 * crit[i];
+    dva_model_assemble(&sy->arm, &sy->device, sy->pend, sy->n_abs, b.M, b.K, b.C);
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    dva_modes *warm = solved(&a), *cold = solved(&b);
+    const dva_modal *c = dva_modes_result(cold), *w = dva_modes_result(warm);
+    int real = 0;
+    for (int r = 0; r < c->n_red; r++)
+        real += c->partner[r] < 0;
+    assert_true(real >= 2); /* the absorbers' modes are overdamped */
+    assert_int_equal(dva_modes_solve(warm, b.M, b.K, b.C, &ctx), DVA_OK);
+    assert_int_equal(w->warm, 1);
+    for (int r = 0; r < c->N; r++) {
+        double complex z = nearest(w, c->lam[r]);
+        assert_true(cabs(z - c->lam[r]) <= 1e-13 * cabs(c->lam[r]));
+    }
+    dva_modes_destroy(warm);
+    dva_modes_destroy(cold);
+    free(sy);
+    free(p);
 }
 
 /* The state matrix's lower blocks and M^-1 b against M times them. */
@@ -311,6 +386,8 @@ int main(void)
         cmocka_unit_test(test_dual_against_gsl),
         cmocka_unit_test(test_coordinates_rebuild_a_state),
         cmocka_unit_test(test_warm_cold_and_forget),
+        cmocka_unit_test(test_overdamped_real_modes),
+        cmocka_unit_test(test_dual_overdamped_warm),
         cmocka_unit_test(test_state_blocks),
         cmocka_unit_test(test_refusals),
         cmocka_unit_test(test_random_warm_start),

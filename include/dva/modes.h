@@ -7,11 +7,13 @@
  * Vibrating Systems, 1966, sec. 7.3). Each underdamped pair is also one
  * reduced mode (its member with Im lambda > 0), a real mode stands alone.
  *
- * A workspace remembers its last modes: when they were all underdamped
- * pairs, the next solve refines them by Ruhe's nonlinear inverse iteration
- * on (lambda^2 M + lambda C + K) phi = 0 instead of a new eigen-solve (an
- * optimiser's next design is near its last), and falls back to GSL when
- * the refined set is not n distinct pairs that rebuild a probe state.
+ * A workspace remembers its last modes: when they all decayed (pairs, or
+ * real modes of an overdamped absorber), the next solve refines each by
+ * Ruhe's nonlinear inverse iteration on (lambda^2 M + lambda C + K) phi = 0
+ * instead of a new eigen-solve (an optimiser's next design is near its
+ * last), and falls back to GSL when a pair turns real or a real mode
+ * complex, or the refined set is not distinct modes that rebuild a probe
+ * state.
  * GSL's modes are polished by the same iteration, so that a cold and a
  * warm solve land on the same modes (to about 1e-14). Shared by the time
  * domain's closed form and the random response's spectral moments. */
@@ -34,6 +36,7 @@ typedef struct {
     int red[DVA_MODES_MAX];         /* reduced mode -> its mode */
     int partner[DVA_MODES_MAX];     /* -> the conjugate's mode, or -1 */
     double tau; /* slowest decay time 1/min(-Re lambda), s; +inf undamped */
+    int warm;   /* 1: these came from the last solve's by the warm start */
 } dva_modal;
 
 /* Opaque: the GSL eigen workspace, the warm start and the last modes. */

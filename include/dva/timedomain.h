@@ -67,10 +67,10 @@ void dva_timedomain_forget(dva_timedomain *td);
 
 /* Build the closed-form solution of sys (sys->n must be the workspace's n).
  * The modes are modes.h's: GSL's nonsymmv on the balanced state matrix or,
- * when the last set had only underdamped pairs, those refined by Ruhe's
+ * when the last set's modes all decayed, those refined by Ruhe's
  * nonlinear inverse iteration on (lam^2 M + lam C + K) phi = 0 (an
  * optimiser's next design is near its last); a warm start that does not
- * give n distinct pairs that rebuild a probe state falls back to GSL.
+ * give distinct modes that rebuild a probe state falls back to GSL.
  * No allocation. DVA_ECOMPUTE when M is not positive definite, the
  * eigen-solver fails, or the modes are not a basis (a repeated eigenvalue
  * with too few eigenvectors); DVA_EINPUT for a bad size or ramp. */
