@@ -201,14 +201,15 @@ typedef struct {
 
 /* ln(w (c sigma lambda / a)^k Gamma(alpha, x)), x the cutoff in this
  * component's gamma variable; -inf when the term is 0 or underflows. With
- * slope, its derivative in u = ln lambda: x = x1 e^(-p u) moves Q(alpha, x)
- * by x^(alpha-1) e^(-x) / Gamma(alpha) per unit of -x (DLMF 8.8.13), so
- * the slope is k + p x^alpha e^(-x) / (Gamma(alpha) Q). */
+ * d (not NULL), its first two derivatives in u = ln lambda: x = x1 e^(-p u)
+ * moves Q(alpha, x) by x^(alpha-1) e^(-x) / Gamma(alpha) per unit of -x
+ * (DLMF 8.8.13), so with E = x^alpha e^(-x) / (Gamma(alpha) Q) the slope
+ * is k + p E, and E' = -p E (alpha - x + E). */
 static int log_term(const kernel *kn, const component *cp, double u,
-                    double *out, double *slope)
+                    double *out, double *d)
 {
-    if (slope)
-        *slope = 0.0;
+    if (d)
+        d[0] = d[1] = 0.0;
     if (!(cp->w > 0.0) || !(cp->c > 0.0)) {
         *out = -HUGE_VAL;
         return DVA_STRENGTH_OK;
@@ -224,39 +225,47 @@ static int log_term(const kernel *kn, const component *cp, double u,
     if (st != GSL_SUCCESS)
         return DVA_STRENGTH_BAD_INPUT;
     *out = log(cp->w) + kn->k * log_scale + cp->lg + log(q.val);
-    if (slope)
-        *slope = kn->k + (x > 0.0 ? cp->p * exp(cp->alpha * log(x) - x - cp->lg
-                                                 - log(q.val))
-                                  : 0.0);
+    if (d) {
+        double e = x > 0.0 ? exp(cp->alpha * log(x) - x - cp->lg - log(q.val))
+                           : 0.0;
+        d[0] = kn->k + cp->p * e;
+        d[1] = -cp->p * cp->p * e * (cp->alpha - x + e);
+    }
     return DVA_STRENGTH_OK;
 }
 
-/* ln D(lambda = e^u), -inf for no damage; with slope (not NULL), its
- * derivative in u, the terms' slopes weighted by their shares. */
+/* ln D(lambda = e^u), -inf for no damage; with d (not NULL), its first
+ * two derivatives in u: over the terms' shares w_i, f' = sum w_i t_i' and
+ * f'' = sum w_i (t_i'' + t_i'^2) - f'^2 (of a log-sum-exp). */
 static int kernel_log_damage(const kernel *kn, double u, double *out,
-                             double *slope)
+                             double *d)
 {
-    double t[3], dt[3], top = -HUGE_VAL;
+    double t[3], dt[3][2], top = -HUGE_VAL;
     for (size_t i = 0; i < kn->n; i++) {
-        if (log_term(kn, &kn->comp[i], u, &t[i], slope ? &dt[i] : NULL))
+        if (log_term(kn, &kn->comp[i], u, &t[i], d ? dt[i] : NULL))
             return DVA_STRENGTH_BAD_INPUT;
         top = fmax(top, t[i]);
     }
-    if (slope)
-        *slope = 0.0;
+    if (d)
+        d[0] = d[1] = 0.0;
     if (isinf(top) || !(kn->rate > 0.0)) {
         *out = -HUGE_VAL;
         return DVA_STRENGTH_OK;
     }
-    double sum = 0.0, dsum = 0.0; /* log-sum-exp */
+    double sum = 0.0, s1 = 0.0, s2 = 0.0; /* log-sum-exp */
     for (size_t i = 0; i < kn->n; i++) {
         double e = exp(t[i] - top);
         sum += e;
-        dsum += slope ? e * dt[i] : 0.0;
+        if (d) {
+            s1 += e * dt[i][0];
+            s2 += e * (dt[i][1] + dt[i][0] * dt[i][0]);
+        }
     }
     *out = log(kn->rate) + top + log(sum);
-    if (slope)
-        *slope = dsum / sum;
+    if (d) {
+        d[0] = s1 / sum;
+        d[1] = s2 / sum - d[0] * d[0];
+    }
     return DVA_STRENGTH_OK;
 }
 
@@ -345,12 +354,12 @@ int dva_specfatigue_damage_rate(dva_spectral_method m, const dva_moments *mo,
 /* ---- stress factor ---------------------------------------------------- */
 
 /* f(u) = ln D(e^u) + ln life: increasing in u, root where life is met;
- * with df (not NULL) its slope. */
+ * with d (not NULL) its first two derivatives. */
 static int residual(const kernel *kn, double u, double log_life, double *f,
-                    double *df)
+                    double *d)
 {
     double logd;
-    if (kernel_log_damage(kn, u, &logd, df))
+    if (kernel_log_damage(kn, u, &logd, d))
         return DVA_STRENGTH_BAD_INPUT;
     *f = logd + log_life;
     return DVA_STRENGTH_OK;
@@ -361,21 +370,24 @@ static int residual(const kernel *kn, double u, double log_life, double *f,
 #define ROOT_TOL_U 1e-14
 #define ROOT_TOL_F 1e-13
 
-/* Newton's method on f from a (f(a) = fa < 0, slope dfa), kept inside the bracket
- * [a, b] it narrows: a step that leaves it, or a point where f = -inf
- * (damage underflow) or its slope vanishes, is replaced by a bisection of
- * the bracket, or by a step of 1 in u while no upper end is known.
- * Quadratic convergence where f is smooth; the bracket only shrinks. */
-static int newton(const kernel *kn, double log_life, double a, double fa,
-                  double dfa, double *root)
+/* Halley's method on f from a (f(a) = fa < 0, derivatives da), kept
+ * inside the bracket [a, b] it narrows: cubic convergence where f is
+ * smooth (Newton's step where Halley's denominator is not positive). A
+ * step that leaves the bracket, or a point where f = -inf (damage
+ * underflow) or its slope vanishes, is replaced by a bisection of the
+ * bracket, or by a step of 1 in u while no upper end is known. */
+static int halley(const kernel *kn, double log_life, double a, double fa,
+                  const double *da, double *root)
 {
-    double b = HUGE_VAL, x = a, fx = fa, dfx = dfa;
+    double b = HUGE_VAL, x = a, fx = fa, d[2] = {da[0], da[1]};
     for (int i = 0; i < BRACKET_STEPS + ROOT_STEPS; i++) {
-        double next = isfinite(fx) && dfx > 0.0 ? x - fx / dfx : NAN;
+        double den = 2 * d[0] * d[0] - fx * d[1];
+        double next = !isfinite(fx) || !(d[0] > 0.0) ? NAN
+                    : den > 0.0 ? x - 2 * fx * d[0] / den : x - fx / d[0];
         if (!(next > a && next < b))
             next = isfinite(b) ? 0.5 * (a + b) : a + 1.0;
-        double fn, dfn;
-        if (residual(kn, next, log_life, &fn, &dfn))
+        double fn;
+        if (residual(kn, next, log_life, &fn, d))
             return DVA_STRENGTH_BAD_INPUT;
         if (fabs(fn) <= ROOT_TOL_F || fabs(next - x) <= ROOT_TOL_U
             || b - a <= ROOT_TOL_U) {
@@ -388,7 +400,6 @@ static int newton(const kernel *kn, double log_life, double a, double fa,
             a = next;
         x = next;
         fx = fn;
-        dfx = dfn;
     }
     return DVA_STRENGTH_BAD_INPUT;
 }
@@ -409,19 +420,19 @@ int dva_specfatigue_stress_factor(dva_spectral_method m,
     }
     /* Without the cutoff ln D is ln D(1) + k u: the root is the closed
      * form. The cutoff only removes damage, so that root is a lower end. */
-    double log_life = log(life_s), f0, df0, u0, u;
+    double log_life = log(life_s), f0, d0[2], u0, u;
     kernel open = kn;
     open.s_e = 0.0;
     if (residual(&open, 0.0, log_life, &f0, NULL))
         return DVA_STRENGTH_BAD_INPUT;
     u0 = -f0 / kn.k;
-    if (residual(&kn, u0, log_life, &f0, &df0))
+    if (residual(&kn, u0, log_life, &f0, d0))
         return DVA_STRENGTH_BAD_INPUT;
     if (f0 >= -ROOT_TOL_F) {
         *factor = exp(u0);
         return DVA_STRENGTH_OK;
     }
-    if (newton(&kn, log_life, u0, f0, df0, &u))
+    if (halley(&kn, log_life, u0, f0, d0, &u))
         return DVA_STRENGTH_BAD_INPUT;
     *factor = exp(u);
     return DVA_STRENGTH_OK;

@@ -110,10 +110,10 @@ int dva_specfatigue_damage_rate(dva_spectral_method m, const dva_moments *mo,
  * mean unchanged) whose expected life is exactly life_s seconds:
  * lambda > 1 means the design survives life_s with margin. +inf when the
  * stress does no damage at any level (m0 = 0 or m2 = 0). Solved by
- * Newton's method on log D(e^u) = -log life_s, its slope in closed form,
- * from the no-cutoff closed form (life_s D(1))^(-1/k), which it equals
- * without cutoff and which lies below the root with one; a step that
- * leaves the bracket found so far is a bisection. Bad input as
+ * Halley's method on log D(e^u) = -log life_s, its first two derivatives
+ * in closed form, from the no-cutoff closed form (life_s D(1))^(-1/k),
+ * which it equals without cutoff and which lies below the root with one;
+ * a step that leaves the bracket found so far is a bisection. Bad input as
  * dva_specfatigue_damage_rate, and life_s <= 0 or not finite. */
 int dva_specfatigue_stress_factor(dva_spectral_method m,
                                   const dva_moments *mo,
