@@ -11,6 +11,7 @@
 #include <gsl/gsl_integration.h>
 #include <gsl/gsl_linalg.h>
 
+#include "cmul.h"
 #include "dva/model.h"
 #include "dva/modes.h"
 
@@ -258,9 +259,9 @@ static dva_status modes(dva_random *rw, const double *M, const double *K,
         rw->zp[r][2] = rw->z[r] * rw->z[r];
         rw->zp[r][3] = rw->zp[r][2] * rw->zp[r][2];
     }
-    for (int r = 0; r < n2; r++)
+    for (int r = 0; r < n2; r++) /* cmul.h: no Annex G care (finite poles) */
         for (int s = 0; s < n2; s++)
-            rw->G[r][s] = 1.0 / (rw->z[r] - conj(rw->z[s]));
+            rw->G[r][s] = zinv(rw->z[r] - conj(rw->z[s]));
     return DVA_OK;
 }
 
@@ -274,10 +275,10 @@ static void residues(const dva_random *rw, const double *W, int o,
     for (int r = 0; r < rw->n2; r++) {
         double complex pf = 0.0, b = 0.0;
         for (int j = 0; j < n; j++) {
-            pf += rw->phi[r][j] * F[j];
+            pf += cmul(rw->phi[r][j], F[j]);
             b += (W ? W[o * n + j] : (j == o)) * rw->phi[r][j];
         }
-        c[r] = b * pf;
+        c[r] = cmul(b, pf);
     }
 }
 
@@ -295,13 +296,13 @@ static void band_moments(const dva_random *rw, const double complex *c,
     for (int r = 0; r < rw->n2; r++) {
         u[r] = 0.0;
         for (int s = 0; s < rw->n2; s++)
-            u[r] += conj(c[s]) * rw->G[r][s];
-        s1 += c[r] * rw->z[r];
+            u[r] += cmul(conj(c[s]), rw->G[r][s]);
+        s1 += cmul(c[r], rw->z[r]);
     }
     for (int q = 0; q < 4; q++) {
         double complex sum = 0.0;
         for (int r = 0; r < rw->n2; r++)
-            sum += c[r] * u[r] * rw->zp[r][q] * J[r];
+            sum += cmul(cmul(cmul(c[r], u[r]), rw->zp[r][q]), J[r]);
         m[q] += creal(sum);
     }
     m[3] += 0.5 * mu0 * (creal(s1) * creal(s1) + cimag(s1) * cimag(s1));
