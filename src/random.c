@@ -267,18 +267,31 @@ static dva_status modes(dva_random *rw, const double *M, const double *K,
 
 /* ---- moments ---------------------------------------------------------- */
 
-/* Residues of output o in group k: Y_o(w) = sum_r c_r / (w - z_r). */
+/* Each mode's participation phi_r^T F in the force F of a group. */
+static void participations(const dva_random *rw, const double complex *F,
+                           double complex *pf)
+{
+    for (int r = 0; r < rw->n2; r++) {
+        pf[r] = 0.0;
+        for (int j = 0; j < rw->n; j++)
+            pf[r] += cmul(rw->phi[r][j], F[j]);
+    }
+}
+
+/* Residues of output o in a group of participations pf: Y_o(w) = sum_r
+ * c_r / (w - z_r), c_r = (W phi_r)_o pf_r. */
 static void residues(const dva_random *rw, const double *W, int o,
-                     const double complex *F, double complex *c)
+                     const double complex *pf, double complex *c)
 {
     int n = rw->n;
     for (int r = 0; r < rw->n2; r++) {
-        double complex pf = 0.0, b = 0.0;
-        for (int j = 0; j < n; j++) {
-            pf += cmul(rw->phi[r][j], F[j]);
-            b += (W ? W[o * n + j] : (j == o)) * rw->phi[r][j];
-        }
-        c[r] = cmul(b, pf);
+        double complex b = 0.0;
+        if (W)
+            for (int j = 0; j < n; j++)
+                b += W[o * n + j] * rw->phi[r][j];
+        else
+            b = rw->phi[r][o];
+        c[r] = cmul(b, pf[r]);
     }
 }
 
@@ -386,7 +399,9 @@ dva_status dva_random_moments(dva_random *rw, const double *M, const double *K,
     rw->qpoints = 0;
     int tail[DVA_MAX_FREQ] = {0};
     double mu0[DVA_MAX_FREQ];
+    double complex pf[DVA_MAX_FREQ][MAX_POLES];
     for (int k = 0; k < e->n_freq; k++) {
+        participations(rw, e->force[k], pf[k]);
         mu0[k] = 1.0;
         if (e->shape[k] == DVA_SHAPE_TONE)
             continue;
@@ -402,7 +417,7 @@ dva_status dva_random_moments(dva_random *rw, const double *M, const double *K,
         memset(mom[o], 0, sizeof mom[o]);
         for (int k = 0; k < e->n_freq; k++) {
             double complex c[MAX_POLES];
-            residues(rw, W, o, e->force[k], c);
+            residues(rw, W, o, pf[k], c);
             if (e->shape[k] == DVA_SHAPE_TONE) {
                 tone_moments(rw, c, e->omega[k], mom[o]);
                 continue;
