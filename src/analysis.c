@@ -205,9 +205,10 @@ static void beam_strength(const dva_problem *p, const dva_absorber *a,
  * k_a theta (t/2)/I, so its moments are the angle's times that factor
  * squared. Fatigue by Dirlik or narrow band on the S-N line with its
  * endurance limit (a cycle at or below Se does no damage, as for a tone);
- * yield at the expected maximum over the design life (Davenport). */
+ * yield at the expected maximum over the design life (Davenport). start:
+ * a guess of the fatigue factor (NaN: none). */
 static void random_strength(const dva_problem *p, const dva_absorber *a,
-                            const double *mom, int life,
+                            const double *mom, int life, double start,
                             dva_absorber_result *r)
 {
     const dva_material *bm = &p->mat[a->beam_material];
@@ -235,7 +236,8 @@ static void random_strength(const dva_problem *p, const dva_absorber *a,
         r->life_cycles = r->life_hours * 3600.0
                        * dva_random_upcrossing_hz(sm_.m2, sm_.m4);
     }
-    dva_specfatigue_stress_factor(method, &sm_, &curve, life_s, &r->fatigue_sf);
+    dva_specfatigue_stress_factor_from(method, &sm_, &curve, life_s, start,
+                                       &r->fatigue_sf);
 }
 
 static void beam_mode_warning(dva_absorber_result *out, int words,
@@ -301,6 +303,9 @@ static void judge(const dva_problem *p, int i, const dva_pendulum *pend,
 {
     const dva_absorber *a = &p->abs[i];
     dva_pendulum q = *pend; /* pend may point into *out */
+    /* the optimiser's judgement starts the fatigue factor's solve from the
+     * last design's (its workspace's out; 0 after dva_objective_forget) */
+    double start = !words && out->fatigue_sf > 0 ? out->fatigue_sf : NAN;
     clear_result(out, words);
     out->pend = q;
     out->random = mom != NULL;
@@ -327,7 +332,7 @@ static void judge(const dva_problem *p, int i, const dva_pendulum *pend,
     dva_spectral_method method;
     if (mom && (dva_problem_is_rainflow(p)
                 || dva_specfatigue_method_find(p->fatigue_method, &method) == 0))
-        random_strength(p, a, mom, words, out);
+        random_strength(p, a, mom, words, start, out);
     else
         beam_strength(p, a, beam_endurance(&p->mat[a->beam_material], a),
                       words, out);

@@ -132,6 +132,8 @@ void dva_objective_forget(ws *w)
 {
     w->cache_ok = 0;
     w->td_have = 0;
+    for (int i = 0; i < w->p.n_abs; i++) /* the fatigue solve's start */
+        w->ar[i].fatigue_sf = 0.0;
     dva_eval_forget(w->ev);
     if (w->td)
         dva_timedomain_forget(w->td);

@@ -370,16 +370,17 @@ static int residual(const kernel *kn, double u, double log_life, double *f,
 #define ROOT_TOL_U 1e-14
 #define ROOT_TOL_F 1e-13
 
-/* Halley's method on f from a (f(a) = fa < 0, derivatives da), kept
- * inside the bracket [a, b] it narrows: cubic convergence where f is
- * smooth (Newton's step where Halley's denominator is not positive). A
- * step that leaves the bracket, or a point where f = -inf (damage
- * underflow) or its slope vanishes, is replaced by a bisection of the
- * bracket, or by a step of 1 in u while no upper end is known. */
-static int halley(const kernel *kn, double log_life, double a, double fa,
-                  const double *da, double *root)
+/* Halley's method on f from x (f(x) = fx, derivatives dx) inside the
+ * bracket [a, b] (f(a) < 0 < f(b); b may be +inf), which it narrows:
+ * cubic convergence where f is smooth (Newton's step where Halley's
+ * denominator is not positive). A step that leaves the bracket, or a
+ * point where f = -inf (damage underflow) or its slope vanishes, is
+ * replaced by a bisection of the bracket, or by a step of 1 in u while no
+ * upper end is known. */
+static int halley(const kernel *kn, double log_life, double a, double b,
+                  double x, double fx, const double *dx, double *root)
 {
-    double b = HUGE_VAL, x = a, fx = fa, d[2] = {da[0], da[1]};
+    double d[2] = {dx[0], dx[1]};
     for (int i = 0; i < BRACKET_STEPS + ROOT_STEPS; i++) {
         double den = 2 * d[0] * d[0] - fx * d[1];
         double next = !isfinite(fx) || !(d[0] > 0.0) ? NAN
@@ -404,10 +405,11 @@ static int halley(const kernel *kn, double log_life, double a, double fa,
     return DVA_STRENGTH_BAD_INPUT;
 }
 
-int dva_specfatigue_stress_factor(dva_spectral_method m,
-                                  const dva_moments *mo,
-                                  const dva_fatigue_curve *c, double life_s,
-                                  double *factor)
+int dva_specfatigue_stress_factor_from(dva_spectral_method m,
+                                       const dva_moments *mo,
+                                       const dva_fatigue_curve *c,
+                                       double life_s, double start,
+                                       double *factor)
 {
     kernel kn;
     int zero;
@@ -426,14 +428,38 @@ int dva_specfatigue_stress_factor(dva_spectral_method m,
     if (residual(&open, 0.0, log_life, &f0, NULL))
         return DVA_STRENGTH_BAD_INPUT;
     u0 = -f0 / kn.k;
+    if (kn.s_e > 0.0 && isfinite(start) && log(start) > u0) {
+        /* a start above the lower end: Halley from there, with it as the
+         * bracket's upper end when it overshoots */
+        double us = log(start), fs, ds[2];
+        if (residual(&kn, us, log_life, &fs, ds))
+            return DVA_STRENGTH_BAD_INPUT;
+        if (fabs(fs) <= ROOT_TOL_F) {
+            *factor = start;
+            return DVA_STRENGTH_OK;
+        }
+        if (halley(&kn, log_life, fs > 0.0 ? u0 : us, fs > 0.0 ? us : HUGE_VAL,
+                   us, fs, ds, &u))
+            return DVA_STRENGTH_BAD_INPUT;
+        *factor = exp(u);
+        return DVA_STRENGTH_OK;
+    }
     if (residual(&kn, u0, log_life, &f0, d0))
         return DVA_STRENGTH_BAD_INPUT;
     if (f0 >= -ROOT_TOL_F) {
         *factor = exp(u0);
         return DVA_STRENGTH_OK;
     }
-    if (halley(&kn, log_life, u0, f0, d0, &u))
+    if (halley(&kn, log_life, u0, HUGE_VAL, u0, f0, d0, &u))
         return DVA_STRENGTH_BAD_INPUT;
     *factor = exp(u);
     return DVA_STRENGTH_OK;
+}
+
+int dva_specfatigue_stress_factor(dva_spectral_method m,
+                                  const dva_moments *mo,
+                                  const dva_fatigue_curve *c, double life_s,
+                                  double *factor)
+{
+    return dva_specfatigue_stress_factor_from(m, mo, c, life_s, NAN, factor);
 }

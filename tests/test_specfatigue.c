@@ -421,6 +421,42 @@ static void test_stress_factor(void **state)
     assert_true(isinf(lam) && lam > 0);
 }
 
+/* From a start (an optimiser's last design's factor) the factor is the
+ * cold solve's to 1e-13, whether the start is near or far, above or below
+ * the root, or no start at all (NaN, 0, negative, below the no-cutoff
+ * closed form); without the cutoff it is that closed form bit for bit. */
+static void test_stress_factor_from_start(void **state)
+{
+    (void)state;
+    const double starts[] = {1.000001, 0.999999, 1.3, 0.7, 50.0, 1e-3, 0.0,
+                             -2.0, NAN, HUGE_VAL};
+    for (int cut = 0; cut <= 1; cut++)
+        for (int m = 0; m <= 1; m++) {
+            dva_moments mo = two_peaks(120 * MPA);
+            dva_fatigue_curve c = curve(cut, 250 * MPA);
+            double cold, from;
+            assert_int_equal(dva_specfatigue_stress_factor((dva_spectral_method)m,
+                                                           &mo, &c, 3.6e6, &cold), 0);
+            for (size_t k = 0; k < sizeof starts / sizeof starts[0]; k++) {
+                assert_int_equal(dva_specfatigue_stress_factor_from(
+                                     (dva_spectral_method)m, &mo, &c, 3.6e6,
+                                     starts[k] * cold, &from), 0);
+                if (cut)
+                    tu_assert_rel(from, cold, 1e-13, "from a start");
+                else
+                    assert_true(from == cold); /* the closed form */
+            }
+        }
+    /* a start below Se's underflow still finds the root */
+    dva_moments mo = two_peaks(1 * MPA);
+    dva_fatigue_curve c = curve(1, 0.0);
+    double cold, from;
+    assert_int_equal(dva_specfatigue_stress_factor(DVA_SPECTRAL_DIRLIK, &mo, &c, 1e12, &cold), 0);
+    assert_int_equal(dva_specfatigue_stress_factor_from(DVA_SPECTRAL_DIRLIK, &mo, &c, 1e12,
+                                                        3.0 * cold, &from), 0);
+    tu_assert_rel(from, cold, 1e-13, "from a start, underflow below");
+}
+
 /* A stress far below Se (1 MPa against 200): the damage underflows at
  * lambda = 1 and at the no-cutoff start, yet the factor is found. */
 static void test_stress_factor_underflow(void **state)
@@ -533,6 +569,7 @@ int main(void)
         cmocka_unit_test(test_against_rainflow),
         cmocka_unit_test(test_stress_factor),
         cmocka_unit_test(test_stress_factor_underflow),
+        cmocka_unit_test(test_stress_factor_from_start),
         cmocka_unit_test(test_bad_input),
         cmocka_unit_test(test_zero_stress),
     };

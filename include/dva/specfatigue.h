@@ -120,4 +120,15 @@ int dva_specfatigue_stress_factor(dva_spectral_method m,
                                   const dva_fatigue_curve *c, double life_s,
                                   double *factor);
 
+/* The same from a guess start of the factor (an optimiser's last design's:
+ * a step of 1e-6 leaves one Halley step to take); start NaN, or not above
+ * the no-cutoff closed form, starts from that closed form as above. The
+ * root is the same to the solver's tolerance (ln D within 1e-13), not bit
+ * for bit. */
+int dva_specfatigue_stress_factor_from(dva_spectral_method m,
+                                       const dva_moments *mo,
+                                       const dva_fatigue_curve *c,
+                                       double life_s, double start,
+                                       double *factor);
+
 #endif /* DVA_SPECFATIGUE_H */
