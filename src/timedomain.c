@@ -177,17 +177,21 @@ static void build_piece(dva_timedomain *td, piece *p, const dva_td_linear *s,
     }
 }
 
-/* The modes' solve into the closed form's copy. */
+/* The modes' solve into the closed form's copy: the entries in use only
+ * (the arrays are sized for DVA_MAX_DOF, 9 kB, against 1 kB for the
+ * design problem's 5 DOFs). */
 static void take_modes(dva_timedomain *td)
 {
     const dva_modal *mo = dva_modes_result(td->md);
+    size_t row = sizeof(double complex) * (size_t)td->n;
     td->n_red = mo->n_red;
     td->tau = mo->tau;
-    memcpy(td->lam, mo->lam, sizeof td->lam);
-    memcpy(td->a, mo->a, sizeof td->a);
-    memcpy(td->phi, mo->phi, sizeof td->phi);
-    memcpy(td->red, mo->red, sizeof td->red);
-    memcpy(td->partner, mo->partner, sizeof td->partner);
+    memcpy(td->lam, mo->lam, sizeof(double complex) * (size_t)td->N);
+    memcpy(td->a, mo->a, sizeof(double complex) * (size_t)td->N);
+    for (int m = 0; m < td->N; m++)
+        memcpy(td->phi[m], mo->phi[m], row);
+    memcpy(td->red, mo->red, sizeof(int) * (size_t)mo->n_red);
+    memcpy(td->partner, mo->partner, sizeof(int) * (size_t)mo->n_red);
 }
 
 dva_status dva_timedomain_set(dva_timedomain *td, const dva_td_linear *s,
