@@ -27,7 +27,7 @@ typedef struct {
 struct dva_modes {
     dva_modal o;
     const char *who;
-    int warm; /* the last modes are all underdamped pairs: a warm start */
+    int warm; /* the last modes all decay (pairs, real modes): a warm start */
     double M[DVA_MAX_DOF * DVA_MAX_DOF], C[DVA_MAX_DOF * DVA_MAX_DOF];
     gsl_matrix *S, *L;
     gsl_vector *x;
@@ -43,7 +43,8 @@ dva_modes *dva_modes_create(int n, const char *who, dva_ctx *ctx)
                  DVA_MAX_DOF, n);
         return NULL;
     }
-    /* calloc: the modes are a few kB, all of them read by the first solve */
+    /* calloc: the entries beyond a small system's stay 0, so two
+     * workspaces' results compare whole (the tests' memcmp) */
     dva_modes *md = calloc(1, sizeof *md);
     if (md) {
         md->who = who;
