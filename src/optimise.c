@@ -27,6 +27,16 @@ int dva_optimise_threads(int requested)
 
 typedef dva_objective ws;
 
+/* The calling thread's number in its OpenMP team (0 without OpenMP). */
+static int team_thread(void)
+{
+#ifdef _OPENMP
+    return omp_get_thread_num();
+#else
+    return 0;
+#endif
+}
+
 static void set_design(dva_problem *p, const double *x)
 {
     for (int i = 0; i < p->opt.n_var; i++) {
@@ -411,10 +421,10 @@ static void one_start(run_job *J, ws *w, int s, dva_ctx *tctx)
     }
 }
 
-/* The parallel part: a workspace per thread, starts shared dynamically;
- * each start's result depends on its start point only (run_start forgets
- * what its workspace ran before), so the outcome is the same for any
- * thread count. On one thread (a Pareto level's run inside the sweep's
+/* The parallel part: a workspace per thread (the team's first thread
+ * takes the run's w0), starts shared dynamically; each start's result
+ * depends on its start point only (run_start forgets what its workspace
+ * ran before), so the outcome is the same for any thread count. On one thread (a Pareto level's run inside the sweep's
  * own team) the starts run on the run's workspace w0: no team, and no
  * second workspace (creating one is 0.3-1 ms of page faults here). */
 static void run_starts(run_job *J, ws *w0)
@@ -431,11 +441,13 @@ static void run_starts(run_job *J, ws *w0)
     {
         dva_ctx tctx;
         dva_ctx_init(&tctx);
-        ws *w = dva_objective_create(J->p, &tctx);
+        /* the team's first thread runs on w0: one workspace fewer */
+        ws *w = team_thread() == 0 ? w0 : dva_objective_create(J->p, &tctx);
 #pragma omp for schedule(dynamic, 1)
         for (int s = 0; s < total; s++)
             one_start(J, w, s, &tctx);
-        dva_objective_destroy(w);
+        if (w != w0)
+            dva_objective_destroy(w);
     }
 }
 
