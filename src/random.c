@@ -324,9 +324,9 @@ static void band_moments(const dva_random *rw, const double complex *c,
 static double complex modal_y(const dva_random *rw, const double complex *c,
                               double w)
 {
-    double complex y = 0.0;
+    double complex y = 0.0; /* cmul.h: the poles are finite, off the axis */
     for (int r = 0; r < rw->n2; r++)
-        y += c[r] / (w - rw->z[r]);
+        y += cmul(c[r], zinv(w - rw->z[r]));
     return y;
 }
 
