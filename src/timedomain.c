@@ -52,17 +52,13 @@ typedef struct {
 } piece;
 
 struct dva_timedomain {
-    int n, N, n_red;
-    dva_modes *md; /* the modes' solver and warm start (modes.h) */
-    /* the last solve's modes (dva_modal), copied where the closed form
-     * reads them */
-    double complex lam[TD_MAX_STATE], a[TD_MAX_STATE];
-    double complex phi[TD_MAX_STATE][DVA_MAX_DOF];
-    int red[TD_MAX_STATE], partner[TD_MAX_STATE]; /* reduced mode -> modes */
+    int n, N;
+    dva_modes *md;        /* the modes' solver and warm start (modes.h) */
+    const dva_modal *mo;  /* its last solve's modes, which the closed form reads */
     int from_rest; /* q0 = v0 = 0 (dva_timedomain_peak_sensitivity) */
     dva_gravity_solver *grav; /* the absorbers' sag under gravity */
     int n_piece;
-    double steady[DVA_MAX_DOF], tau;
+    double steady[DVA_MAX_DOF];
     /* From here on not cleared at creation (dva_timedomain_create): written
      * before they are read, and 100 kB at the largest sizes, of which a
      * small system touches a few pages (clearing them all was a tenth of
@@ -89,6 +85,7 @@ dva_timedomain *dva_timedomain_create(int n, dva_ctx *ctx)
         td->n = n;
         td->N = 2 * n;
         td->md = dva_modes_create(n, "time domain", ctx);
+        td->mo = td->md ? dva_modes_result(td->md) : NULL;
         td->grav = dva_gravity_solver_alloc();
     }
     if (!td || !td->md || !td->grav) {
@@ -149,9 +146,9 @@ static void build_piece(dva_timedomain *td, piece *p, const dva_td_linear *s,
         for (int k = 0; k < p->n_harm; k++) {
             double complex g = 0;
             for (int j = 0; j < n; j++)
-                g += td->phi[m][j] * G[k][j];
+                g += td->mo->phi[m][j] * G[k][j];
             /* eta_m' = lam eta_m + g / a_m, steady part at w_k */
-            P[m][k] = g / td->a[m] / (I * p->w[k] - td->lam[m]);
+            P[m][k] = g / td->mo->a[m] / (I * p->w[k] - td->mo->lam[m]);
             d[m] -= P[m][k] * cexp(I * p->w[k] * p->start);
         }
     }
@@ -159,39 +156,22 @@ static void build_piece(dva_timedomain *td, piece *p, const dva_td_linear *s,
         for (int j = 0; j < n; j++) {
             double complex x = 0;
             for (int m = 0; m < td->N; m++)
-                x += td->phi[m][j] * P[m][k];
+                x += td->mo->phi[m][j] * P[m][k];
             p->X[k][j] = x;
         }
-    for (int r = 0; r < td->n_red; r++) {
-        int m = td->red[r], q = td->partner[r];
+    for (int r = 0; r < td->mo->n_red; r++) {
+        int m = td->mo->red[r], q = td->mo->partner[r];
         for (int j = 0; j < n; j++)
-            p->h[r][j] = d[m] * td->phi[m][j]
-                       + (q >= 0 ? conj(d[q] * td->phi[q][j]) : 0.0);
+            p->h[r][j] = d[m] * td->mo->phi[m][j]
+                       + (q >= 0 ? conj(d[q] * td->mo->phi[q][j]) : 0.0);
     }
     if (!isfinite(p->end))
         return;
     for (int m = 0; m < td->N; m++) {
-        eta[m] = d[m] * cexp(td->lam[m] * (p->end - p->start));
+        eta[m] = d[m] * cexp(td->mo->lam[m] * (p->end - p->start));
         for (int k = 0; k < p->n_harm; k++)
             eta[m] += P[m][k] * cexp(I * p->w[k] * p->end);
     }
-}
-
-/* The modes' solve into the closed form's copy: the entries in use only
- * (the arrays are sized for DVA_MAX_DOF, 9 kB, against 1 kB for the
- * design problem's 5 DOFs). */
-static void take_modes(dva_timedomain *td)
-{
-    const dva_modal *mo = dva_modes_result(td->md);
-    size_t row = sizeof(double complex) * (size_t)td->n;
-    td->n_red = mo->n_red;
-    td->tau = mo->tau;
-    memcpy(td->lam, mo->lam, sizeof(double complex) * (size_t)td->N);
-    memcpy(td->a, mo->a, sizeof(double complex) * (size_t)td->N);
-    for (int m = 0; m < td->N; m++)
-        memcpy(td->phi[m], mo->phi[m], row);
-    memcpy(td->red, mo->red, sizeof(int) * (size_t)mo->n_red);
-    memcpy(td->partner, mo->partner, sizeof(int) * (size_t)mo->n_red);
 }
 
 dva_status dva_timedomain_set(dva_timedomain *td, const dva_td_linear *s,
@@ -211,7 +191,6 @@ dva_status dva_timedomain_set(dva_timedomain *td, const dva_td_linear *s,
     dva_status st = dva_modes_solve(td->md, s->M, s->K, s->C, ctx);
     if (st)
         return st;
-    take_modes(td);
     double complex eta[TD_MAX_STATE];
     td->from_rest = 1;
     for (int j = 0; j < n; j++)
@@ -244,7 +223,7 @@ double dva_timedomain_steady_peak(const dva_timedomain *td, int j)
 
 double dva_timedomain_decay_time(const dva_timedomain *td)
 {
-    return td->tau;
+    return td->mo->tau;
 }
 
 /* ---- evaluation --------------------------------------------------------- */
@@ -261,14 +240,14 @@ static void exponentials(const dva_timedomain *td, const piece *p, double t,
 {
     for (int k = 0; k < p->n_harm; k++)
         z[k] = cexp(I * p->w[k] * t);
-    for (int r = 0; r < td->n_red; r++)
-        z[p->n_harm + r] = cexp(td->lam[td->red[r]] * (t - p->start));
+    for (int r = 0; r < td->mo->n_red; r++)
+        z[p->n_harm + r] = cexp(td->mo->lam[td->mo->red[r]] * (t - p->start));
 }
 
 /* Each term's rate: j w_k, then lam_r. */
 static double complex rate(const dva_timedomain *td, const piece *p, int i)
 {
-    return i < p->n_harm ? I * p->w[i] : td->lam[td->red[i - p->n_harm]];
+    return i < p->n_harm ? I * p->w[i] : td->mo->lam[td->mo->red[i - p->n_harm]];
 }
 
 static double complex coef(const piece *p, int i, int j)
@@ -285,14 +264,14 @@ static void dof_value(const dva_timedomain *td, const piece *p,
     double s0 = 0;
     for (int i = 0; i < p->n_harm; i++) /* harmonics, then modes */
         s0 += creal(p->X[i][j]) * creal(z[i]) - cimag(p->X[i][j]) * cimag(z[i]);
-    for (int r = 0; r < td->n_red; r++) {
+    for (int r = 0; r < td->mo->n_red; r++) {
         double complex h = p->h[r][j], y = z[p->n_harm + r];
         s0 += creal(h) * creal(y) - cimag(h) * cimag(y);
     }
     *q = s0;
     if (!q1 && !q2)
         return;
-    for (int i = 0; i < p->n_harm + td->n_red; i++) {
+    for (int i = 0; i < p->n_harm + td->mo->n_red; i++) {
         double complex c = coef(p, i, j) * z[i], l = rate(td, p, i);
         s1 += l * c;
         s2 += l * l * c;
@@ -324,7 +303,7 @@ static void walker_start(walker *w, const dva_timedomain *td, const piece *p,
                          double t, double dt)
 {
     w->p = p;
-    w->n_terms = p->n_harm + td->n_red;
+    w->n_terms = p->n_harm + td->mo->n_red;
     exponentials(td, p, t, w->z);
     for (int i = 0; i < w->n_terms; i++)
         w->step[i] = cexp(rate(td, p, i) * dt);
@@ -366,7 +345,7 @@ static double dof_hom(const dva_timedomain *td, int j)
     for (int k = 0; k < td->n_piece; k++) {
         const piece *p = &td->pc[k];
         double h = 0.0;
-        for (int r = 0; r < td->n_red; r++)
+        for (int r = 0; r < td->mo->n_red; r++)
             h += zabs(p->h[r][j]);
         hom = fmax(hom, h);
     }
@@ -573,7 +552,7 @@ static int settled(const dva_timedomain *td, const fast_walker *f, int d,
                    int j, double scale, double err, double best)
 {
     double hom = 0.0;
-    for (int r = 0; r < td->n_red; r++) {
+    for (int r = 0; r < td->mo->n_red; r++) {
         int i = f->p->n_harm + r;
         hom += f->habs[d][r] * sqrt(f->zr[i] * f->zr[i] + f->zi[i] * f->zi[i]);
     }
@@ -591,7 +570,7 @@ static double q4_from(const dva_timedomain *td, int j, double t)
         if (p->end <= t)
             continue;
         double b = 0.0, from = fmax(0.0, t - p->start);
-        for (int i = 0; i < p->n_harm + td->n_red; i++) {
+        for (int i = 0; i < p->n_harm + td->mo->n_red; i++) {
             double complex l = rate(td, p, i);
             double a = zabs(l), c = zabs(coef(p, i, j));
             b += a * a * a * a * c * (i < p->n_harm ? 1.0 : exp(creal(l) * from));
@@ -678,7 +657,7 @@ static dva_status peak_args(const dva_timedomain *td, int first, int count,
     if (first < 0 || count < 1 || first + count > td->n)
         return dva_fail(ctx, DVA_EINPUT, "time domain: DOFs %d to %d of %d",
                         first, first + count - 1, td->n);
-    if (!isfinite(td->tau))
+    if (!isfinite(td->mo->tau))
         return dva_fail(ctx, DVA_ECOMPUTE, "time domain: an undamped mode: "
                         "the start-up transient never decays");
     return DVA_OK;
@@ -700,7 +679,7 @@ dva_status dva_timedomain_transient_peak(const dva_timedomain *td, int first,
         /* the bound falls below SETTLED of the scale by then */
         if (scale[d] > 0)
             t_max = fmax(t_max, td->pc[td->n_piece - 1].start
-                         + td->tau * log(fmax(1.0, hom / (SETTLED * scale[d]))));
+                         + td->mo->tau * log(fmax(1.0, hom / (SETTLED * scale[d]))));
     }
     /* Newton's step limit: the first (shortest) step */
     double h = scan_step(td, first, count, scale, c, 0.0, err);
@@ -741,20 +720,20 @@ static void duhamel_kernel(const dva_timedomain *td, const piece *p, int j,
                            double t, const double complex *z,
                            double complex W[][DVA_MAX_DOF])
 {
-    int n = td->n, N = td->N, T = p->n_harm + td->n_red;
+    int n = td->n, N = td->N, T = p->n_harm + td->mo->n_red;
     double complex el[TD_MAX_STATE], pj[TD_MAX_STATE];
     for (int m = 0; m < N; m++) {
-        el[m] = cexp(td->lam[m] * t);
-        pj[m] = td->phi[m][j] * zinv(td->a[m]);
+        el[m] = cexp(td->mo->lam[m] * t);
+        pj[m] = td->mo->phi[m][j] * zinv(td->mo->a[m]);
     }
     for (int i = 0; i < T; i++) {
         double complex mu = rate(td, p, i);
         for (int r = 0; r < n; r++)
             W[i][r] = 0;
         for (int m = 0; m < N; m++) {
-            double complex k = pj[m] * duhamel(mu, td->lam[m], z[i], el[m], t);
+            double complex k = pj[m] * duhamel(mu, td->mo->lam[m], z[i], el[m], t);
             for (int r = 0; r < n; r++) /* finite: the modes are checked */
-                W[i][r] += cmul(k, td->phi[m][r]);
+                W[i][r] += cmul(k, td->mo->phi[m][r]);
         }
     }
 }
@@ -772,7 +751,7 @@ dva_status dva_timedomain_peak_sensitivity(const dva_timedomain *td,
         return dva_fail(ctx, DVA_EINPUT, "time domain: a peak's slope needs "
                         "a start-up from rest without a ramp");
     const piece *p = &td->pc[0];
-    int n = td->n, T = p->n_harm + td->n_red;
+    int n = td->n, T = p->n_harm + td->mo->n_red;
     double complex mu[TD_MAX_TERMS], mu2[TD_MAX_TERMS];
     for (int i = 0; i < T; i++) {
         mu[i] = rate(td, p, i);
