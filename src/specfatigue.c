@@ -422,35 +422,27 @@ int dva_specfatigue_stress_factor_from(dva_spectral_method m,
     }
     /* Without the cutoff ln D is ln D(1) + k u: the root is the closed
      * form. The cutoff only removes damage, so that root is a lower end. */
-    double log_life = log(life_s), f0, d0[2], u0, u;
+    double log_life = log(life_s), f0, u0, u;
     kernel open = kn;
     open.s_e = 0.0;
     if (residual(&open, 0.0, log_life, &f0, NULL))
         return DVA_STRENGTH_BAD_INPUT;
     u0 = -f0 / kn.k;
-    if (kn.s_e > 0.0 && isfinite(start) && log(start) > u0) {
-        /* a start above the lower end: Halley from there, with it as the
-         * bracket's upper end when it overshoots */
-        double us = log(start), fs, ds[2];
-        if (residual(&kn, us, log_life, &fs, ds))
-            return DVA_STRENGTH_BAD_INPUT;
-        if (fabs(fs) <= ROOT_TOL_F) {
-            *factor = start;
-            return DVA_STRENGTH_OK;
-        }
-        if (halley(&kn, log_life, fs > 0.0 ? u0 : us, fs > 0.0 ? us : HUGE_VAL,
-                   us, fs, ds, &u))
-            return DVA_STRENGTH_BAD_INPUT;
-        *factor = exp(u);
-        return DVA_STRENGTH_OK;
-    }
-    if (residual(&kn, u0, log_life, &f0, d0))
+    /* Halley from a start above that lower end (the bracket's upper end
+     * when it overshoots), else from the lower end itself */
+    int from_start = kn.s_e > 0.0 && isfinite(start) && log(start) > u0;
+    double a = u0, b = HUGE_VAL, x = from_start ? log(start) : u0, fx, dx[2];
+    if (residual(&kn, x, log_life, &fx, dx))
         return DVA_STRENGTH_BAD_INPUT;
-    if (f0 >= -ROOT_TOL_F) {
-        *factor = exp(u0);
+    if (from_start ? fabs(fx) <= ROOT_TOL_F : fx >= -ROOT_TOL_F) {
+        *factor = from_start ? start : exp(u0);
         return DVA_STRENGTH_OK;
     }
-    if (halley(&kn, log_life, u0, HUGE_VAL, u0, f0, d0, &u))
+    if (fx > 0.0)
+        b = x;
+    else
+        a = x;
+    if (halley(&kn, log_life, a, b, x, fx, dx, &u))
         return DVA_STRENGTH_BAD_INPUT;
     *factor = exp(u);
     return DVA_STRENGTH_OK;
