@@ -318,7 +318,7 @@ static void band_moments(const dva_random *rw, const double complex *c,
             sum += cmul(cmul(cmul(c[r], u[r]), rw->zp[r][q]), J[r]);
         m[q] += creal(sum);
     }
-    m[3] += 0.5 * mu0 * (creal(s1) * creal(s1) + cimag(s1) * cimag(s1));
+    m[3] += 0.5 * mu0 * cabs2(s1);
 }
 
 static double complex modal_y(const dva_random *rw, const double complex *c,
@@ -344,7 +344,7 @@ static double tail_integrand(double u, void *arg)
     const tail_job *t = arg;
     double complex y = modal_y(t->rw, t->c, u);
     double g = t->norm * exp(-0.5 * (u + t->w0) * (u + t->w0) / (t->sigma * t->sigma));
-    return 0.5 * pow(-u, t->order) * (creal(y) * creal(y) + cimag(y) * cimag(y)) * g;
+    return 0.5 * pow(-u, t->order) * cabs2(y) * g;
 }
 
 static dva_status tail_part(dva_random *rw, int k, const double complex *c,
@@ -381,7 +381,7 @@ static void tone_moments(const dva_random *rw, const double complex *c,
                          double w0, double *m)
 {
     double complex y = modal_y(rw, c, w0);
-    double a2 = 0.5 * (creal(y) * creal(y) + cimag(y) * cimag(y));
+    double a2 = 0.5 * cabs2(y);
     m[0] += a2;
     m[1] += a2 * w0;
     m[2] += a2 * w0 * w0;
@@ -479,7 +479,7 @@ static double quad_integrand(double w, void *arg)
         q->failed = 1;
         return 0.0;
     }
-    return 0.5 * pow(w, q->order) * (creal(y) * creal(y) + cimag(y) * cimag(y))
+    return 0.5 * pow(w, q->order) * cabs2(y)
          * dva_random_density(q->e, q->group, w);
 }
 
@@ -579,7 +579,7 @@ dva_status dva_random_moments_quadrature(int n, const double *M, const double *K
                                   "is singular at %.6g Hz", w0 / (2 * M_PI));
                     break;
                 }
-                double a2 = 0.5 * (creal(y) * creal(y) + cimag(y) * cimag(y));
+                double a2 = 0.5 * cabs2(y);
                 for (int m = 0; m < 4; m++)
                     mom[o][m] += a2 * pow(w0, moment_order[m]);
                 continue;

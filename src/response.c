@@ -545,7 +545,7 @@ static dva_status schur_factor(dva_eval *ev, double w, schur *f, dva_ctx *ctx)
     for (int i = 0; i < ev->sys.n_abs; i++) {
         const abs_terms *t = &ev->terms[i];
         int seg = ev->geom[i].seg;
-        f->inv_d[i] = conj(f->d[i]) / cabs2(f->d[i]);
+        f->inv_d[i] = zinv(f->d[i]);
         double complex q = w2 * w2 * f->inv_d[i];
         for (int r = 0; r <= seg; r++)
             for (int c = 0; c <= seg; c++)
