@@ -424,9 +424,10 @@ static void one_start(run_job *J, ws *w, int s, dva_ctx *tctx)
 /* The parallel part: a workspace per thread (the team's first thread
  * takes the run's w0), starts shared dynamically; each start's result
  * depends on its start point only (run_start forgets what its workspace
- * ran before), so the outcome is the same for any thread count. On one thread (a Pareto level's run inside the sweep's
- * own team) the starts run on the run's workspace w0: no team, and no
- * second workspace (creating one is 0.3-1 ms of page faults here). */
+ * ran before), so the outcome is the same for any thread count. On one
+ * thread (a Pareto level's run inside the sweep's own team) the starts
+ * run on w0 alone, with no team (creating a workspace is 0.3-1 ms of page
+ * faults here). */
 static void run_starts(run_job *J, ws *w0)
 {
     int total = J->out->n_starts, threads = dva_optimise_threads(J->o->threads);
