@@ -69,6 +69,18 @@ static double complex nearest(const dva_modal *mo, double complex z)
     return best;
 }
 
+/* Every eigenvalue of want has one of got within rel of it. */
+static void assert_same_eigenvalues(const dva_modal *got, const dva_modal *want,
+                                    double rel)
+{
+    for (int r = 0; r < want->N; r++) {
+        double complex z = nearest(got, want->lam[r]);
+        if (!(cabs(z - want->lam[r]) <= rel * cabs(want->lam[r])))
+            fail_msg("eigenvalue %d: %g%+gi against %g%+gi", r, creal(z),
+                     cimag(z), creal(want->lam[r]), cimag(want->lam[r]));
+    }
+}
+
 static void test_oscillator_closed_form(void **state)
 {
     (void)state;
@@ -201,10 +213,7 @@ static void test_warm_cold_and_forget(void **state)
     assert_int_equal(dva_modes_solve(warm, b.M, b.K, b.C, &ctx), DVA_OK);
     const dva_modal *w = dva_modes_result(warm), *c = dva_modes_result(cold);
     assert_int_equal(w->warm, 1);
-    for (int r = 0; r < c->N; r++) {
-        double complex z = nearest(w, c->lam[r]);
-        assert_true(cabs(z - c->lam[r]) <= 1e-13 * cabs(c->lam[r]));
-    }
+    assert_same_eigenvalues(w, c, 1e-13);
     dva_modes_forget(warm);
     assert_int_equal(dva_modes_solve(warm, a.M, a.K, a.C, &ctx), DVA_OK);
     dva_modes *fresh = solved(&a);
@@ -279,10 +288,7 @@ static void test_dual_overdamped_warm(void **state)
     assert_true(real >= 2); /* the absorbers' modes are overdamped */
     assert_int_equal(dva_modes_solve(warm, b.M, b.K, b.C, &ctx), DVA_OK);
     assert_int_equal(w->warm, 1);
-    for (int r = 0; r < c->N; r++) {
-        double complex z = nearest(w, c->lam[r]);
-        assert_true(cabs(z - c->lam[r]) <= 1e-13 * cabs(c->lam[r]));
-    }
+    assert_same_eigenvalues(w, c, 1e-13);
     dva_modes_destroy(warm);
     dva_modes_destroy(cold);
     free(sy);
