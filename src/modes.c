@@ -406,15 +406,15 @@ static int refinable(const dva_modes *md)
  * only when they pass its checks: a cold and a warm start then land on
  * the same modes (GSL's vectors alone left start-up peaks up to 4e-11
  * apart, so an optimiser's result hung on which start a thread had run
- * before). */
-static void polish_modes(dva_modes *md, const qsys *s)
+ * before). 1 when the refined modes are kept. */
+static int polish_modes(dva_modes *md, const qsys *s)
 {
     static const size_t lam_b = sizeof md->o.lam, phi_b = sizeof md->o.phi,
                         a_b = sizeof md->o.a;
     double complex lam[DVA_MODES_MAX], a[DVA_MODES_MAX];
     double complex phi[DVA_MODES_MAX][DVA_MAX_DOF];
     if (!refinable(md)) /* an undamped mode stays GSL's, its decay exactly 0 */
-        return;
+        return 0;
     memcpy(lam, md->o.lam, lam_b);
     memcpy(phi, md->o.phi, phi_b);
     memcpy(a, md->o.a, a_b);
@@ -432,6 +432,7 @@ static void polish_modes(dva_modes *md, const qsys *s)
         memcpy(md->o.a, a, a_b);
         pair_modes(md);
     }
+    return ok;
 }
 
 
@@ -455,9 +456,12 @@ dva_status dva_modes_solve(dva_modes *md, const double *M, const double *K,
         if ((st = state_modes(md, &s, ctx)))
             return st;
         pair_modes(md);
-        if ((st = check_basis(md, ctx)))
+        /* GSL's vectors of a stiff system (an overdamped absorber's fast
+         * mode 1e4 times its slow one, say) can miss the basis check
+         * where the refined ones pass it: the check is on the modes used */
+        int raw = check_basis(md, NULL) == DVA_OK;
+        if (!polish_modes(md, &s) && !raw && (st = check_basis(md, ctx)))
             return st;
-        polish_modes(md, &s);
     }
     md->warm = refinable(md);
     return DVA_OK;

@@ -105,6 +105,31 @@ static void test_oscillator_closed_form(void **state)
 /* The dual's ten eigenvalues are GSL's of [0 I; -M^-1 K  -M^-1 C], built
  * here by Gauss-Jordan elimination of M; each mode leaves a residual of
  * 1e-10 of its terms' size. */
+/* Every mode of mo leaves a residual of (lambda^2 M + lambda C + K) phi
+ * within tol of its terms' size. */
+static void assert_small_residuals(const matrices *s, const dva_modal *mo,
+                                   double tol)
+{
+    int n = s->n;
+    for (int r = 0; r < mo->N; r++) {
+        double complex l = mo->lam[r];
+        double res = 0, size = 0;
+        for (int i = 0; i < n; i++) {
+            double complex q = 0;
+            for (int j = 0; j < n; j++) {
+                int k = i * n + j;
+                q += (l * l * s->M[k] + l * s->C[k] + s->K[k]) * mo->phi[r][j];
+                size = fmax(size, (cabs(l * l) * fabs(s->M[k]) + cabs(l) * fabs(s->C[k])
+                                   + fabs(s->K[k])) * cabs(mo->phi[r][j]));
+            }
+            res = fmax(res, cabs(q));
+        }
+        if (!(res <= tol * size))
+            fail_msg("mode %d (%g%+gi): residual %g of %g", r, creal(l),
+                     cimag(l), res, size);
+    }
+}
+
 static void test_dual_against_gsl(void **state)
 {
     (void)state;
@@ -152,21 +177,7 @@ static void test_dual_against_gsl(void **state)
             fail_msg("eigenvalue %d: %g%+gi against GSL's %g%+gi", r,
                      creal(got), cimag(got), creal(z), cimag(z));
     }
-    for (int r = 0; r < N; r++) {
-        double complex l = mo->lam[r];
-        double res = 0, size = 0;
-        for (int i = 0; i < n; i++) {
-            double complex q = 0;
-            for (int j = 0; j < n; j++) {
-                int k = i * n + j;
-                q += (l * l * s.M[k] + l * s.C[k] + s.K[k]) * mo->phi[r][j];
-                size = fmax(size, (cabs(l * l) * fabs(s.M[k]) + cabs(l) * fabs(s.C[k])
-                                   + fabs(s.K[k])) * cabs(mo->phi[r][j]));
-            }
-            res = fmax(res, cabs(q));
-        }
-        assert_true(res <= 1e-10 * size);
-    }
+    assert_small_residuals(&s, mo, 1e-10);
     gsl_eigen_nonsymm_free(w);
     gsl_vector_complex_free(ev);
     dva_modes_destroy(md);
@@ -174,30 +185,70 @@ static void test_dual_against_gsl(void **state)
 
 /* A state [q; v] rebuilt from its modal coordinates, sum eta_m [phi_m;
  * lambda_m phi_m]: the modes are a basis and the norms a_m are right. */
-static void test_coordinates_rebuild_a_state(void **state)
+/* A state rebuilt from md's modal coordinates (n DOFs), q to tq and v to
+ * tv (absolute; the state's entries are up to 0.5). */
+static void assert_rebuilds(dva_modes *md, int n, double tq, double tv)
 {
-    (void)state;
-    matrices s = dual(1.0);
-    dva_modes *md = solved(&s);
     const dva_modal *mo = dva_modes_result(md);
     double q[DVA_MAX_DOF], v[DVA_MAX_DOF];
     double complex eta[DVA_MODES_MAX];
-    for (int j = 0; j < s.n; j++) {
+    for (int j = 0; j < n; j++) {
         q[j] = 0.1 * (j + 1) * (j % 2 ? -1 : 1);
         v[j] = 0.3 - 0.2 * j;
     }
     dva_modes_coordinates(md, q, v, eta);
-    for (int j = 0; j < s.n; j++) {
+    for (int j = 0; j < n; j++) {
         double complex rq = 0, rv = 0;
         for (int m = 0; m < mo->N; m++) {
             rq += eta[m] * mo->phi[m][j];
             rv += eta[m] * mo->lam[m] * mo->phi[m][j];
         }
-        tu_assert_close(creal(rq), q[j], 1e-12, "q");
-        tu_assert_close(creal(rv), v[j], 1e-11, "v");
-        tu_assert_close(cimag(rq), 0.0, 1e-12, "q imaginary");
+        tu_assert_close(creal(rq), q[j], tq, "q");
+        tu_assert_close(creal(rv), v[j], tv, "v");
+        tu_assert_close(cimag(rq), 0.0, tq, "q imaginary");
     }
+}
+
+static void test_coordinates_rebuild_a_state(void **state)
+{
+    (void)state;
+    matrices s = dual(1.0);
+    dva_modes *md = solved(&s);
+    assert_rebuilds(md, s.n, 1e-12, 1e-11);
     dva_modes_destroy(md);
+}
+
+/* The dual's absorbers stiff and overdamped (c = 1e6 J, k = 20 c, the
+ * second 1 % stiffer): a fast real mode near -c/J and a slow one near
+ * -k/c each (their product k/J, their sum c/J), 1e5 apart. GSL's vectors
+ * of the fast modes miss the basis check (a rebuild error of 2 %); the
+ * refined ones pass it, leave residuals of rounding and rebuild a state.
+ * A search at a bound of the mass position reaches such designs. */
+static void test_stiff_overdamped_absorbers(void **state)
+{
+    (void)state;
+    dva_problem *p = tu_load_problem_eb(DUAL);
+    dva_system *sy = tu_problem_system(p);
+    matrices s;
+    s.n = sy->arm.n_segments + sy->n_abs;
+    for (int i = 0; i < sy->n_abs; i++) {
+        dva_pendulum *q = &sy->pend[i];
+        q->damping = 1e6 * (q->mass * q->arm * q->arm + q->inertia);
+        q->stiffness = 20 * (1 + 0.01 * i) * q->damping;
+    }
+    dva_model_assemble(&sy->arm, &sy->device, sy->pend, sy->n_abs, s.M, s.K, s.C);
+    dva_modes *md = solved(&s);
+    const dva_modal *mo = dva_modes_result(md);
+    assert_small_residuals(&s, mo, 1e-13);
+    for (int i = 0; i < sy->n_abs; i++) { /* the slow modes, to 1e-3 */
+        double complex z = nearest(mo, -20 * (1 + 0.01 * i));
+        tu_assert_rel(creal(z), -20 * (1 + 0.01 * i), 1e-3, "slow mode");
+        assert_true(cimag(z) == 0);
+    }
+    assert_rebuilds(md, s.n, 1e-9, 1e-9);
+    dva_modes_destroy(md);
+    free(sy);
+    free(p);
 }
 
 /* A warm solve (the modes of the dual with 5 % stiffer absorbers, refined)
@@ -394,6 +445,7 @@ int main(void)
         cmocka_unit_test(test_warm_cold_and_forget),
         cmocka_unit_test(test_overdamped_real_modes),
         cmocka_unit_test(test_dual_overdamped_warm),
+        cmocka_unit_test(test_stiff_overdamped_absorbers),
         cmocka_unit_test(test_state_blocks),
         cmocka_unit_test(test_refusals),
         cmocka_unit_test(test_random_warm_start),
