@@ -35,9 +35,9 @@ typedef struct {
     double l[MAX_DOF + 4][4], d[MAX_DOF + 1], dinv[MAX_DOF + 1];
 } ldlt;
 
-/* The elastica table's first-order expansion about (x, y). */
+/* The elastica table's first-order expansion about (x, y) in table tab. */
 typedef struct {
-    int valid;
+    int valid, tab;
     double x, y, r[4], rx[4], ry[4];
 } table_anchor;
 
@@ -823,19 +823,20 @@ static void cheb_basis(double x, int n, double *t, double *d)
 #define TABLE_CLONES
 #endif
 
-/* The table's four ratios at (x, y), |x|, |y| <= 1, and (rx not NULL)
+/* Table tab's four ratios at (x, y), |x|, |y| <= 1, and (rx not NULL)
  * their partial derivatives: sum_jk c[j][k] T_j(x) T_k(y) summed over j
  * first, an axpy over k that the compiler vectorises (a dot product would
  * be one chain of dependent additions). */
 TABLE_CLONES
-static void table_ratios(double x, double y, double *r, double *rx, double *ry)
+static void table_ratios(int tab, double x, double y, double *r, double *rx,
+                         double *ry)
 {
     double tx[DVA_ELASTICA_NPHI], ty[DVA_ELASTICA_NEXT], dx[DVA_ELASTICA_NPHI],
         dy[DVA_ELASTICA_NEXT];
     cheb_basis(x, DVA_ELASTICA_NPHI, tx, rx ? dx : NULL);
     cheb_basis(y, DVA_ELASTICA_NEXT, ty, rx ? dy : NULL);
     for (int q = 0; q < 4; q++) {
-        const double(*c)[DVA_ELASTICA_NEXT] = elastica_table[q];
+        const double(*c)[DVA_ELASTICA_NEXT] = elastica_table[tab][q];
         double u[DVA_ELASTICA_NEXT] = {0}, du[DVA_ELASTICA_NEXT] = {0};
         for (int j = 0; j < DVA_ELASTICA_NPHI; j++)
             for (int k = 0; k < DVA_ELASTICA_NEXT; k++)
@@ -876,25 +877,28 @@ void dva_beam_elastica_anchor(dva_beam_workspace *ws, int slot, int set)
     ws->anchor_set = set;
 }
 
-/* The ratios at (x, y): in full, or from the current anchor's expansion
- * when it is near (or made here, with the derivatives, when asked). */
-static void anchored_ratios(dva_beam_workspace *ws, double x, double y,
-                            double *r)
+/* Table tab's ratios at (x, y): in full, or from the current anchor's
+ * expansion when it is near in the same table (or made here, with the
+ * derivatives, when asked). */
+static void anchored_ratios(dva_beam_workspace *ws, int tab, double x,
+                            double y, double *r)
 {
     if (ws->anchor_slot < 0) {
-        table_ratios(x, y, r, NULL, NULL);
+        table_ratios(tab, x, y, r, NULL, NULL);
         return;
     }
     table_anchor *a = &ws->anchor[ws->anchor_slot];
     if (ws->anchor_set) {
-        table_ratios(x, y, a->r, a->rx, a->ry);
+        table_ratios(tab, x, y, a->r, a->rx, a->ry);
         a->x = x;
         a->y = y;
+        a->tab = tab;
         a->valid = 1;
         ws->anchor_set = 0;
     }
-    if (!a->valid || fabs(x - a->x) > ANCHOR_SPAN || fabs(y - a->y) > ANCHOR_SPAN) {
-        table_ratios(x, y, r, NULL, NULL);
+    if (!a->valid || a->tab != tab || fabs(x - a->x) > ANCHOR_SPAN
+        || fabs(y - a->y) > ANCHOR_SPAN) {
+        table_ratios(tab, x, y, r, NULL, NULL);
         return;
     }
     for (int q = 0; q < 4; q++)
@@ -907,12 +911,18 @@ dva_status dva_beam_elastica_swing(dva_beam_workspace *ws, double phi,
 {
     if (swing_check(phi, ext, ctx))
         return DVA_EINPUT;
-    if (phi > DVA_ELASTICA_PHI_MAX || ext > DVA_ELASTICA_EXT_MAX)
+    if (phi > DVA_ELASTICA_PHI_MAX)
         return dva_beam_elastica_swing_ode(ws, phi, ext, out, ctx);
+    /* table 1 in 1 / ext from EXT_MAX on, its tip_x over 1 + ext: both
+     * tend to finite limits as the beam vanishes under the block */
+    int far = ext > DVA_ELASTICA_EXT_MAX;
     double x = 2 * phi * phi / (DVA_ELASTICA_PHI_MAX * DVA_ELASTICA_PHI_MAX) - 1;
-    double y = 2 * ext / DVA_ELASTICA_EXT_MAX - 1;
+    double y = far ? 2 * DVA_ELASTICA_EXT_MAX / ext - 1
+                   : 2 * ext / DVA_ELASTICA_EXT_MAX - 1;
     double r[4];
-    anchored_ratios(ws, x, y, r);
+    anchored_ratios(ws, far, x, y, r);
+    if (far)
+        r[3] *= 1 + ext;
     double target = (1 + ext) * phi;
     double lin = target / (1.0 / 3 + ext + ext * ext);
     dva_elastica l;

@@ -596,11 +596,12 @@ static void test_elastica_swing(void **state)
 
 /* The tabulated swing (dva_beam_elastica_swing) against the ODE route it
  * was built from (dva_beam_elastica_swing_ode) at random swings and
- * extension ratios inside the table's domain, off its Chebyshev points:
- * 1e-6 in the linearity error (percent) and the tip rotation (relative),
- * the rest alike; outside the domain it is that route. A stale table (the
- * elastica or the domain changed without rerunning the generator) fails
- * here. */
+ * extension ratios inside the table's domain, off its Chebyshev points,
+ * in both series (ratios up to 1, and from 1 to a vanishing beam): 1e-6 in
+ * the linearity error (percent) and the tip rotation (relative), the rest
+ * alike; the two series agree where they meet; beyond the swing it is
+ * that route. A stale table (the elastica or the domain changed without
+ * rerunning the generator) fails here. */
 static void test_elastica_table_matches_ode(void **state)
 {
     (void)state;
@@ -609,9 +610,13 @@ static void test_elastica_table_matches_ode(void **state)
     dva_beam_workspace *ws = dva_beam_alloc(8, 2);
     assert_non_null(ws);
     uint64_t seed = 1945;
-    for (int t = 0; t < 400; t++) {
+    for (int t = 0; t < 600; t++) {
         double phi = DVA_ELASTICA_PHI_MAX * (1e-3 + 0.999 * uniform(&seed));
-        double ext = DVA_ELASTICA_EXT_MAX * uniform(&seed);
+        /* a third beyond the ratio 1, up to 1e5 and two huge ones */
+        double ext = t % 3 ? DVA_ELASTICA_EXT_MAX * uniform(&seed)
+                   : DVA_ELASTICA_EXT_MAX * pow(10, 5 * uniform(&seed));
+        if (t == 0 || t == 3)
+            ext = t ? 1e12 : 1e7;
         dva_elastica_swing a, b;
         assert_int_equal(dva_beam_elastica_swing(ws, phi, ext, &a, &ctx), DVA_OK);
         assert_int_equal(dva_beam_elastica_swing_ode(ws, phi, ext, &b, &ctx),
@@ -625,8 +630,21 @@ static void test_elastica_table_matches_ode(void **state)
         tu_assert_rel(a.exact.tip_y, b.exact.tip_y, 1e-9, "tip y");
         tu_assert_rel(a.exact.tip_x, b.exact.tip_x, 1e-6, "tip x");
     }
+    /* the series where they meet, from either side */
+    for (int t = 0; t < 20; t++) {
+        double phi = DVA_ELASTICA_PHI_MAX * (1e-3 + 0.999 * uniform(&seed));
+        dva_elastica_swing a, b;
+        assert_int_equal(dva_beam_elastica_swing(ws, phi, DVA_ELASTICA_EXT_MAX,
+                                                 &a, &ctx), DVA_OK);
+        assert_int_equal(dva_beam_elastica_swing(ws, phi,
+                                                 nextafter(DVA_ELASTICA_EXT_MAX, 2),
+                                                 &b, &ctx), DVA_OK);
+        tu_assert_close(a.linearity_error_pct, b.linearity_error_pct, 1e-8,
+                        "across the seam");
+        tu_assert_rel(a.exact.tip_x, b.exact.tip_x, 1e-10, "tip x across");
+    }
     /* beyond the table: the ODE route itself */
-    static const double out[][2] = {{0.85, 0.1}, {0.5, 1.5}};
+    static const double out[][2] = {{0.85, 0.1}, {0.9, 3.0}};
     for (int i = 0; i < 2; i++) {
         dva_elastica_swing a, b;
         assert_int_equal(dva_beam_elastica_swing(ws, out[i][0], out[i][1], &a,
@@ -664,9 +682,11 @@ static void test_elastica_anchor(void **state)
     dva_beam_workspace *ws = dva_beam_alloc(8, 2);
     assert_non_null(ws);
     uint64_t seed = 77;
-    for (int t = 0; t < 40; t++) {
+    for (int t = 0; t < 60; t++) {
         double phi = DVA_ELASTICA_PHI_MAX * (0.05 + 0.9 * uniform(&seed));
-        double ext = DVA_ELASTICA_EXT_MAX * (0.05 + 0.9 * uniform(&seed));
+        /* every third in the series beyond the ratio 1 (to 20) */
+        double v = 0.05 + 0.9 * uniform(&seed);
+        double ext = t % 3 ? DVA_ELASTICA_EXT_MAX * v : DVA_ELASTICA_EXT_MAX / v;
         double full[2], at[2], far[2], farfull[2], d[2][2][2], da[2][2][2];
         double h[2] = {1e-6 * phi, 1e-6 * ext};
         swing_pair(ws, phi, ext, full);
@@ -701,6 +721,17 @@ static void test_elastica_anchor(void **state)
         swing_pair(ws, phi + h[0], ext, after);
         assert_true(after[0] == d[0][0][0] && after[1] == d[0][0][1]);
     }
+    /* an anchor serves its own series only: the seam's two sides have
+     * nearly the same coordinate in theirs */
+    double below = DVA_ELASTICA_EXT_MAX * (1 - 1e-7),
+           above = DVA_ELASTICA_EXT_MAX * (1 + 1e-7), full[2], got[2];
+    swing_pair(ws, 0.3, above, full);
+    dva_beam_elastica_anchor(ws, 0, 1);
+    swing_pair(ws, 0.3, below, got);
+    dva_beam_elastica_anchor(ws, 0, 0);
+    swing_pair(ws, 0.3, above, got);
+    dva_beam_elastica_anchor(ws, -1, 0);
+    assert_true(got[0] == full[0] && got[1] == full[1]);
     dva_beam_free(ws);
 }
 

@@ -143,11 +143,12 @@ dva_status dva_beam_elastica(dva_beam_workspace *ws, double load, double ext,
  * model: the load point moves by (L + e) phi across the unloaded axis (the
  * linear model's x = a theta, eq. 36). The exact load is the one whose
  * elastica moves it that far. The linear load is (L + e) phi / (L^3 (1/3 +
- * ext + ext^2)) EI. Up to DVA_ELASTICA_PHI_MAX and DVA_ELASTICA_EXT_MAX the
- * answer is a function of (phi^2, ext) tabulated once from
- * dva_beam_elastica_swing_ode (a Chebyshev series, src/elastica_table.h,
- * to about 1e-11 in the ratios to linear theory; under a microsecond);
- * beyond, that route. DVA_EINPUT when phi <= 0 or phi >= 1 rad, where no
+ * ext + ext^2)) EI. Up to DVA_ELASTICA_PHI_MAX, at any extension ratio,
+ * the answer is a function of (phi^2, ext) tabulated once from
+ * dva_beam_elastica_swing_ode (two Chebyshev series, in ext up to
+ * DVA_ELASTICA_EXT_MAX and in 1 / ext beyond, src/elastica_table.h, to
+ * about 1e-11 in the ratios to linear theory; under a microsecond);
+ * beyond that swing, that route. DVA_EINPUT when phi <= 0 or phi >= 1 rad, where no
  * dead load reaches that deflection (the beam would have to be longer than
  * it is); DVA_ECOMPUTE when GSL fails (so near 1 rad, above 55 deg, the
  * load exceeds 70 times linear and the search gives up). */
@@ -164,7 +165,9 @@ dva_status dva_beam_elastica_swing_ode(dva_beam_workspace *ws, double phi,
                                        dva_ctx *ctx);
 
 /* The table's domain: swings up to 0.8 rad (45.8 deg; the linearity error
- * reaches 5 % near 18 deg) and extension ratios up to 1. */
+ * reaches 5 % near 18 deg); its two series meet at the extension ratio 1
+ * (a block longer than twice the beam's flexible length, common on short
+ * beams, takes the second). */
 #define DVA_ELASTICA_PHI_MAX 0.8
 #define DVA_ELASTICA_EXT_MAX 1.0
 #define DVA_ELASTICA_NPHI 24
