@@ -86,6 +86,18 @@ libdva_dep = declare_dependency(link_with : libdva.get_static_lib(),
   include_directories : inc, dependencies : libdva_deps)
 libdva_shared_dep = declare_dependency(link_with : libdva.get_shared_lib(),
   include_directories : inc, dependencies : libdva_deps)
+# dva itself links the static archives that Debian's -dev packages ship of
+# GSL, libconfig and jansson (NLopt and libcerf ship none): the loader maps
+# and binds three libraries fewer, and GSL's calls skip the PLT, 2-4 ms of
+# a 38 ms `dva optimize` (bench/README). Without them, the shared ones.
+exe_deps = []
+foreach d : [gsl_dep, config_dep, jansson_dep]
+  s = dependency(d.name(), static : true, required : false)
+  exe_deps += s.found() ? s : d
+endforeach
+libdva_exe_dep = declare_dependency(link_with : libdva.get_static_lib(),
+  include_directories : inc,
+  dependencies : [m_dep, nlopt_dep, cerf_dep, omp_dep] + exe_deps)
 
 install_subdir('include/dva', install_dir : get_option('includedir'))
 install_data(files('LICENSE'), install_dir : get_option('datadir') / 'doc' / 'dva')
