@@ -15,7 +15,9 @@
  * complex, or the refined set is not distinct modes that rebuild a probe
  * state.
  * GSL's modes are polished by the same iteration, so that a cold and a
- * warm solve land on the same modes (to about 1e-14). Shared by the time
+ * warm solve land on the same modes (to about 1e-14), and the basis check
+ * is on the polished ones when they are kept (GSL's vectors of a stiff
+ * system can miss it where the polished pass). Shared by the time
  * domain's closed form and the random response's spectral moments. */
 #ifndef DVA_MODES_H
 #define DVA_MODES_H
@@ -56,8 +58,8 @@ void dva_modes_forget(dva_modes *md);
 
 /* The modes of (M, K, C), n x n row-major symmetric, M positive definite.
  * No allocation. DVA_ECOMPUTE when M is not positive definite, the
- * eigen-solver fails, or the modes are not a basis (a repeated eigenvalue
- * with too few eigenvectors). */
+ * eigen-solver fails, or the modes are not a basis, neither GSL's nor
+ * their polished ones (a repeated eigenvalue with too few eigenvectors). */
 dva_status dva_modes_solve(dva_modes *md, const double *M, const double *K,
                            const double *C, dva_ctx *ctx);
 
