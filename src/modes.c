@@ -457,7 +457,7 @@ dva_status dva_modes_solve(dva_modes *md, const double *M, const double *K,
             return st;
         pair_modes(md);
         /* GSL's vectors of a stiff system (an overdamped absorber's fast
-         * mode 1e4 times its slow one, say) can miss the basis check
+         * mode 1e3 times its slow one or more) can miss the basis check
          * where the refined ones pass it: the check is on the modes used */
         int raw = check_basis(md, NULL) == DVA_OK;
         if (!polish_modes(md, &s) && !raw && (st = check_basis(md, ctx)))
