@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cmul.h"
 #include "dva/gravity.h"
 #include "dva/rainflow.h"
 #include "dva/random.h"
@@ -420,11 +421,6 @@ void dva_analysis_judge(const dva_problem *p, int i, const dva_pendulum *pend,
           1, out);
 }
 
-static double norm2(double complex z)
-{
-    return creal(z) * creal(z) + cimag(z) * cimag(z);
-}
-
 /* The swing of absorber i in r, then its figures. */
 static void from_response(const dva_problem *p, int i, const dva_pendulum *pend,
                           const dva_response *r, const dva_excitation *e,
@@ -433,7 +429,7 @@ static void from_response(const dva_problem *p, int i, const dva_pendulum *pend,
     int dof = r->n_arm + i, kmax = 0;
     double top = 0.0;
     for (int k = 0; k < r->n_freq; k++) { /* |X|^2 compared, no hypot */
-        if (norm2(r->X[k][dof]) > norm2(r->X[kmax][dof]))
+        if (cabs2(r->X[k][dof]) > cabs2(r->X[kmax][dof]))
             kmax = k;
         top = fmax(top, e->omega[k]);
     }

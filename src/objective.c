@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cmul.h"
 #include "dva/timedomain.h"
 
 /* the moved code keeps its short name for the workspace */
@@ -421,7 +422,7 @@ static void summary_slopes(const dva_response *r, int j,
     double sum = 0.0, dsum = 0.0, mx = 0.0, dmx = 0.0, sq = 0.0, dsq = 0.0;
     for (int k = 0; k < r->n_freq; k++) {
         double complex x = r->X[k][j];
-        double a = sqrt(creal(x) * creal(x) + cimag(x) * cimag(x));
+        double a = zabs(x);
         double da = a > 0 ? creal(conj(x) * dx[k]) / a : 0.0;
         sum += a;
         dsum += da;

@@ -311,8 +311,7 @@ static void summarise(const double complex *X, int stride, int n_freq,
 {
     double amp[DVA_MAX_FREQ];
     for (int k = 0; k < n_freq; k++) /* |X|, without hypot's care */
-        amp[k] = sqrt(creal(X[k * stride]) * creal(X[k * stride])
-                      + cimag(X[k * stride]) * cimag(X[k * stride]));
+        amp[k] = zabs(X[k * stride]);
     dva_response_summary(amp, n_freq, peak, envmin, rms);
 }
 
