@@ -148,8 +148,10 @@ static void build_piece(dva_timedomain *td, piece *p, const dva_td_linear *s,
             for (int j = 0; j < n; j++)
                 g += td->mo->phi[m][j] * G[k][j];
             /* eta_m' = lam eta_m + g / a_m, steady part at w_k */
-            P[m][k] = g / td->mo->a[m] / (I * p->w[k] - td->mo->lam[m]);
-            d[m] -= P[m][k] * cexp(I * p->w[k] * p->start);
+            P[m][k] = cmul(g, zinv(cmul(td->mo->a[m],
+                                        I * p->w[k] - td->mo->lam[m])));
+            d[m] -= p->start == 0 ? P[m][k] /* e^0: a start from t = 0 */
+                                  : P[m][k] * cexp(I * p->w[k] * p->start);
         }
     }
     for (int k = 0; k < p->n_harm; k++)
@@ -272,9 +274,10 @@ static void dof_value(const dva_timedomain *td, const piece *p,
     if (!q1 && !q2)
         return;
     for (int i = 0; i < p->n_harm + td->mo->n_red; i++) {
-        double complex c = coef(p, i, j) * z[i], l = rate(td, p, i);
-        s1 += l * c;
-        s2 += l * l * c;
+        double complex c = cmul(coef(p, i, j), z[i]), l = rate(td, p, i),
+                       lc = cmul(l, c);
+        s1 += lc;
+        s2 += cmul(l, lc);
     }
     if (q1)
         *q1 = creal(s1);
@@ -427,17 +430,31 @@ static double hermite_bound(double q0, double m0, double q1, double m1,
     return max2(fabs(q0), fabs(q1)) + 4.0 / 27.0 * h * (fabs(m0) + fabs(m1));
 }
 
+/* e^u for |u| <= 1/64 by its Taylor series to u^8 (the remainder below
+ * 1e-21), cexp beyond. */
+static double complex small_exp(double complex u)
+{
+    if (!(cabs2(u) <= 1.0 / 4096))
+        return cexp(u);
+    double complex e = 1.0;
+    for (int k = 8; k >= 1; k--)
+        e = 1.0 + cmul(e, u) / k;
+    return e;
+}
+
 /* Newton on q'(t) = 0 from an interpolated maximum at t (step h): |q(t)|
- * at the best point met, its time in *t_out. */
+ * at the best point met, its time in *t_out. The exponentials move with
+ * the iterate (z e^{rate dx}: Newton's late steps are short, and their
+ * series costs less than a cexp). */
 static double refine(const dva_timedomain *td, int j, double t, double h,
                      double *t_out)
 {
     double complex z[TD_MAX_HARM + TD_MAX_STATE];
     double best = 0.0, tb = t, x = t;
+    const piece *p = piece_at(td, x);
+    exponentials(td, p, x, z);
     for (int it = 0; it < 8; it++) {
         double q, q1, q2;
-        const piece *p = piece_at(td, x);
-        exponentials(td, p, x, z);
         dof_value(td, p, z, j, &q, &q1, &q2);
         if (fabs(q) > best) {
             best = fabs(q);
@@ -459,7 +476,13 @@ static double refine(const dva_timedomain *td, int j, double t, double h,
             }
             break;
         }
-        x = fmax(0.0, x + dx);
+        double next = fmax(0.0, x + dx);
+        if (piece_at(td, next) == p)
+            for (int i = 0; i < p->n_harm + td->mo->n_red; i++)
+                z[i] = cmul(z[i], small_exp(rate(td, p, i) * (next - x)));
+        else
+            exponentials(td, p = piece_at(td, next), next, z);
+        x = next;
     }
     *t_out = tb;
     return best;
@@ -545,17 +568,28 @@ static void fast_next(fast_walker *f)
     }
 }
 
-/* Is DOF j settled at the walker's time: the homogeneous bound can no
- * longer lift the steady peak above the best maximum less the
- * interpolation error err, or is below SETTLED of the scale? */
-static int settled(const dva_timedomain *td, const fast_walker *f, int d,
-                   int j, double scale, double err, double best)
+/* |e^{lam_r (t - start)}| of each mode's term at the walker's time, for
+ * settled (one set for every DOF). */
+static void fast_decay(const dva_timedomain *td, const fast_walker *f,
+                       double *mag)
 {
-    double hom = 0.0;
     for (int r = 0; r < td->mo->n_red; r++) {
         int i = f->p->n_harm + r;
-        hom += f->habs[d][r] * sqrt(f->zr[i] * f->zr[i] + f->zi[i] * f->zi[i]);
+        mag[r] = sqrt(f->zr[i] * f->zr[i] + f->zi[i] * f->zi[i]);
     }
+}
+
+/* Is DOF j settled at the walker's time (mag: fast_decay): the
+ * homogeneous bound can no longer lift the steady peak above the best
+ * maximum less the interpolation error err, or is below SETTLED of the
+ * scale? */
+static int settled(const dva_timedomain *td, const fast_walker *f,
+                   const double *mag, int d, int j, double scale, double err,
+                   double best)
+{
+    double hom = 0.0;
+    for (int r = 0; r < td->mo->n_red; r++)
+        hom += f->habs[d][r] * mag[r];
     return td->steady[j] + hom + err <= best || hom <= SETTLED * scale;
 }
 
@@ -592,7 +626,7 @@ static double scan_step(const dva_timedomain *td, int first, int count,
     for (int d = 0; d < count; d++) {
         q4[d] = c[d].done || !(scale[d] > 0) ? 0.0 : q4_from(td, first + d, t);
         if (q4[d] > 0)
-            h = fmin(h, pow(384 * PEAK_MARGIN * scale[d] / q4[d], 0.25));
+            h = fmin(h, sqrt(sqrt(384 * PEAK_MARGIN * scale[d] / q4[d])));
     }
     if (!isfinite(h)) /* nothing moves */
         return 1.0;
@@ -623,7 +657,9 @@ static void scan(const dva_timedomain *td, int first, int count,
         for (double t = t0; live > 0 && i < SCAN_BLOCK && t <= t_max
              && piece_at(td, t) == p; t = t0 + ++i * h) {
             int check = (i & 3) == 0 && p == last;
-            double hi = t - t_prev;
+            double hi = t - t_prev, mag[TD_MAX_STATE];
+            if (check)
+                fast_decay(td, &f, mag);
             for (int d = 0; d < count; d++) {
                 double q, q1, s;
                 if (c[d].done)
@@ -637,7 +673,8 @@ static void scan(const dva_timedomain *td, int first, int count,
                 }
                 prev[d][0] = q;
                 prev[d][1] = q1;
-                if (check && settled(td, &f, d, first + d, scale[d], err[d], c[d].best)) {
+                if (check && settled(td, &f, mag, d, first + d, scale[d],
+                                     err[d], c[d].best)) {
                     c[d].done = 1;
                     live--;
                 }
@@ -704,12 +741,12 @@ static double complex duhamel(double complex mu, double complex lam,
 {
     double complex z = (mu - lam) * t;
     if (zabs(z) > 1.0)
-        return (emu - elam) / (mu - lam);
+        return cmul(emu - elam, zinv(mu - lam));
     if (z == 0)
         return elam * t;
     double x = creal(z), y = cimag(z), sy = sin(0.5 * y);
     double complex em1 = expm1(x) * cos(y) - 2 * sy * sy + I * exp(x) * sin(y);
-    return elam * t * em1 / z;
+    return cmul(elam * t, cmul(em1, zinv(z)));
 }
 
 /* W[i][r] = sum_m phi_m[j] duhamel(mu_i, lam_m, t) phi_m[r] / a_m: the
@@ -722,10 +759,16 @@ static void duhamel_kernel(const dva_timedomain *td, const piece *p, int j,
 {
     int n = td->n, N = td->N, T = p->n_harm + td->mo->n_red;
     double complex el[TD_MAX_STATE], pj[TD_MAX_STATE];
-    for (int m = 0; m < N; m++) {
-        el[m] = cexp(td->mo->lam[m] * t);
-        pj[m] = td->mo->phi[m][j] * zinv(td->mo->a[m]);
+    /* e^{lam_m t}: the piece's terms (it starts at 0), a pair's partner
+     * the conjugate */
+    for (int r = 0; r < td->mo->n_red; r++) {
+        int m = td->mo->red[r], q = td->mo->partner[r];
+        el[m] = z[p->n_harm + r];
+        if (q >= 0)
+            el[q] = conj(el[m]);
     }
+    for (int m = 0; m < N; m++)
+        pj[m] = td->mo->phi[m][j] * zinv(td->mo->a[m]);
     for (int i = 0; i < T; i++) {
         double complex mu = rate(td, p, i);
         for (int r = 0; r < n; r++)
