@@ -78,21 +78,46 @@ void dva_model_default_posture(int n, double *posture)
         posture[i] = i == 1 ? M_PI / 2 : 0.0;
 }
 
+/* The posture's cumulative angles phi_j = sum_{i<=j} posture_i and their
+ * sines and cosines, the last posture's kept per thread: an evaluation and
+ * its gradient assemble every pendulum at one posture dozens of times, and
+ * these sincos were 2 % of a Pareto front (bench/README). */
+typedef struct {
+    int n;
+    double posture[DVA_MAX_SEGMENTS], phi[DVA_MAX_SEGMENTS],
+        sin[DVA_MAX_SEGMENTS], cos[DVA_MAX_SEGMENTS];
+} posture_trig;
+
+static const posture_trig *trig_of(const dva_arm *arm)
+{
+    static _Thread_local posture_trig t;
+    int n = arm->n_segments;
+    if (t.n == n && memcmp(t.posture, arm->posture, sizeof(double) * n) == 0)
+        return &t;
+    double acc = 0.0;
+    for (int j = 0; j < n; j++) {
+        t.posture[j] = arm->posture[j];
+        t.phi[j] = acc += arm->posture[j];
+        t.sin[j] = sin(t.phi[j]);
+        t.cos[j] = cos(t.phi[j]);
+    }
+    t.n = n;
+    return &t;
+}
+
 void dva_model_point_jacobian(const dva_arm *arm, int seg, double s,
                               double *jx, double *jy)
 {
     int n = arm->n_segments;
-    double phi[DVA_MAX_SEGMENTS], acc = 0.0;
-    for (int j = 0; j < n; j++)
-        phi[j] = acc += arm->posture[j];
+    const posture_trig *t = trig_of(arm);
     /* r = sum_{j<seg} l_j e(phi_j) + s e(phi_seg); dphi_j/dq_k = [k <= j],
      * so dr/dq_k = sum_{j=k}^{seg} len_j e'(phi_j), e' = (-sin, cos). */
     double sx = 0.0, sy = 0.0;
     for (int k = n - 1; k >= 0; k--) {
         if (k <= seg) {
             double len = k == seg ? s : arm->seg[k].length;
-            sx -= len * sin(phi[k]);
-            sy += len * cos(phi[k]);
+            sx -= len * t->sin[k];
+            sy += len * t->cos[k];
         }
         jx[k] = k <= seg ? sx : 0.0;
         jy[k] = k <= seg ? sy : 0.0;
@@ -191,6 +216,10 @@ void dva_model_add_pendulum_at(const dva_arm *arm, const dva_pendulum *p,
     int n = arm->n_segments;
     double jx[DVA_MAX_DOF], jy[DVA_MAX_DOF], w[DVA_MAX_DOF];
     double phi = dva_model_segment_angle(arm, p->segment), psi = phi + rest;
+    /* at rest 0, psi is the host's phi_seg (the same sum): its memo */
+    const posture_trig *t = trig_of(arm);
+    double spsi = rest == 0 ? t->sin[p->segment] : sin(psi),
+           cpsi = rest == 0 ? t->cos[p->segment] : cos(psi);
     if (rest == 0) {
         /* The mass sits at position + arm along the host at rest: its arm
          * Jacobian is the host point's, its own one is arm * e'(phi_host). */
@@ -199,14 +228,14 @@ void dva_model_add_pendulum_at(const dva_arm *arm, const dva_pendulum *p,
         /* clamp point, plus the arm turned by rest: arm * e'(phi + rest) */
         dva_model_point_jacobian(arm, p->segment, p->position, jx, jy);
         for (int k = 0; k <= p->segment; k++) {
-            jx[k] -= p->arm * sin(psi);
-            jy[k] += p->arm * cos(psi);
+            jx[k] -= p->arm * spsi;
+            jy[k] += p->arm * cpsi;
         }
     }
     for (int k = n; k <= dof; k++)
         jx[k] = jy[k] = w[k] = 0.0;
-    jx[dof] = -p->arm * sin(psi);
-    jy[dof] = p->arm * cos(psi);
+    jx[dof] = -p->arm * spsi;
+    jy[dof] = p->arm * cpsi;
     rate_absolute(p->segment, n, w);
     w[dof] = 1.0;
     /* only rows/columns 0..n-1 and dof are non-zero */
