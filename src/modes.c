@@ -34,6 +34,10 @@ struct dva_modes {
     gsl_vector_complex *eval;
     gsl_matrix_complex *evec;
     gsl_eigen_nonsymmv_workspace *ews;
+    /* the undamped problem K phi = w^2 M phi (undamped_start) */
+    gsl_matrix *uK, *uM, *uvec;
+    gsl_vector *uval;
+    gsl_eigen_gensymmv_workspace *uws;
 };
 
 dva_modes *dva_modes_create(int n, const char *who, dva_ctx *ctx)
@@ -59,8 +63,14 @@ dva_modes *dva_modes_create(int n, const char *who, dva_ctx *ctx)
         /* balance: the blocks of the state matrix differ by w^2 ~ 1e4 */
         if (md->ews)
             gsl_eigen_nonsymmv_params(1, md->ews);
+        md->uK = gsl_matrix_alloc(n, n);
+        md->uM = gsl_matrix_alloc(n, n);
+        md->uvec = gsl_matrix_alloc(n, n);
+        md->uval = gsl_vector_alloc(n);
+        md->uws = gsl_eigen_gensymmv_alloc(n);
     }
-    if (!md || !md->S || !md->L || !md->x || !md->eval || !md->evec || !md->ews) {
+    if (!md || !md->S || !md->L || !md->x || !md->eval || !md->evec || !md->ews
+        || !md->uK || !md->uM || !md->uvec || !md->uval || !md->uws) {
         dva_modes_destroy(md);
         dva_fail(ctx, DVA_ENOMEM, "out of memory");
         return NULL;
@@ -78,6 +88,11 @@ void dva_modes_destroy(dva_modes *md)
     gsl_vector_complex_free(md->eval);
     gsl_matrix_complex_free(md->evec);
     gsl_eigen_nonsymmv_free(md->ews);
+    gsl_matrix_free(md->uK);
+    gsl_matrix_free(md->uM);
+    gsl_matrix_free(md->uvec);
+    gsl_vector_free(md->uval);
+    gsl_eigen_gensymmv_free(md->uws);
     free(md);
 }
 
@@ -184,23 +199,26 @@ static dva_status state_modes(dva_modes *md, const qsys *s,
 
 /* ---- warm start ---------------------------------------------------------- */
 
-/* Q(lam) = lam^2 M + lam C + K into A; Q'(lam) phi = (2 lam M + C) phi
+/* Q(lam) = lam^2 M + lam C + K into A; Q'(lam) phi = 2 lam (M phi) + C phi
  * into b (when b is not NULL). */
 static void quadratic(const qsys *s, double complex lam,
                       const double complex *phi, double complex *A,
                       double complex *b)
 {
     int n = s->n;
-    double complex l2 = cmul(lam, lam), tl = 2 * lam;
-    for (int r = 0; r < n; r++) {
-        double complex d = 0;
+    double complex l2 = cmul(lam, lam);
+    for (int r = 0; r < n; r++)
         for (int c = 0; c < n; c++) {
             int k = r * n + c;
             A[k] = l2 * s->M[k] + lam * s->C[k] + s->K[k];
-            d += cmul(tl * s->M[k] + s->C[k], phi[c]);
         }
-        if (b)
-            b[r] = d;
+    for (int r = 0; b && r < n; r++) {
+        double complex mp = 0, cp = 0;
+        for (int c = 0; c < n; c++) {
+            mp += s->M[r * n + c] * phi[c];
+            cp += s->C[r * n + c] * phi[c];
+        }
+        b[r] = cmul(2 * lam, mp) + cp;
     }
 }
 
@@ -228,8 +246,9 @@ static int leaf_count(const qsys *s)
 /* Ruhe's nonlinear inverse iteration (SIAM J. Numer. Anal. 10, 1973) on
  * Q(lam) phi = 0 from a nearby (lam, phi): solve Q(lam) x = Q'(lam) phi,
  * lam -= 1 / (u^H x), phi = x / (u^H x), with u^H phi = 1; quadratic
- * convergence. 0 when it converged to a small residual. */
-static int refine_mode(const qsys *s, double complex *lam,
+ * convergence; leaves: leaf_count(s). 0 when it converged to a small
+ * residual. */
+static int refine_mode(const qsys *s, int leaves, double complex *lam,
                        double complex *phi)
 {
     double complex A[DVA_MAX_DOF * DVA_MAX_DOF], x[DVA_MAX_DOF], u[DVA_MAX_DOF];
@@ -241,7 +260,6 @@ static int refine_mode(const qsys *s, double complex *lam,
         u[j] = phi[j] / sqrt(norm);
     for (int j = 0; j < n; j++)
         phi[j] = u[j];
-    int leaves = leaf_count(s);
     for (int it = 0; it < 12; it++) {
         quadratic(s, *lam, phi, A, x);
         if (dva_complex_solve_leaves(A, x, n, leaves)
@@ -288,9 +306,10 @@ static int warm_modes(dva_modes *md, const qsys *s)
 {
     if (!md->warm)
         return -1;
+    int leaves = leaf_count(s);
     for (int r = 0; r < md->o.n_red; r++) {
         int m = md->o.red[r], p = md->o.partner[r];
-        if (refine_mode(s, &md->o.lam[m], md->o.phi[m])
+        if (refine_mode(s, leaves, &md->o.lam[m], md->o.phi[m])
             || (p >= 0 ? !(cimag(md->o.lam[m]) > 0) : cimag(md->o.lam[m]) != 0))
             return -1;
         for (int j = 0; p >= 0 && j < md->o.n; j++)
@@ -402,11 +421,27 @@ static int refinable(const dva_modes *md)
     return ok && modes == md->o.N;
 }
 
-/* GSL's modes of s refined by the warm start's Newton (warm_modes), kept
- * only when they pass its checks: a cold and a warm start then land on
- * the same modes (GSL's vectors alone left start-up peaks up to 4e-11
- * apart, so an optimiser's result hung on which start a thread had run
- * before). 1 when the refined modes are kept. */
+/* The modes in md refined by the warm start's Newton (warm_modes) and
+ * checked as a warm start's are: converged, distinct, decaying, paired, a
+ * basis. 1 when they pass; otherwise md's modes are spoilt. */
+static int refine_checked(dva_modes *md, const qsys *s)
+{
+    md->warm = 1;
+    int ok = warm_modes(md, s) == 0 && modal_norms(md, s, NULL) == DVA_OK;
+    for (int m = 0; ok && m < md->o.N; m++)
+        ok = creal(md->o.lam[m]) < 0;
+    if (ok) {
+        pair_modes(md);
+        ok = refinable(md) && check_basis(md, NULL) == DVA_OK;
+    }
+    return ok;
+}
+
+/* GSL's modes of s refined (refine_checked), kept only when they pass: a
+ * cold and a warm start then land on the same modes (GSL's vectors alone
+ * left start-up peaks up to 4e-11 apart, so an optimiser's result hung on
+ * which start a thread had run before). 1 when the refined modes are
+ * kept. */
 static int polish_modes(dva_modes *md, const qsys *s)
 {
     static const size_t lam_b = sizeof md->o.lam, phi_b = sizeof md->o.phi,
@@ -418,14 +453,7 @@ static int polish_modes(dva_modes *md, const qsys *s)
     memcpy(lam, md->o.lam, lam_b);
     memcpy(phi, md->o.phi, phi_b);
     memcpy(a, md->o.a, a_b);
-    md->warm = 1;
-    int ok = warm_modes(md, s) == 0 && modal_norms(md, s, NULL) == DVA_OK;
-    for (int m = 0; ok && m < md->o.N; m++)
-        ok = creal(md->o.lam[m]) < 0;
-    if (ok) {
-        pair_modes(md);
-        ok = refinable(md) && check_basis(md, NULL) == DVA_OK;
-    }
+    int ok = refine_checked(md, s);
     if (!ok) {
         memcpy(md->o.lam, lam, lam_b);
         memcpy(md->o.phi, phi, phi_b);
@@ -435,6 +463,54 @@ static int polish_modes(dva_modes *md, const qsys *s)
     return ok;
 }
 
+/* x^T A x for a real x. */
+static double quad_form(const double *x, const double *A, int n)
+{
+    double s = 0.0;
+    for (int r = 0; r < n; r++)
+        for (int c = 0; c < n; c++)
+            s += x[r] * A[r * n + c] * x[c];
+    return s;
+}
+
+/* A cold start without the state matrix: the undamped modes (K phi = w^2
+ * M phi, GSL's symmetric-definite solver on n, not the QR on 2n), each
+ * with its own Rayleigh damping, lam = -c/2 + j sqrt(w^2 - c^2/4), c =
+ * phi^T C phi / phi^T M phi (exact when C is proportional to M and K),
+ * then refine_checked. 0 when a guess is overdamped or not oscillating,
+ * or the refined set fails a check: GSL's state matrix then. */
+static int undamped_start(dva_modes *md, const qsys *s)
+{
+    int n = s->n;
+    for (int r = 0; r < n; r++)
+        for (int c = 0; c < n; c++) {
+            gsl_matrix_set(md->uK, r, c, s->K[r * n + c]);
+            gsl_matrix_set(md->uM, r, c, s->M[r * n + c]);
+        }
+    if (gsl_eigen_gensymmv(md->uK, md->uM, md->uval, md->uvec, md->uws)
+        != GSL_SUCCESS)
+        return 0;
+    for (int j = 0; j < n; j++) {
+        double x[DVA_MAX_DOF];
+        for (int r = 0; r < n; r++)
+            x[r] = gsl_matrix_get(md->uvec, r, j);
+        double m = quad_form(x, s->M, n), half = 0.5 * quad_form(x, s->C, n) / m,
+               w2 = gsl_vector_get(md->uval, j), d2 = w2 - half * half;
+        if (!(w2 > 0) || !(m > 0) || !isfinite(d2))
+            return 0;
+        if (d2 > 0) {
+            md->o.lam[2 * j] = -half + I * sqrt(d2);
+            md->o.lam[2 * j + 1] = conj(md->o.lam[2 * j]);
+        } else { /* overdamped: two real modes, each alone */
+            md->o.lam[2 * j] = -half + sqrt(-d2);
+            md->o.lam[2 * j + 1] = -half - sqrt(-d2);
+        }
+        for (int r = 0; r < n; r++)
+            md->o.phi[2 * j][r] = md->o.phi[2 * j + 1][r] = x[r];
+    }
+    pair_modes(md);
+    return refine_checked(md, s);
+}
 
 dva_status dva_modes_solve(dva_modes *md, const double *M, const double *K,
                            const double *C, dva_ctx *ctx)
@@ -451,7 +527,10 @@ dva_status dva_modes_solve(dva_modes *md, const double *M, const double *K,
         warm = check_basis(md, NULL) == DVA_OK;
     }
     md->o.warm = warm;
-    if (!warm) {
+    md->o.undamped = 0;
+    if (!warm)
+        md->o.undamped = undamped_start(md, &s);
+    if (!warm && !md->o.undamped) {
         md->warm = 0;
         if ((st = state_modes(md, &s, ctx)))
             return st;

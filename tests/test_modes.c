@@ -1,7 +1,7 @@
 /* Unit tests for dva/modes.h. Expected values: the damped oscillator's
  * closed form (lambda = -zeta w +- i w sqrt(1 - zeta^2), a = phi^2 (2
  * lambda m + c)), GSL's eigenvalues of the state matrix built here
- * independently, the residual of (lambda^2 M + lambda C + K) phi, a state
+ * independently (against the cold solve's refined undamped modes), the residual of (lambda^2 M + lambda C + K) phi, a state
  * rebuilt from its modal coordinates, and a new workspace's modes against
  * a warm one's and a forgotten one's. */
 #include <stdarg.h>
@@ -102,6 +102,25 @@ static void test_oscillator_closed_form(void **state)
     dva_modes_destroy(md);
 }
 
+/* An undamped oscillator (c = 0, w = 20 rad/s): the refined undamped
+ * modes do not decay, so the cold solve is GSL's of the state matrix,
+ * +-20i with no decay, and its decay time infinite. */
+static void test_undamped_system_takes_state_matrix(void **state)
+{
+    (void)state;
+    matrices s = {1, {2.0}, {800.0}, {0.0}};
+    dva_modes *md = solved(&s);
+    const dva_modal *mo = dva_modes_result(md);
+    assert_int_equal(mo->undamped, 0);
+    assert_int_equal(mo->warm, 0);
+    for (int m = 0; m < 2; m++) {
+        tu_assert_close(creal(mo->lam[m]), 0.0, 1e-12, "no decay");
+        tu_assert_rel(fabs(cimag(mo->lam[m])), 20.0, 1e-13, "frequency");
+    }
+    assert_true(isinf(mo->tau));
+    dva_modes_destroy(md);
+}
+
 /* The dual's ten eigenvalues are GSL's of [0 I; -M^-1 K  -M^-1 C], built
  * here by Gauss-Jordan elimination of M; each mode leaves a residual of
  * 1e-10 of its terms' size. */
@@ -168,6 +187,7 @@ static void test_dual_against_gsl(void **state)
     assert_int_equal(gsl_eigen_nonsymm(&Av.matrix, ev, w), GSL_SUCCESS);
     dva_modes *md = solved(&s);
     const dva_modal *mo = dva_modes_result(md);
+    assert_int_equal(mo->undamped, 1); /* the route compared: refined undamped modes */
     assert_int_equal(mo->N, N);
     assert_int_equal(mo->n_red, n);
     for (int r = 0; r < N; r++) {
@@ -290,6 +310,7 @@ static void test_overdamped_real_modes(void **state)
     double want[2] = {-w * (2.0 - sqrt(3.0)), -w * (2.0 + sqrt(3.0))};
     assert_int_equal(dva_modes_result(warm)->warm, 1);
     assert_int_equal(dva_modes_result(cold)->warm, 0);
+    assert_int_equal(dva_modes_result(cold)->undamped, 1); /* two real guesses */
     for (int v = 0; v < 2; v++) {
         const dva_modal *mo = dva_modes_result(v ? warm : cold);
         assert_int_equal(mo->n_red, 2);
@@ -441,6 +462,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_oscillator_closed_form),
         cmocka_unit_test(test_dual_against_gsl),
+        cmocka_unit_test(test_undamped_system_takes_state_matrix),
         cmocka_unit_test(test_coordinates_rebuild_a_state),
         cmocka_unit_test(test_warm_cold_and_forget),
         cmocka_unit_test(test_overdamped_real_modes),

@@ -39,6 +39,7 @@ typedef struct {
     int partner[DVA_MODES_MAX];     /* -> the conjugate's mode, or -1 */
     double tau; /* slowest decay time 1/min(-Re lambda), s; +inf undamped */
     int warm;   /* 1: these came from the last solve's by the warm start */
+    int undamped; /* 1: a cold solve from the undamped modes, refined */
 } dva_modal;
 
 /* Opaque: the GSL eigen workspace, the warm start and the last modes. */
