@@ -14,6 +14,11 @@
  * last), and falls back to GSL when a pair turns real or a real mode
  * complex, or the refined set is not distinct modes that rebuild a probe
  * state.
+ * A cold solve first refines the undamped modes (K phi = w^2 M phi, GSL's
+ * gsl_eigen_gensymmv on n instead of the QR on 2n), each started at its
+ * Rayleigh damping, under the same checks, and takes the state matrix
+ * only when they fail (an undamped mode, or guesses that converge on one
+ * eigenvalue).
  * GSL's modes are polished by the same iteration, so that a cold and a
  * warm solve land on the same modes (to about 1e-14), and the basis check
  * is on the polished ones when they are kept (GSL's vectors of a stiff
