@@ -180,6 +180,23 @@ static dva_status band_setup(ws *w)
     return DVA_OK;
 }
 
+/* The entries transient_slopes' steps can move: absorber a's pendulum
+ * (dva_model_add_pendulum_at at rest, no gravity) adds to M over its host
+ * chain's DOFs 0..segment and its own, to C and K on its own diagonal. */
+static void transient_wants(ws *w)
+{
+    int na = w->sys->arm.n_segments, n = na + w->sys->n_abs;
+    memset(w->td_want, 0, sizeof w->td_want);
+    for (int a = 0; a < w->sys->n_abs; a++) {
+        int dof = na + a, seg = w->sys->pend[a].segment;
+        for (int r = 0; r < n; r++)
+            for (int c = 0; c < n; c++)
+                if ((r <= seg || r == dof) && (c <= seg || c == dof))
+                    w->td_want[r * n + c] |= DVA_TD_WANT_M;
+        w->td_want[dof * n + dof] |= DVA_TD_WANT_CK;
+    }
+}
+
 ws *dva_objective_create(const dva_problem *p, dva_ctx *ctx)
 {
     ws *w = calloc(1, sizeof *w);
@@ -216,6 +233,8 @@ ws *dva_objective_create(const dva_problem *p, dva_ctx *ctx)
         dva_objective_destroy(w);
         return NULL;
     }
+    if (w->td)
+        transient_wants(w);
     if (!(w->beam = dva_beam_alloc(DVA_BEAM_ELEMENTS,
                                    DVA_BEAM_OVERHANG_ELEMENTS))) {
         dva_fail(ctx, DVA_ENOMEM, "out of memory");
@@ -654,7 +673,7 @@ static dva_status analytic_gradient(ws *w, const double *u)
         st = dva_eval_adjoint(w->ev, rows, 1 + n_abs, w->adj);
     if (!st && w->td)
         st = dva_timedomain_peak_sensitivity(w->td, na, n_abs, w->td_time,
-                                             w->td_sens, &w->ctx);
+                                             w->td_want, w->td_sens, &w->ctx);
     for (int i = 0; !st && i < n; i++) {
         int a = w->p.opt.var[i].absorber;
         double hi = fmin(1.0, u[i] + FD_STEP), lo = fmax(0.0, u[i] - FD_STEP);

@@ -751,10 +751,11 @@ static double complex duhamel(double complex mu, double complex lam,
 
 /* W[i][r] = sum_m phi_m[j] duhamel(mu_i, lam_m, t) phi_m[r] / a_m: the
  * response of DOF j at t, from rest, to a unit force e^{mu_i t} on DOF r
- * (the modal expansion of the receptance, each mode's Duhamel integral);
- * z: the piece's exponentials at t. */
+ * (the modal expansion of the receptance, each mode's Duhamel integral),
+ * for the rows r that row[r] asks for; z: the piece's exponentials at t. */
 static void duhamel_kernel(const dva_timedomain *td, const piece *p, int j,
                            double t, const double complex *z,
+                           const unsigned char *row,
                            double complex W[][DVA_MAX_DOF])
 {
     int n = td->n, N = td->N, T = p->n_harm + td->mo->n_red;
@@ -776,7 +777,22 @@ static void duhamel_kernel(const dva_timedomain *td, const piece *p, int j,
         for (int m = 0; m < N; m++) {
             double complex k = pj[m] * duhamel(mu, td->mo->lam[m], z[i], el[m], t);
             for (int r = 0; r < n; r++) /* finite: the modes are checked */
-                W[i][r] += cmul(k, td->mo->phi[m][r]);
+                if (row[r])
+                    W[i][r] += cmul(k, td->mo->phi[m][r]);
+        }
+    }
+}
+
+/* The entries of want (NULL: all) and the rows that hold any. */
+static void wanted(const unsigned char *want, int n, unsigned char *w,
+                   unsigned char *row)
+{
+    for (int r = 0; r < n; r++) {
+        row[r] = 0;
+        for (int c = 0; c < n; c++) {
+            w[r * n + c] = want ? want[r * n + c]
+                                : DVA_TD_WANT_M | DVA_TD_WANT_CK;
+            row[r] |= w[r * n + c];
         }
     }
 }
@@ -784,6 +800,7 @@ static void duhamel_kernel(const dva_timedomain *td, const piece *p, int j,
 dva_status dva_timedomain_peak_sensitivity(const dva_timedomain *td,
                                            int first, int count,
                                            const double *t,
+                                           const unsigned char *want,
                                            dva_td_sensitivity *out,
                                            dva_ctx *ctx)
 {
@@ -796,6 +813,8 @@ dva_status dva_timedomain_peak_sensitivity(const dva_timedomain *td,
     const piece *p = &td->pc[0];
     int n = td->n, T = p->n_harm + td->mo->n_red;
     double complex mu[TD_MAX_TERMS], mu2[TD_MAX_TERMS];
+    unsigned char w[DVA_MAX_DOF * DVA_MAX_DOF], row[DVA_MAX_DOF];
+    wanted(want, n, w, row);
     for (int i = 0; i < T; i++) {
         mu[i] = rate(td, p, i);
         mu2[i] = mu[i] * mu[i];
@@ -806,28 +825,30 @@ dva_status dva_timedomain_peak_sensitivity(const dva_timedomain *td,
         double q;
         exponentials(td, p, t[d], z);
         dof_value(td, p, z, j, &q, NULL, NULL);
-        duhamel_kernel(td, p, j, t[d], z, W);
+        duhamel_kernel(td, p, j, t[d], z, row, W);
         /* each term c_i e^{mu_i t} of q forces the sensitivity with
          * -dQ(mu_i) c_i e^{mu_i t}, dQ(mu) = mu^2 dM + mu dC + dK (Re
          * commutes with the real system): s_j = -Re sum_i sum_rc W[i][r]
          * dQ_rc(mu_i) c_i[c], linear in each entry */
         double sign = q < 0 ? 1.0 : -1.0;
-        for (int r = 0; r < n; r++)
-            for (int c = 0; c < n; c++) {
-                /* only the real parts are summed: Re(mu wc) = Re mu Re wc
-                 * - Im mu Im wc, the same products a complex one forms */
-                double gm = 0, gc = 0, gk = 0;
-                for (int i = 0; i < T; i++) {
-                    double complex wc = cmul(W[i][r], coef(p, i, c));
-                    double wr = creal(wc), wi = cimag(wc);
+        for (int e = 0; e < n * n; e++) {
+            int r = e / n, c = e % n, ck = w[e] & DVA_TD_WANT_CK;
+            /* only the real parts are summed: Re(mu wc) = Re mu Re wc
+             * - Im mu Im wc, the same products a complex one forms */
+            double gm = 0, gc = 0, gk = 0;
+            for (int i = 0; w[e] && i < T; i++) {
+                double complex wc = cmul(W[i][r], coef(p, i, c));
+                double wr = creal(wc), wi = cimag(wc);
+                gm += creal(mu2[i]) * wr - cimag(mu2[i]) * wi;
+                if (ck) {
                     gk += wr;
                     gc += creal(mu[i]) * wr - cimag(mu[i]) * wi;
-                    gm += creal(mu2[i]) * wr - cimag(mu2[i]) * wi;
                 }
-                out[d].M[r * n + c] = sign * gm;
-                out[d].C[r * n + c] = sign * gc;
-                out[d].K[r * n + c] = sign * gk;
             }
+            out[d].M[e] = w[e] & DVA_TD_WANT_M ? sign * gm : 0.0;
+            out[d].C[e] = sign * gc;
+            out[d].K[e] = sign * gk;
+        }
     }
     return DVA_OK;
 }

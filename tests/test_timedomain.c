@@ -575,7 +575,8 @@ static void test_peak_slopes_match_full_search(void **state)
                 long before = tu_allocations();
                 assert_int_equal(dva_timedomain_peak_sensitivity(f->td,
                                                                  sys->arm.n_segments,
-                                                                 na, tm, sens, &ctx),
+                                                                 na, tm, NULL, sens,
+                                                                 &ctx),
                                  DVA_OK);
                 assert_int_equal(tu_allocations(), before);
                 for (int b = 0; b < na; b++)
@@ -588,6 +589,40 @@ static void test_peak_slopes_match_full_search(void **state)
             }
         unload(f);
     }
+}
+
+/* A sensitivity asked for some entries only (M alone, C and K alone,
+ * both, none, in turn over the matrix) holds the full one's values there,
+ * bit for bit, and 0 elsewhere. */
+static void test_sensitivity_wanted_entries(void **state)
+{
+    (void)state;
+    fixture *f = load(DUAL);
+    dva_system *sys = f->sys;
+    int na = sys->n_abs, n = sys->arm.n_segments + na;
+    double pk[DVA_MAX_ABSORBERS], tm[DVA_MAX_ABSORBERS];
+    unsigned char want[DVA_MAX_DOF * DVA_MAX_DOF];
+    dva_td_sensitivity all[DVA_MAX_ABSORBERS], some[DVA_MAX_ABSORBERS];
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    assert_int_equal(dva_timedomain_absorber_peaks(f->td, sys, pk, tm, &ctx), DVA_OK);
+    for (int e = 0; e < n * n; e++)
+        want[e] = (unsigned char)(e % 4); /* none, M, C and K, both */
+    assert_int_equal(dva_timedomain_peak_sensitivity(f->td, sys->arm.n_segments,
+                                                     na, tm, NULL, all, &ctx),
+                     DVA_OK);
+    assert_int_equal(dva_timedomain_peak_sensitivity(f->td, sys->arm.n_segments,
+                                                     na, tm, want, some, &ctx),
+                     DVA_OK);
+    for (int b = 0; b < na; b++)
+        for (int e = 0; e < n * n; e++) {
+            int m = want[e] & DVA_TD_WANT_M, ck = want[e] & DVA_TD_WANT_CK;
+            assert_true(some[b].M[e] == (m ? all[b].M[e] : 0.0));
+            assert_true(some[b].C[e] == (ck ? all[b].C[e] : 0.0));
+            assert_true(some[b].K[e] == (ck ? all[b].K[e] : 0.0));
+            assert_true(!m || all[b].M[e] != 0.0); /* a real comparison */
+        }
+    unload(f);
 }
 
 static void test_absorber_peaks_do_not_allocate(void **state)
@@ -751,6 +786,7 @@ int main(void)
         cmocka_unit_test(test_fast_peak_matches_dense_simulation),
         cmocka_unit_test(test_peak_time_is_stationary),
         cmocka_unit_test(test_peak_slopes_match_full_search),
+        cmocka_unit_test(test_sensitivity_wanted_entries),
         cmocka_unit_test(test_warm_and_cold_starts_agree),
         cmocka_unit_test(test_absorber_peaks_do_not_allocate),
         cmocka_unit_test(test_local_peaks_span_the_envelope),

@@ -58,6 +58,9 @@ typedef struct dva_objective {
      * one per absorber, with td (77 kB in place would double the
      * workspace's pages for every problem) */
     dva_td_sensitivity *td_sens;
+    /* the entries of M, C, K a variable's step can move (every absorber's
+     * own rows and its host's chain: dva_timedomain_peak_sensitivity) */
+    unsigned char td_want[DVA_MAX_DOF * DVA_MAX_DOF];
     /* rows of A^-1 for the receptance's slopes (dva_eval_adjoint):
      * the objective joint's and each absorber's, per frequency */
     double complex *adj;

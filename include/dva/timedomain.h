@@ -134,10 +134,14 @@ typedef struct {
  * td's modes, and s_j(t) is linear in the entries of dM, dC, dK. At a
  * maximum of |q_j| (q_j' = 0) it is the start-up peak's slope (Danskin's
  * theorem; where two maxima tie, the one at t[d]). The excitation does not
- * move. No allocation. */
+ * move. want (n x n, NULL: every entry) names the entries a caller's dM
+ * (DVA_TD_WANT_M) or dC and dK (DVA_TD_WANT_CK) can have; the others are
+ * left 0 (a design variable moves one absorber's few). No allocation. */
+enum { DVA_TD_WANT_M = 1, DVA_TD_WANT_CK = 2 };
 dva_status dva_timedomain_peak_sensitivity(const dva_timedomain *td,
                                            int first, int count,
                                            const double *t,
+                                           const unsigned char *want,
                                            dva_td_sensitivity *out,
                                            dva_ctx *ctx);
 
