@@ -404,8 +404,9 @@ static double hermite_max(double q0, double m0, double q1, double m1, double h,
     if (d != 0) {
         double disc = c * c - 3 * d * b;
         if (disc >= 0) {
-            r[nr++] = (-c + sqrt(disc)) / (3 * d);
-            r[nr++] = (-c - sqrt(disc)) / (3 * d);
+            double sq = sqrt(disc), inv = 1.0 / (3 * d);
+            r[nr++] = (-c + sq) * inv;
+            r[nr++] = (-c - sq) * inv;
         }
     } else if (c != 0)
         r[nr++] = -b / (2 * c);
@@ -522,6 +523,9 @@ typedef struct {
     double cr[DVA_MAX_DOF][TD_MAX_TERMS], ci[DVA_MAX_DOF][TD_MAX_TERMS];
     double dr[DVA_MAX_DOF][TD_MAX_TERMS], di[DVA_MAX_DOF][TD_MAX_TERMS];
     double habs[DVA_MAX_DOF][TD_MAX_STATE]; /* |h_r| of each scanned DOF */
+    /* |e^{lam_r (t - start)}| at the walker's time, kept every fourth step
+     * by |step_r|^4 (settled's checks; no square roots a step) */
+    double mag[TD_MAX_STATE], g4[TD_MAX_STATE];
 } fast_walker;
 
 static void fast_start(fast_walker *f, const dva_timedomain *td,
@@ -543,6 +547,11 @@ static void fast_start(fast_walker *f, const dva_timedomain *td,
             f->di[d][i] = cimag(dc);
             if (i >= p->n_harm)
                 f->habs[d][i - p->n_harm] = zabs(c);
+        }
+        if (i >= p->n_harm) {
+            double g2 = cabs2(w.step[i]);
+            f->mag[i - p->n_harm] = zabs(w.z[i]);
+            f->g4[i - p->n_harm] = g2 * g2;
         }
     }
     f->p = p;
@@ -568,28 +577,23 @@ static void fast_next(fast_walker *f)
     }
 }
 
-/* |e^{lam_r (t - start)}| of each mode's term at the walker's time, for
- * settled (one set for every DOF). */
-static void fast_decay(const dva_timedomain *td, const fast_walker *f,
-                       double *mag)
+/* Four steps on for the decays of settled's checks. */
+static void fast_decay_next(const dva_timedomain *td, fast_walker *f)
 {
-    for (int r = 0; r < td->mo->n_red; r++) {
-        int i = f->p->n_harm + r;
-        mag[r] = sqrt(f->zr[i] * f->zr[i] + f->zi[i] * f->zi[i]);
-    }
+    for (int r = 0; r < td->mo->n_red; r++)
+        f->mag[r] *= f->g4[r];
 }
 
-/* Is DOF j settled at the walker's time (mag: fast_decay): the
- * homogeneous bound can no longer lift the steady peak above the best
+/* Is DOF j settled at the walker's time (every fourth step of a block):
+ * the homogeneous bound can no longer lift the steady peak above the best
  * maximum less the interpolation error err, or is below SETTLED of the
  * scale? */
-static int settled(const dva_timedomain *td, const fast_walker *f,
-                   const double *mag, int d, int j, double scale, double err,
-                   double best)
+static int settled(const dva_timedomain *td, const fast_walker *f, int d,
+                   int j, double scale, double err, double best)
 {
     double hom = 0.0;
     for (int r = 0; r < td->mo->n_red; r++)
-        hom += f->habs[d][r] * mag[r];
+        hom += f->habs[d][r] * f->mag[r];
     return td->steady[j] + hom + err <= best || hom <= SETTLED * scale;
 }
 
@@ -657,9 +661,7 @@ static void scan(const dva_timedomain *td, int first, int count,
         for (double t = t0; live > 0 && i < SCAN_BLOCK && t <= t_max
              && piece_at(td, t) == p; t = t0 + ++i * h) {
             int check = (i & 3) == 0 && p == last;
-            double hi = t - t_prev, mag[TD_MAX_STATE];
-            if (check)
-                fast_decay(td, &f, mag);
+            double hi = t - t_prev;
             for (int d = 0; d < count; d++) {
                 double q, q1, s;
                 if (c[d].done)
@@ -673,8 +675,8 @@ static void scan(const dva_timedomain *td, int first, int count,
                 }
                 prev[d][0] = q;
                 prev[d][1] = q1;
-                if (check && settled(td, &f, mag, d, first + d, scale[d],
-                                     err[d], c[d].best)) {
+                if (check && settled(td, &f, d, first + d, scale[d], err[d],
+                                     c[d].best)) {
                     c[d].done = 1;
                     live--;
                 }
@@ -682,6 +684,8 @@ static void scan(const dva_timedomain *td, int first, int count,
             have_prev = 1;
             t_prev = t;
             fast_next(&f);
+            if (check)
+                fast_decay_next(td, &f);
         }
         t0 = t0 + i * h;
     }
