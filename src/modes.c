@@ -168,6 +168,23 @@ static dva_status modal_norms(dva_modes *md, const qsys *s,
     return DVA_OK;
 }
 
+/* modal_norms after warm_modes, whose partners are their pairs'
+ * conjugates exactly: a partner's norm is its pair's conjugate (the same
+ * products, conjugated), half the bilinear forms. */
+static int paired_norms(dva_modes *md, const qsys *s)
+{
+    for (int r = 0; r < md->o.n_red; r++) {
+        int m = md->o.red[r], p = md->o.partner[r];
+        md->o.a[m] = bilinear(md->o.phi[m], s->C, md->o.phi[m], md->o.n)
+                   + 2 * md->o.lam[m] * bilinear(md->o.phi[m], s->M, md->o.phi[m], md->o.n);
+        if (!(zabs(md->o.a[m]) > 0))
+            return -1;
+        if (p >= 0)
+            md->o.a[p] = conj(md->o.a[m]);
+    }
+    return 0;
+}
+
 /* Eigenvalues and mode shapes of the state matrix (GSL), and their norms. */
 static dva_status state_modes(dva_modes *md, const qsys *s,
                               dva_ctx *ctx)
@@ -427,7 +444,7 @@ static int refinable(const dva_modes *md)
 static int refine_checked(dva_modes *md, const qsys *s)
 {
     md->warm = 1;
-    int ok = warm_modes(md, s) == 0 && modal_norms(md, s, NULL) == DVA_OK;
+    int ok = warm_modes(md, s) == 0 && paired_norms(md, s) == 0;
     for (int m = 0; ok && m < md->o.N; m++)
         ok = creal(md->o.lam[m]) < 0;
     if (ok) {
@@ -520,7 +537,7 @@ dva_status dva_modes_solve(dva_modes *md, const double *M, const double *K,
     memcpy(md->M, M, sizeof(double) * n * n);
     memcpy(md->C, C, sizeof(double) * n * n);
     /* a warm start from the last modes, checked like a cold one */
-    int warm = warm_modes(md, &s) == 0 && modal_norms(md, &s, NULL) == DVA_OK;
+    int warm = warm_modes(md, &s) == 0 && paired_norms(md, &s) == 0;
     dva_status st = DVA_OK;
     if (warm) {
         pair_modes(md);
