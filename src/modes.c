@@ -154,17 +154,21 @@ static double complex bilinear(const double complex *x, const double *A,
 }
 
 /* a_m = v^T A v = phi^T C phi + 2 lambda phi^T M phi, the modal norm under
- * A = [C M; M 0]. */
+ * A = [C M; M 0]; 0 when it is not (a defective eigenvalue). */
+static int modal_norm(dva_modes *md, const qsys *s, int m)
+{
+    md->o.a[m] = bilinear(md->o.phi[m], s->C, md->o.phi[m], md->o.n)
+               + 2 * md->o.lam[m] * bilinear(md->o.phi[m], s->M, md->o.phi[m], md->o.n);
+    return zabs(md->o.a[m]) > 0;
+}
+
 static dva_status modal_norms(dva_modes *md, const qsys *s,
                               dva_ctx *ctx)
 {
-    for (int m = 0; m < md->o.N; m++) {
-        md->o.a[m] = bilinear(md->o.phi[m], s->C, md->o.phi[m], md->o.n)
-                 + 2 * md->o.lam[m] * bilinear(md->o.phi[m], s->M, md->o.phi[m], md->o.n);
-        if (!(zabs(md->o.a[m]) > 0))
+    for (int m = 0; m < md->o.N; m++)
+        if (!modal_norm(md, s, m))
             return dva_fail(ctx, DVA_ECOMPUTE, "%s: mode %d has a zero "
                             "modal norm (a defective eigenvalue)", md->who, m);
-    }
     return DVA_OK;
 }
 
@@ -175,9 +179,7 @@ static int paired_norms(dva_modes *md, const qsys *s)
 {
     for (int r = 0; r < md->o.n_red; r++) {
         int m = md->o.red[r], p = md->o.partner[r];
-        md->o.a[m] = bilinear(md->o.phi[m], s->C, md->o.phi[m], md->o.n)
-                   + 2 * md->o.lam[m] * bilinear(md->o.phi[m], s->M, md->o.phi[m], md->o.n);
-        if (!(zabs(md->o.a[m]) > 0))
+        if (!modal_norm(md, s, m))
             return -1;
         if (p >= 0)
             md->o.a[p] = conj(md->o.a[m]);
