@@ -495,9 +495,10 @@ static double quad_form(const double *x, const double *A, int n)
 /* A cold start without the state matrix: the undamped modes (K phi = w^2
  * M phi, GSL's symmetric-definite solver on n, not the QR on 2n), each
  * with its own Rayleigh damping, lam = -c/2 + j sqrt(w^2 - c^2/4), c =
- * phi^T C phi / phi^T M phi (exact when C is proportional to M and K),
- * then refine_checked. 0 when a guess is overdamped or not oscillating,
- * or the refined set fails a check: GSL's state matrix then. */
+ * phi^T C phi / phi^T M phi (exact when C is proportional to M and K;
+ * two real modes where c^2/4 > w^2), then refine_checked. 0 when an
+ * undamped mode does not oscillate (w^2 <= 0) or the refined set fails a
+ * check: GSL's state matrix then. */
 static int undamped_start(dva_modes *md, const qsys *s)
 {
     int n = s->n;
