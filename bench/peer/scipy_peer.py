@@ -8,7 +8,9 @@ source.  It reads no dva code and parses no problem file: the numbers below
 are copied by hand from
 
     problems/gebai2016-design.cfg          (the design problem, --optimize)
-    problems/gebai2016-physical-dual.cfg   (Table 2 beams at eq. 25, --check)
+    problems/gebai2016-physical-dual.cfg   (Table 2 beams at eq. 25, --check,
+                                            run with stiffness_model
+                                            euler-bernoulli)
     problems/gebai2016-dual.cfg            (Table 3 pendulums, --check)
 
 Model
@@ -396,9 +398,13 @@ def check(dva, n_random, seed, tol):
     pends = [(m, a, k, b * k) for (m, a, k, b) in PENDULUM_DUAL]
     cases.append(("gebai2016-dual.cfg", os.path.join(prob, "gebai2016-dual.cfg"),
                   [], evaluate_pendulums(pends)))
+    # the problem file builds its beams as built (stiffness_model "fe", the
+    # default for beams since issue 10); the peer has eq. 25's closed form
+    closed_form = ["absorbers.%d.stiffness_model=euler-bernoulli" % i
+                   for i in range(2)]
     cases.append(("gebai2016-physical-dual.cfg",
-                  os.path.join(prob, "gebai2016-physical-dual.cfg"), [],
-                  evaluate_design(PHYSICAL_DUAL)))
+                  os.path.join(prob, "gebai2016-physical-dual.cfg"),
+                  closed_form, evaluate_design(PHYSICAL_DUAL)))
     rng = np.random.default_rng(seed)
     design_cfg = os.path.join(prob, "gebai2016-design.cfg")
     for r in range(n_random):
