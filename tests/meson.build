@@ -83,6 +83,15 @@ test('python', system_python3,
   depends : [libdva.get_shared_lib(), dva_exe],
   workdir : meson.project_source_root(), timeout : 300, suite : 'external')
 
+# dva analyze against bench/peer's independent SciPy model of the dual
+# problem (Table 3 pendulums, the Table 2 beams in closed form, 20 random
+# designs): every figure within 1e-9 relative; one case per design.
+test('peer', system_python3,
+  args : [meson.project_source_root() / 'bench' / 'peer' / 'scipy_peer.py',
+          '--check', '--dva', dva_exe.full_path()],
+  env : ['PYTHONDONTWRITEBYTECODE=1'],
+  depends : dva_exe, workdir : meson.project_source_root(), timeout : 120)
+
 # meson install into a staging directory, then examples/evaluate.c built
 # with pkg-config against it, the staged dva and python/dva (check-install
 # prints "N passed, N failed").

@@ -451,9 +451,12 @@ def check(dva, n_random, seed, tol):
     if bad:
         print("DISAGREEMENT: %d figure(s) differ by more than %.0e: %s" % (
             len(bad), tol, ", ".join(bad)))
-        return 1
-    print("AGREEMENT: every figure within %.0e relative" % tol)
-    return 0
+    else:
+        print("AGREEMENT: every figure within %.0e relative" % tol)
+    # one case per file or design, for the test suite's count
+    failed = sum(1 for _, (rd, _), _, _, _ in per_case if rd > tol)
+    print("%d passed, %d failed" % (len(per_case) - failed, failed))
+    return 1 if bad else 0
 
 
 # --------------------------------------------------------------------------
