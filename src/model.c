@@ -81,7 +81,7 @@ void dva_model_default_posture(int n, double *posture)
 /* The posture's cumulative angles phi_j = sum_{i<=j} posture_i and their
  * sines and cosines, the last posture's kept per thread: an evaluation and
  * its gradient assemble every pendulum at one posture dozens of times, and
- * these sincos were 2 % of a Pareto front (bench/README). */
+ * these sincos were 1.3-1.8 % of a one-thread Pareto front (perf). */
 typedef struct {
     int n;
     double posture[DVA_MAX_SEGMENTS], phi[DVA_MAX_SEGMENTS],
