@@ -448,6 +448,35 @@ static void test_fast_peak_matches_dense_simulation(void **state)
     }
 }
 
+/* The start-up peak with the raised-cosine onset (two closed-form pieces,
+ * which the scan and Newton's refinement both cross) against the maximum
+ * of a dense (10 kHz) simulation of the same onset: 0.1 %, every DOF, for
+ * onsets shorter and longer than the swings' build-up. */
+static void test_ramped_peak_matches_dense_simulation(void **state)
+{
+    (void)state;
+    const double ramps[] = {0.3, 1.3};
+    fixture *f = load(DUAL);
+    for (int k = 0; k < 2; k++) {
+        double pk[DVA_MAX_DOF], tm[DVA_MAX_DOF];
+        dva_ctx ctx;
+        dva_ctx_init(&ctx);
+        dva_td_linear lin = controlled(f);
+        lin.ramp_s = ramps[k];
+        assert_int_equal(dva_timedomain_set(f->td, &lin, &ctx), DVA_OK);
+        assert_int_equal(dva_timedomain_transient_peak(f->td, 0, f->nd, pk, tm,
+                                                       &ctx), DVA_OK);
+        dva_td_run run = simulate(f, DVA_TD_EXACT, 0, 30.0, 10000.0, ramps[k]);
+        dva_td_summary s = summarise(f, &run, 0, -1);
+        for (int j = 0; j < f->nd; j++) {
+            tu_assert_rel(pk[j], s.ctl[j].transient_peak, 1e-3, "ramped peak");
+            tu_assert_close(tm[j], s.ctl[j].transient_time, 1e-3, "its time");
+        }
+        dva_td_run_free(&run);
+    }
+    unload(f);
+}
+
 /* The start-up peak's time is a maximum of the swing: q' vanishes there
  * to rounding (1e-11 of the peak's rate scale w |q|), so the peak's slope
  * (Danskin) is taken at the stationary point, not at a Newton iterate a
@@ -780,6 +809,7 @@ int main(void)
         cmocka_unit_test(test_exact_matches_adaptive_ode),
         cmocka_unit_test(test_rk4_converges_at_fourth_order),
         cmocka_unit_test(test_ramp_matches_ode),
+        cmocka_unit_test(test_ramped_peak_matches_dense_simulation),
         cmocka_unit_test(test_undamped_free_response_conserves_energy),
         cmocka_unit_test(test_single_dof_matches_textbook),
         cmocka_unit_test(test_table3_dual_overshoot),
