@@ -215,9 +215,10 @@ void dva_model_add_pendulum_at(const dva_arm *arm, const dva_pendulum *p,
 {
     int n = arm->n_segments;
     double jx[DVA_MAX_DOF], jy[DVA_MAX_DOF], w[DVA_MAX_DOF];
-    double phi = dva_model_segment_angle(arm, p->segment), psi = phi + rest;
-    /* at rest 0, psi is the host's phi_seg (the same sum): its memo */
+    /* the host's angle phi_seg from the posture memo (the sum that
+     * dva_model_segment_angle forms); at rest 0 its sine and cosine too */
     const posture_trig *t = trig_of(arm);
+    double psi = t->phi[p->segment] + rest;
     double spsi = rest == 0 ? t->sin[p->segment] : sin(psi),
            cpsi = rest == 0 ? t->cos[p->segment] : cos(psi);
     if (rest == 0) {
