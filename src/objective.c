@@ -61,6 +61,48 @@ static void list_constraints(ws *w)
         w->cons[w->n_con++] = (con){DVA_CON_MASS, -1};
 }
 
+/* Does every design in the variables' box meet geometry constraint c?
+ * Each numerator of dva_absorber_geometry is a sum or difference of the
+ * absorber's own fields, each rounded operation monotone in each field,
+ * over a positive denominator: the largest value it takes, as computed,
+ * is at a corner of the box, each variable at the value the design map
+ * gives at u = 0 or 1 (itself monotone in u). */
+static int box_keeps(const ws *w, dva_con c)
+{
+    const dva_problem *p = w->p0;
+    int vars[DVA_MAX_VARIABLES], m = 0;
+    if (c.kind != DVA_CON_BLOCK_IN && c.kind != DVA_CON_BLOCK_OUT
+        && c.kind != DVA_CON_BEAM_HOST)
+        return 0;
+    for (int i = 0; i < p->opt.n_var; i++)
+        if (p->opt.var[i].absorber == c.absorber)
+            vars[m++] = i;
+    if (m > 12) /* 4096 corners: not worth the proof */
+        return 0;
+    for (long corner = 0; corner < 1L << m; corner++) {
+        double u[DVA_MAX_VARIABLES] = {0}, x[DVA_MAX_VARIABLES], g[3];
+        dva_absorber a = p->abs[c.absorber];
+        for (int j = 0; j < m; j++)
+            u[vars[j]] = (double)((corner >> j) & 1);
+        dva_objective_to_design(p, u, x);
+        for (int j = 0; j < m; j++)
+            *dva_absorber_field(&a, p->opt.var[vars[j]].key) = x[vars[j]];
+        dva_absorber_geometry(&a, p->arm.seg[a.segment].length, g);
+        if (!(g[c.kind - DVA_CON_BLOCK_IN] <= 0.0))
+            return 0;
+    }
+    return 1;
+}
+
+/* The constraints the search is given: all but those the box keeps. */
+static void list_search(ws *w)
+{
+    w->n_search = 0;
+    for (int k = 0; k < w->n_con; k++)
+        if (!box_keeps(w, w->cons[k]))
+            w->search[w->n_search++] = k;
+}
+
 void dva_objective_constraint_name(const dva_problem *p, dva_con c, char *buf,
                                    size_t n)
 {
@@ -244,6 +286,7 @@ ws *dva_objective_create(const dva_problem *p, dva_ctx *ctx)
     for (int k = 0; k < w->sys->exc.n_freq; k++)
         w->top_hz = fmax(w->top_hz, w->sys->exc.omega[k] / (2 * M_PI));
     list_constraints(w);
+    list_search(w);
     /* the band measure's worst case over offsets, the random response's
      * modal closed form and gravity's sag (dva_eval_derivative holds no
      * gravity terms; the sag stress is a mean stress the swing partials

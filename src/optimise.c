@@ -90,10 +90,12 @@ static void nl_constraints(unsigned m, double *result, unsigned n,
             result[k] = HUGE_VAL;
         return;
     }
-    for (unsigned k = 0; k < m; k++)
-        result[k] = j->w->cc[k] + j->w->margin;
-    if (grad)
-        memcpy(grad, j->w->ccg, sizeof(double) * m * n);
+    for (unsigned k = 0; k < m; k++) {
+        int c = j->w->search[k];
+        result[k] = j->w->cc[c] + j->w->margin;
+        if (grad)
+            memcpy(grad + k * n, j->w->ccg + c * n, sizeof(double) * n);
+    }
 }
 
 /* ---- one start -------------------------------------------------------- */
@@ -136,7 +138,7 @@ static int optimise_once(ws *w, nlopt_algorithm alg, long maxeval, double *u,
                        nlopt_algorithm_to_string(alg));
         return 0;
     }
-    for (int k = 0; k < w->n_con; k++)
+    for (int k = 0; k < w->n_search; k++)
         tol[k] = margin / 10;
     w->cache_ok = 0;
     w->failed = DVA_OK;
@@ -144,8 +146,8 @@ static int optimise_once(ws *w, nlopt_algorithm alg, long maxeval, double *u,
     nlopt_result r = nlopt_set_lower_bounds1(job.opt, 0.0);
     if (r > 0) r = nlopt_set_upper_bounds1(job.opt, 1.0);
     if (r > 0) r = nlopt_set_min_objective(job.opt, nl_objective, &job);
-    if (r > 0 && w->n_con)
-        r = nlopt_add_inequality_mconstraint(job.opt, (unsigned)w->n_con,
+    if (r > 0 && w->n_search)
+        r = nlopt_add_inequality_mconstraint(job.opt, (unsigned)w->n_search,
                                              nl_constraints, &job, tol);
     if (r > 0) r = nlopt_set_xtol_rel(job.opt, w->p0->opt.xtol_rel);
     if (r > 0) r = nlopt_set_maxeval(job.opt, (int)maxeval);

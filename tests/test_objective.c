@@ -308,6 +308,71 @@ static void test_gradient_key(void **state)
     free(text);
 }
 
+/* Which constraints the search is given: the design problem's bounds keep
+ * each block on its beam at the clamp end (mass_position's minimum is half
+ * the block) and each beam on the forearm (beam.length's maximum is the
+ * forearm beyond the clamp), so those four are left out; the block at the
+ * free end is not kept by the bounds and stays. A second method: at 4000
+ * designs of the box (its faces included) every left-out limit is met.
+ * With a bound moved past the geometry, its limit is given again. */
+static int in_search(const dva_objective *w, int k)
+{
+    for (int s = 0; s < w->n_search; s++)
+        if (w->search[s] == k)
+            return 1;
+    return 0;
+}
+
+static void test_search_leaves_out_what_the_box_keeps(void **state)
+{
+    (void)state;
+    dva_problem *p = tu_load_problem(DESIGN), *q = malloc(sizeof *q);
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    dva_objective *w = dva_objective_create(p, &ctx);
+    assert_non_null(w);
+    assert_int_equal(w->n_search, w->n_con - 4);
+    for (int k = 0; k < w->n_con; k++) {
+        dva_con_kind kind = w->cons[k].kind;
+        assert_int_equal(in_search(w, k), kind != DVA_CON_BLOCK_IN
+                                          && kind != DVA_CON_BEAM_HOST);
+    }
+    unsigned long seed = 99;
+    double worst_out = -INFINITY, worst_free_end = -INFINITY;
+    for (int d = 0; d < 4000; d++) {
+        double u[DVA_MAX_VARIABLES], x[DVA_MAX_VARIABLES], g[3];
+        for (int i = 0; i < w->n; i++) {
+            double r = next_unit(&seed);
+            u[i] = d % 4 == 0 ? (r < 0.5 ? 0.0 : 1.0) : (r - 0.05) / 0.9;
+        }
+        dva_objective_to_design(p, u, x);
+        dva_optimise_apply(p, x, q);
+        for (int b = 0; b < q->n_abs; b++) {
+            const dva_absorber *a = &q->abs[b];
+            dva_absorber_geometry(a, q->arm.seg[a->segment].length, g);
+            worst_out = fmax(worst_out, fmax(g[0], g[2]));
+            worst_free_end = fmax(worst_free_end, g[1]);
+        }
+    }
+    assert_true(worst_out <= 0.0);
+    assert_true(worst_free_end > 0.0);
+    dva_objective_destroy(w);
+    p->opt.var[2].min = 0.010;  /* absorber1's block may overhang the clamp */
+    p->opt.var[4].max = 0.1105; /* absorber2's beam may overhang the wrist */
+    w = dva_objective_create(p, &ctx);
+    assert_non_null(w);
+    assert_int_equal(w->n_search, w->n_con - 2);
+    for (int k = 0; k < w->n_con; k++)
+        if (!in_search(w, k))
+            assert_true((w->cons[k].kind == DVA_CON_BLOCK_IN
+                         && w->cons[k].absorber == 1)
+                        || (w->cons[k].kind == DVA_CON_BEAM_HOST
+                            && w->cons[k].absorber == 0));
+    dva_objective_destroy(w);
+    free(q);
+    free(p);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -318,6 +383,7 @@ int main(void)
         cmocka_unit_test(test_band_falls_back_to_fd),
         cmocka_unit_test(test_gravity_falls_back_to_fd),
         cmocka_unit_test(test_gradient_key),
+        cmocka_unit_test(test_search_leaves_out_what_the_box_keeps),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -31,6 +31,10 @@ typedef struct dva_objective {
     dva_absorber_result ar[DVA_MAX_ABSORBERS];
     int n, n_con;
     dva_con cons[DVA_MAX_CONSTRAINTS];
+    /* the constraints the local search is given (indices into cons): a
+     * geometry limit that the variables' bounds keep everywhere is left
+     * out, as each one costs the search's subproblem work per step */
+    int n_search, search[DVA_MAX_CONSTRAINTS];
     double top_hz;
     /* band measure: uncontrolled |X| at each frequency offset */
     int n_band;
