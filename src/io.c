@@ -3,6 +3,7 @@
 #include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -141,21 +142,18 @@ const char *dva_format_double(char *buf, double v, int as_real)
         strcpy(buf, isnan(v) ? "nan" : v > 0 ? "inf" : "-inf");
         return buf;
     }
-    /* more digits never stop reading back, so the fewest is a bisection */
-    int lo = 1, hi = 17;
-    while (lo < hi) {
-        int mid = (lo + hi) / 2;
-        snprintf(buf, DVA_REAL_TEXT_MAX, "%.*g", mid, v);
+    /* the fewest digits that read back (more never stop reading back): a
+     * normal value that 15 or fewer do reads back from its 15 (DBL_DIG: a
+     * decimal of 15 digits survives the trip through a double), whose
+     * zeros %g drops; else 16, else 17, which always do. A subnormal, with
+     * fewer bits, counts up from 1. */
+    for (int digits = v != 0 && fabs(v) < DBL_MIN ? 1 : 15; digits <= 17;
+         digits++) {
+        snprintf(buf, DVA_REAL_TEXT_MAX, "%.*g", digits, v);
         if (strtod(buf, NULL) == v)
-            hi = mid;
-        else
-            lo = mid + 1;
+            break;
     }
-    /* 20000, not 2e+04: below 1e15 (< 2^53, where such a value is the
-     * integer itself) the digits %g then adds are zeros */
-    do
-        snprintf(buf, DVA_REAL_TEXT_MAX, "%.*g", lo, v);
-    while (strchr(buf, 'e') && fabs(v) >= 1.0 && fabs(v) < 1e15 && ++lo <= 17);
+    /* at 15 digits and more %g writes 20000, not 2e+04, below 1e15 */
     if (as_real && !strpbrk(buf, ".e"))
         strcat(buf, ".0");
     return buf;
@@ -261,10 +259,12 @@ static int file_digest(const char *path, long *size, unsigned long long *h)
     FILE *f = fopen(path, "rb");
     if (!f)
         return -1;
+    unsigned char buf[16384];
     *h = 14695981039346656037ULL;
     *size = 0;
-    for (int c; (c = getc(f)) != EOF; ++*size)
-        *h = (*h ^ (unsigned char)c) * 1099511628211ULL;
+    for (size_t n; (n = fread(buf, 1, sizeof buf, f)) > 0; *size += (long)n)
+        for (size_t i = 0; i < n; i++)
+            *h = (*h ^ buf[i]) * 1099511628211ULL;
     int bad = ferror(f), err = errno;
     fclose(f);
     errno = bad ? err : 0;
