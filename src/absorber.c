@@ -186,10 +186,12 @@ double dva_pendulum_frequency_hz(const dva_pendulum *p)
          / (2 * M_PI);
 }
 
-void dva_absorber_large_deflection(const dva_absorber *abs,
-                                   const dva_material *mats,
-                                   dva_beam_workspace *ws, double phi,
-                                   dva_absorber_deflection *out)
+/* dva_absorber_large_deflection; with bend_only the elastica's bend alone
+ * (dva_beam_elastica_swing_bend), which the linearity and the envelope
+ * read. */
+static void deflection(const dva_absorber *abs, const dva_material *mats,
+                       dva_beam_workspace *ws, double phi, int bend_only,
+                       dva_absorber_deflection *out)
 {
     dva_beam_spec sp;
     dva_absorber_beam_spec(abs, mats, &sp);
@@ -203,8 +205,8 @@ void dva_absorber_large_deflection(const dva_absorber *abs,
     out->exact = phi == 0;
     out->linearity_error_pct = phi == 0 ? 0 : NAN;
     if (phi > 0 && phi < 1 && flex > 0
-        && dva_beam_elastica_swing(ws, phi, half / flex, &out->swing, &quiet)
-               == DVA_OK) {
+        && (bend_only ? dva_beam_elastica_swing_bend : dva_beam_elastica_swing)(
+               ws, phi, half / flex, &out->swing, &quiet) == DVA_OK) {
         out->exact = 1;
         out->linearity_error_pct = out->swing.linearity_error_pct;
         across = out->swing.exact.tip_y * flex;
@@ -213,6 +215,14 @@ void dva_absorber_large_deflection(const dva_absorber *abs,
         across = rot = 0;
     }
     out->envelope = across + half * sin(rot) + h / 2 + sp.block_offset;
+}
+
+void dva_absorber_large_deflection(const dva_absorber *abs,
+                                   const dva_material *mats,
+                                   dva_beam_workspace *ws, double phi,
+                                   dva_absorber_deflection *out)
+{
+    deflection(abs, mats, ws, phi, 0, out);
 }
 
 void dva_absorber_large_deflection_bounded(const dva_absorber *abs,
@@ -224,13 +234,13 @@ void dva_absorber_large_deflection_bounded(const dva_absorber *abs,
     double edge = DVA_ELASTICA_PHI_MAX;
     phi = fabs(phi);
     if (phi > edge) {
-        dva_absorber_large_deflection(abs, mats, ws, edge, out);
+        deflection(abs, mats, ws, edge, 1, out);
         if (out->exact && fabs(out->linearity_error_pct) > limit_pct) {
             out->linearity_error_pct *= (phi / edge) * (phi / edge);
             return;
         }
     }
-    dva_absorber_large_deflection(abs, mats, ws, phi, out);
+    deflection(abs, mats, ws, phi, 1, out);
 }
 
 double dva_absorber_beam_mass(const dva_absorber *abs, const dva_material *mats)

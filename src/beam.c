@@ -35,9 +35,10 @@ typedef struct {
     double l[MAX_DOF + 4][4], d[MAX_DOF + 1], dinv[MAX_DOF + 1];
 } ldlt;
 
-/* The elastica table's first-order expansion about (x, y) in table tab. */
+/* The elastica table's first-order expansion about (x, y) in table tab,
+ * of its ratios q0..q1. */
 typedef struct {
-    int valid, tab;
+    int valid, tab, q0, q1;
     double x, y, r[4], rx[4], ry[4];
 } table_anchor;
 
@@ -758,9 +759,9 @@ static int swing_bracket(dva_beam_workspace *ws, double ext, double target,
 
 /* Linear theory at the swing's load and how far the elastica in out->exact
  * is from it. */
-static void swing_compare(double lin, double ext, dva_elastica_swing *out)
+/* The swing's errors against out->linear, linear theory at load lin. */
+static void swing_errors(double lin, dva_elastica_swing *out)
 {
-    dva_beam_elastica_linear(lin, ext, &out->linear);
     out->load_ratio = out->exact.load / lin;
     out->moment_error_pct = 100 * (out->exact.root_moment
                                    / out->linear.root_moment - 1);
@@ -769,6 +770,12 @@ static void swing_compare(double lin, double ext, dva_elastica_swing *out)
     out->linearity_error_pct = fabs(out->moment_error_pct)
                                    > fabs(out->rotation_error_pct)
                              ? out->moment_error_pct : out->rotation_error_pct;
+}
+
+static void swing_compare(double lin, double ext, dva_elastica_swing *out)
+{
+    dva_beam_elastica_linear(lin, ext, &out->linear);
+    swing_errors(lin, out);
 }
 
 static dva_status swing_check(double phi, double ext, dva_ctx *ctx)
@@ -823,19 +830,19 @@ static void cheb_basis(double x, int n, double *t, double *d)
 #define TABLE_CLONES
 #endif
 
-/* Table tab's four ratios at (x, y), |x|, |y| <= 1, and (rx not NULL)
- * their partial derivatives: sum_jk c[j][k] T_j(x) T_k(y) summed over j
- * first, an axpy over k that the compiler vectorises (a dot product would
- * be one chain of dependent additions). */
+/* Table tab's ratios q0..q1 (of four) at (x, y), |x|, |y| <= 1, and (rx
+ * not NULL) their partial derivatives: sum_jk c[j][k] T_j(x) T_k(y) summed
+ * over j first, an axpy over k that the compiler vectorises (a dot product
+ * would be one chain of dependent additions). */
 TABLE_CLONES
-static void table_ratios(int tab, double x, double y, double *r, double *rx,
-                         double *ry)
+static void table_ratios(int tab, double x, double y, int q0, int q1,
+                         double *r, double *rx, double *ry)
 {
     double tx[DVA_ELASTICA_NPHI], ty[DVA_ELASTICA_NEXT], dx[DVA_ELASTICA_NPHI],
         dy[DVA_ELASTICA_NEXT];
     cheb_basis(x, DVA_ELASTICA_NPHI, tx, rx ? dx : NULL);
     cheb_basis(y, DVA_ELASTICA_NEXT, ty, rx ? dy : NULL);
-    for (int q = 0; q < 4; q++) {
+    for (int q = q0; q <= q1; q++) {
         const double(*c)[DVA_ELASTICA_NEXT] = elastica_table[tab][q];
         double u[DVA_ELASTICA_NEXT] = {0}, du[DVA_ELASTICA_NEXT] = {0};
         for (int j = 0; j < DVA_ELASTICA_NPHI; j++)
@@ -877,32 +884,63 @@ void dva_beam_elastica_anchor(dva_beam_workspace *ws, int slot, int set)
     ws->anchor_set = set;
 }
 
-/* Table tab's ratios at (x, y): in full, or from the current anchor's
- * expansion when it is near in the same table (or made here, with the
- * derivatives, when asked). */
+/* Table tab's ratios q0..q1 at (x, y): in full, or from the current
+ * anchor's expansion when it is near in the same table and holds them (or
+ * made here, with the derivatives, when asked). */
 static void anchored_ratios(dva_beam_workspace *ws, int tab, double x,
-                            double y, double *r)
+                            double y, int q0, int q1, double *r)
 {
     if (ws->anchor_slot < 0) {
-        table_ratios(tab, x, y, r, NULL, NULL);
+        table_ratios(tab, x, y, q0, q1, r, NULL, NULL);
         return;
     }
     table_anchor *a = &ws->anchor[ws->anchor_slot];
     if (ws->anchor_set) {
-        table_ratios(tab, x, y, a->r, a->rx, a->ry);
+        table_ratios(tab, x, y, q0, q1, a->r, a->rx, a->ry);
         a->x = x;
         a->y = y;
         a->tab = tab;
+        a->q0 = q0;
+        a->q1 = q1;
         a->valid = 1;
         ws->anchor_set = 0;
     }
-    if (!a->valid || a->tab != tab || fabs(x - a->x) > ANCHOR_SPAN
-        || fabs(y - a->y) > ANCHOR_SPAN) {
-        table_ratios(tab, x, y, r, NULL, NULL);
+    if (!a->valid || a->tab != tab || a->q0 > q0 || a->q1 < q1
+        || fabs(x - a->x) > ANCHOR_SPAN || fabs(y - a->y) > ANCHOR_SPAN) {
+        table_ratios(tab, x, y, q0, q1, r, NULL, NULL);
         return;
     }
-    for (int q = 0; q < 4; q++)
+    for (int q = q0; q <= q1; q++)
         r[q] = a->r[q] + a->rx[q] * (x - a->x) + a->ry[q] * (y - a->y);
+}
+
+/* The table's ratios to linear theory: the load, the tip's rotation and
+ * root moment, the tip's x. */
+enum { RATIO_LOAD, RATIO_ROTATION, RATIO_MOMENT, RATIO_TIP_X };
+
+/* dva_beam_elastica_swing's table route with ratios q0..q1 (the others
+ * NaN). */
+static void table_swing(dva_beam_workspace *ws, double phi, double ext,
+                        int q0, int q1, dva_elastica_swing *out)
+{
+    /* table 1 in 1 / ext from EXT_MAX on, its tip_x over 1 + ext: both
+     * tend to finite limits as the beam vanishes under the block */
+    int far = ext > DVA_ELASTICA_EXT_MAX;
+    double x = 2 * phi * phi / (DVA_ELASTICA_PHI_MAX * DVA_ELASTICA_PHI_MAX) - 1;
+    double y = far ? 2 * DVA_ELASTICA_EXT_MAX / ext - 1
+                   : 2 * ext / DVA_ELASTICA_EXT_MAX - 1;
+    double r[4] = {NAN, NAN, NAN, NAN};
+    anchored_ratios(ws, far, x, y, q0, q1, r);
+    if (far)
+        r[RATIO_TIP_X] *= 1 + ext;
+    double target = (1 + ext) * phi;
+    double lin = target / (1.0 / 3 + ext + ext * ext);
+    const dva_elastica *l = &out->linear;
+    dva_beam_elastica_linear(lin, ext, &out->linear);
+    out->exact = (dva_elastica){lin * r[RATIO_LOAD], r[RATIO_TIP_X], target,
+                                l->tip_rotation * r[RATIO_ROTATION],
+                                l->root_moment * r[RATIO_MOMENT]};
+    swing_errors(lin, out);
 }
 
 dva_status dva_beam_elastica_swing(dva_beam_workspace *ws, double phi,
@@ -913,22 +951,18 @@ dva_status dva_beam_elastica_swing(dva_beam_workspace *ws, double phi,
         return DVA_EINPUT;
     if (phi > DVA_ELASTICA_PHI_MAX)
         return dva_beam_elastica_swing_ode(ws, phi, ext, out, ctx);
-    /* table 1 in 1 / ext from EXT_MAX on, its tip_x over 1 + ext: both
-     * tend to finite limits as the beam vanishes under the block */
-    int far = ext > DVA_ELASTICA_EXT_MAX;
-    double x = 2 * phi * phi / (DVA_ELASTICA_PHI_MAX * DVA_ELASTICA_PHI_MAX) - 1;
-    double y = far ? 2 * DVA_ELASTICA_EXT_MAX / ext - 1
-                   : 2 * ext / DVA_ELASTICA_EXT_MAX - 1;
-    double r[4];
-    anchored_ratios(ws, far, x, y, r);
-    if (far)
-        r[3] *= 1 + ext;
-    double target = (1 + ext) * phi;
-    double lin = target / (1.0 / 3 + ext + ext * ext);
-    dva_elastica l;
-    dva_beam_elastica_linear(lin, ext, &l);
-    out->exact = (dva_elastica){lin * r[0], r[3], target, l.tip_rotation * r[1],
-                                l.root_moment * r[2]};
-    swing_compare(lin, ext, out);
+    table_swing(ws, phi, ext, RATIO_LOAD, RATIO_TIP_X, out);
+    return DVA_OK;
+}
+
+dva_status dva_beam_elastica_swing_bend(dva_beam_workspace *ws, double phi,
+                                        double ext, dva_elastica_swing *out,
+                                        dva_ctx *ctx)
+{
+    if (swing_check(phi, ext, ctx))
+        return DVA_EINPUT;
+    if (phi > DVA_ELASTICA_PHI_MAX)
+        return dva_beam_elastica_swing_ode(ws, phi, ext, out, ctx);
+    table_swing(ws, phi, ext, RATIO_ROTATION, RATIO_MOMENT, out);
     return DVA_OK;
 }

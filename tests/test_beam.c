@@ -659,6 +659,54 @@ static void test_elastica_table_matches_ode(void **state)
     dva_beam_free(ws);
 }
 
+/* The bend alone (dva_beam_elastica_swing_bend) is the full swing's bend
+ * bit for bit, with the load and tip_x left NaN on the table's route (and
+ * given beyond it, on the ODE's); an anchor made by it holds only the bend,
+ * so a full swing at its centre is the full swing of a workspace without
+ * an anchor, bit for bit. */
+static void test_elastica_bend_alone(void **state)
+{
+    (void)state;
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    dva_beam_workspace *ws = dva_beam_alloc(8, 2), *fresh = dva_beam_alloc(8, 2);
+    assert_non_null(ws);
+    assert_non_null(fresh);
+    uint64_t seed = 4242;
+    for (int t = 0; t < 200; t++) {
+        double phi = DVA_ELASTICA_PHI_MAX * (1e-3 + 0.999 * uniform(&seed));
+        double ext = t % 3 ? DVA_ELASTICA_EXT_MAX * uniform(&seed)
+                   : DVA_ELASTICA_EXT_MAX / (1e-3 + uniform(&seed));
+        dva_elastica_swing a, b, c;
+        assert_int_equal(dva_beam_elastica_swing(ws, phi, ext, &a, &ctx), DVA_OK);
+        assert_int_equal(dva_beam_elastica_swing_bend(ws, phi, ext, &b, &ctx),
+                         DVA_OK);
+        assert_memory_equal(&a.linear, &b.linear, sizeof a.linear);
+        assert_true(a.exact.tip_rotation == b.exact.tip_rotation);
+        assert_true(a.exact.root_moment == b.exact.root_moment);
+        assert_true(a.exact.tip_y == b.exact.tip_y);
+        assert_true(a.moment_error_pct == b.moment_error_pct);
+        assert_true(a.rotation_error_pct == b.rotation_error_pct);
+        assert_true(a.linearity_error_pct == b.linearity_error_pct);
+        assert_true(isnan(b.exact.load) && isnan(b.exact.tip_x)
+                    && isnan(b.load_ratio));
+        dva_beam_elastica_anchor(ws, 2, 1);
+        assert_int_equal(dva_beam_elastica_swing_bend(ws, phi, ext, &b, &ctx),
+                         DVA_OK);
+        dva_beam_elastica_anchor(ws, 2, 0);
+        assert_int_equal(dva_beam_elastica_swing(ws, phi, ext, &c, &ctx), DVA_OK);
+        assert_memory_equal(&a, &c, sizeof a);
+        dva_beam_elastica_anchor(ws, -1, 0);
+    }
+    dva_elastica_swing a, b;
+    assert_int_equal(dva_beam_elastica_swing(fresh, 0.85, 0.1, &a, &ctx), DVA_OK);
+    assert_int_equal(dva_beam_elastica_swing_bend(fresh, 0.85, 0.1, &b, &ctx),
+                     DVA_OK);
+    assert_memory_equal(&a, &b, sizeof a);
+    dva_beam_free(ws);
+    dva_beam_free(fresh);
+}
+
 /* The linearity error and tip rotation of a table swing. */
 static void swing_pair(dva_beam_workspace *ws, double phi, double ext,
                        double *v)
@@ -754,6 +802,7 @@ int main(void)
         cmocka_unit_test(test_elastica_swing),
         cmocka_unit_test(test_elastica_table_matches_ode),
         cmocka_unit_test(test_elastica_anchor),
+        cmocka_unit_test(test_elastica_bend_alone),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

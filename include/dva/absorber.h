@@ -114,7 +114,9 @@ void dva_absorber_large_deflection(const dva_absorber *abs,
  * the table's edge already exceeds the limit is infeasible whatever the
  * exact figure, so it gets the edge's figures with the error continued as
  * phi^2 (monotone, continuous at the edge) instead of the ODE route, which
- * costs up to milliseconds. Anything else: the exact route. */
+ * costs up to milliseconds. Anything else: the exact route. Either way
+ * the elastica's bend alone (dva_beam_elastica_swing_bend: the swing's
+ * exact load and tip_x are NaN), which the error and the envelope read. */
 void dva_absorber_large_deflection_bounded(const dva_absorber *abs,
                                            const dva_material *mats,
                                            dva_beam_workspace *ws, double phi,

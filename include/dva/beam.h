@@ -156,6 +156,14 @@ dva_status dva_beam_elastica_swing(dva_beam_workspace *ws, double phi,
                                    double ext, dva_elastica_swing *out,
                                    dva_ctx *ctx);
 
+/* dva_beam_elastica_swing for the bend alone: the tip's rotation, the
+ * root moment and their errors (and tip_y, the swing's own); the exact
+ * load, tip_x and load_ratio are NaN on the table's route. Half the
+ * table's sums: the optimiser's linearity and envelope need no more. */
+dva_status dva_beam_elastica_swing_bend(dva_beam_workspace *ws, double phi,
+                                        double ext, dva_elastica_swing *out,
+                                        dva_ctx *ctx);
+
 /* The same solved afresh, the reference the table is built from and
  * tested against: Newton on (root curvature, load) over the variational
  * equations from the linear solution (about 30-100 us up to 47 deg), else
