@@ -943,26 +943,30 @@ static void table_swing(dva_beam_workspace *ws, double phi, double ext,
     swing_errors(lin, out);
 }
 
-dva_status dva_beam_elastica_swing(dva_beam_workspace *ws, double phi,
-                                   double ext, dva_elastica_swing *out,
-                                   dva_ctx *ctx)
+/* The table's route with ratios q0..q1 up to DVA_ELASTICA_PHI_MAX, the
+ * ODE's beyond. */
+static dva_status swing_routed(dva_beam_workspace *ws, double phi, double ext,
+                               int q0, int q1, dva_elastica_swing *out,
+                               dva_ctx *ctx)
 {
     if (swing_check(phi, ext, ctx))
         return DVA_EINPUT;
     if (phi > DVA_ELASTICA_PHI_MAX)
         return dva_beam_elastica_swing_ode(ws, phi, ext, out, ctx);
-    table_swing(ws, phi, ext, RATIO_LOAD, RATIO_TIP_X, out);
+    table_swing(ws, phi, ext, q0, q1, out);
     return DVA_OK;
+}
+
+dva_status dva_beam_elastica_swing(dva_beam_workspace *ws, double phi,
+                                   double ext, dva_elastica_swing *out,
+                                   dva_ctx *ctx)
+{
+    return swing_routed(ws, phi, ext, RATIO_LOAD, RATIO_TIP_X, out, ctx);
 }
 
 dva_status dva_beam_elastica_swing_bend(dva_beam_workspace *ws, double phi,
                                         double ext, dva_elastica_swing *out,
                                         dva_ctx *ctx)
 {
-    if (swing_check(phi, ext, ctx))
-        return DVA_EINPUT;
-    if (phi > DVA_ELASTICA_PHI_MAX)
-        return dva_beam_elastica_swing_ode(ws, phi, ext, out, ctx);
-    table_swing(ws, phi, ext, RATIO_ROTATION, RATIO_MOMENT, out);
-    return DVA_OK;
+    return swing_routed(ws, phi, ext, RATIO_ROTATION, RATIO_MOMENT, out, ctx);
 }
