@@ -508,66 +508,80 @@ static int swing_constraint(dva_con c)
     return c.kind != DVA_CON_TRANSIENT_YIELD;
 }
 
-/* Absorber b's figures with its swing summaries set to (peak, envmin), at
- * the workspace's design and pendulums, into w->ar[b] (the beam as built
- * included where a constraint reads it); then the swing constraints that
- * read them (and, with design, the added mass) into c. Without design the
- * design is the evaluated one, whose own figures w->ar[b] holds: only the
- * swing's are redone (dva_analysis_absorber_swing; an "fe" beam's modes,
- * a fifth of its gradient, are not solved again). */
-static dva_status judge_at(ws *w, int b, double peak, double envmin,
-                           int design, double *c)
+/* The swing constraints of absorber b (and, with design, the added mass)
+ * into c from w->ar[b]. */
+static void swing_constraints(ws *w, int b, int design, double *c)
 {
-    int dof = w->r.n_arm + b;
-    dva_status st = DVA_OK;
-    if (design) {
-        /* the evaluated response with b's swing moved, in place (a copy
-         * of the response was 6 % of a gradient), then restored */
-        double peak0 = w->r.peak[dof], envmin0 = w->r.envmin[dof];
-        w->r.peak[dof] = peak;
-        w->r.envmin[dof] = envmin;
-        dva_analysis_absorber_figures(&w->p, b, &w->sys->pend[b], &w->r,
-                                      &w->sys->exc, &w->ar[b]);
-        w->r.peak[dof] = peak0;
-        w->r.envmin[dof] = envmin0;
-        if (w->as_built[b])
-            st = dva_analysis_absorber_beam(&w->p, b, w->beam, 0, w->top_hz,
-                                            &w->ar[b], &w->ctx);
-    } else {
-        dva_analysis_absorber_swing(&w->p, b, peak, envmin,
-                                    w->as_built[b] ? w->beam : NULL, &w->ar[b]);
-    }
     for (int k = 0; k < w->n_con; k++)
         if ((w->cons[k].absorber == b && swing_constraint(w->cons[k]))
             || (design && w->cons[k].absorber < 0))
             c[k] = constraint_value(w, w->cons[k]);
+}
+
+/* Absorber b's figures with its swing summaries set to (peak, envmin), at
+ * the workspace's design and pendulums, into w->ar[b] (the beam as built
+ * included where a constraint reads it); then the swing constraints that
+ * read them and the added mass into c. */
+static dva_status judge_design(ws *w, int b, double peak, double envmin,
+                               double *c)
+{
+    int dof = w->r.n_arm + b;
+    dva_status st = DVA_OK;
+    /* the evaluated response with b's swing moved, in place (a copy of the
+     * response was 6 % of a gradient), then restored */
+    double peak0 = w->r.peak[dof], envmin0 = w->r.envmin[dof];
+    w->r.peak[dof] = peak;
+    w->r.envmin[dof] = envmin;
+    dva_analysis_absorber_figures(&w->p, b, &w->sys->pend[b], &w->r,
+                                  &w->sys->exc, &w->ar[b]);
+    w->r.peak[dof] = peak0;
+    w->r.envmin[dof] = envmin0;
+    if (w->as_built[b])
+        st = dva_analysis_absorber_beam(&w->p, b, w->beam, 0, w->top_hz,
+                                        &w->ar[b], &w->ctx);
+    swing_constraints(w, b, 1, c);
     return st;
+}
+
+/* judge_design at the evaluated design, whose own figures w->ar[b] holds:
+ * only the swing's are redone (dva_analysis_absorber_swing; an "fe"
+ * beam's modes, a fifth of its gradient, are not solved again), the beam
+ * as built's (the elastica at the largest bend) only with bend. */
+static void judge_swing(ws *w, int b, double peak, double envmin, int bend,
+                        double *c)
+{
+    dva_analysis_absorber_swing(&w->p, b, peak, envmin,
+                                bend && w->as_built[b] ? w->beam : NULL,
+                                &w->ar[b]);
+    swing_constraints(w, b, 0, c);
 }
 
 /* Partial derivatives of every swing constraint of absorber b in its
  * swing's peak (pp) and envelope minimum (pe), at the current design, by
  * central differences (the strength formulas and the elastica, not a
- * solve). */
-static dva_status swing_partials(ws *w, int b, double *pp, double *pe)
+ * solve). The envelope minimum bends the beam no further: its sides keep
+ * the elastica's figures of the evaluated design. */
+static void swing_partials(ws *w, int b, double *pp, double *pe)
 {
     int dof = w->r.n_arm + b;
     double p0 = w->r.peak[dof], e0 = w->r.envmin[dof];
     double hp = FD_REL * fmax(p0, 1e-300), he = FD_REL * e0;
     double cp[DVA_MAX_CONSTRAINTS], cm[DVA_MAX_CONSTRAINTS];
-    dva_status st = judge_at(w, b, p0 + hp, e0, 0, cp);
-    if (!st)
-        st = judge_at(w, b, p0 - hp, e0, 0, cm);
+    double lin = w->ar[b].linearity_error_pct, env = w->ar[b].envelope;
+    judge_swing(w, b, p0 + hp, e0, 1, cp);
+    judge_swing(w, b, p0 - hp, e0, 1, cm);
     for (int k = 0; k < w->n_con; k++)
         if (w->cons[k].absorber == b)
             pp[k] = (cp[k] - cm[k]) / (2 * hp);
-    if (!st && he > 0)
-        st = judge_at(w, b, p0, e0 + he, 0, cp);
-    if (!st && he > 0)
-        st = judge_at(w, b, p0, e0 - he, 0, cm);
+    w->ar[b].linearity_error_pct = lin;
+    w->ar[b].envelope = env;
+    if (he > 0) {
+        judge_swing(w, b, p0, e0 + he, 0, cp);
+        judge_swing(w, b, p0, e0 - he, 0, cm);
+    }
     for (int k = 0; k < w->n_con; k++)
         if (w->cons[k].absorber == b)
             pe[k] = he > 0 ? (cp[k] - cm[k]) / (2 * he) : 0.0;
-    return st;
 }
 
 /* The start-up constraints into c at the workspace's design and pendulums
@@ -653,9 +667,9 @@ static dva_status judge_side(ws *w, int a, int i, double u_i, double at,
     up[i] = at;
     set_unit_design(w, up);
     w->sys->pend[a] = *pend;
-    dva_status st = judge_at(w, a, w->r.peak[dof] + du * sl->dpk[a],
-                             fmax(0.0, w->r.envmin[dof] + du * sl->den[a]), 1,
-                             c);
+    dva_status st = judge_design(w, a, w->r.peak[dof] + du * sl->dpk[a],
+                                 fmax(0.0, w->r.envmin[dof] + du * sl->den[a]),
+                                 c);
     if (!st)
         transient_side(w, du, sl, ar0, c);
     return st;
@@ -706,9 +720,9 @@ static dva_status analytic_gradient(ws *w, const double *u)
     memcpy(up, u, sizeof(double) * n);
     _Static_assert(DVA_MAX_ABSORBERS <= DVA_ELASTICA_ANCHORS,
                    "an elastica anchor per absorber");
-    for (int b = 0; !st && b < n_abs; b++) {
+    for (int b = 0; b < n_abs; b++) {
         dva_beam_elastica_anchor(w->beam, b, 0); /* made by evaluate */
-        st = swing_partials(w, b, pp, pe);
+        swing_partials(w, b, pp, pe);
     }
     for (int b = 0; b < n_abs; b++)
         rows[1 + b] = na + b;
