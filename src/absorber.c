@@ -274,6 +274,41 @@ void dva_absorber_geometry(const dva_absorber *abs, double host_length,
     c[2] = (abs->position + abs->beam_length - host_length) / host_length;
 }
 
+void dva_absorber_geometry_slope(const dva_absorber *abs, double host_length,
+                                 const dva_absorber_step *d, double dc[3])
+{
+    double L = abs->beam_length, dhalf = d->tip_length / 2, c[3];
+    dva_absorber_geometry(abs, host_length, c);
+    /* the quotient rule on each of dva_absorber_geometry's values */
+    dc[0] = (dhalf - d->mass_position - c[0] * d->beam_length) / L;
+    dc[1] = (d->mass_position + dhalf - d->beam_length - c[1] * d->beam_length) / L;
+    dc[2] = (d->position + d->beam_length) / host_length;
+}
+
+double dva_absorber_mass_slope(const dva_absorber *abs,
+                               const dva_material *mats,
+                               const dva_absorber_step *d)
+{
+    /* both masses are density x length x width x thickness (height) */
+    double beam = dva_absorber_beam_mass(abs, mats)
+                * (d->beam_length / abs->beam_length
+                   + d->beam_width / abs->beam_width
+                   + d->beam_thickness / abs->beam_thickness);
+    if (abs->tip_material < 0)
+        return beam + d->tip_mass;
+    return beam + dva_absorber_tip_mass(abs, mats)
+                * (d->tip_length / abs->tip_length + d->tip_width / abs->tip_width
+                   + d->tip_height / abs->tip_height);
+}
+
+double dva_absorber_beam_mode_log_slope(const dva_absorber *abs,
+                                        const dva_absorber_step *d)
+{
+    /* eq. (22): omega ~ sqrt(E I / (m L^3)), I = w t^3 / 12, m ~ L w t */
+    return d->beam_thickness / abs->beam_thickness
+         - 2 * d->beam_length / abs->beam_length;
+}
+
 double dva_absorber_frequency_hz(const dva_absorber *abs,
                                  const dva_material *mats,
                                  dva_tune_frequency kind)

@@ -161,16 +161,34 @@ static void beam_life(const dva_material *bm, double se,
 /* Stresses (eq. 43), Se (eq. 44-45), Goodman (eq. 46), yield (eq. 47) and
  * life. A figure whose formula refuses its inputs stays NaN (reported as
  * null), never a reassuring infinity. */
+/* The beam material as the strength module takes it. */
+static dva_strength_material strength_material(const dva_material *bm)
+{
+    return (dva_strength_material){bm->Sut, bm->Sy, bm->surface,
+                                   bm->reliability, bm->temperature_c,
+                                   bm->endurance_limit};
+}
+
 /* The beam's corrected endurance limit Se (eq. 44-45) in bending; NaN when
  * a Marin factor refuses its input. */
 static double beam_endurance(const dva_material *bm, const dva_absorber *a)
 {
-    dva_strength_material sm = {bm->Sut, bm->Sy, bm->surface, bm->reliability,
-                                bm->temperature_c, bm->endurance_limit};
+    dva_strength_material sm = strength_material(bm);
     dva_strength_marin marin = {.se_pa = NAN};
     dva_strength_endurance_limit(&sm, a->beam_thickness, a->beam_width,
                                  DVA_STRENGTH_LOAD_BENDING, &marin);
     return marin.se_pa;
+}
+
+double dva_analysis_endurance_log_slope(const dva_problem *p, int i,
+                                        double dln_t, double dln_w)
+{
+    const dva_absorber *a = &p->abs[i];
+    dva_strength_material sm = strength_material(&p->mat[a->beam_material]);
+    return dva_strength_endurance_log_slope(&sm, a->beam_thickness,
+                                            a->beam_width,
+                                            DVA_STRENGTH_LOAD_BENDING, dln_t,
+                                            dln_w);
 }
 
 /* se: the beam's endurance limit (beam_endurance, a design figure). */

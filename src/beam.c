@@ -918,18 +918,48 @@ static void anchored_ratios(dva_beam_workspace *ws, int tab, double x,
  * root moment, the tip's x. */
 enum { RATIO_LOAD, RATIO_ROTATION, RATIO_MOMENT, RATIO_TIP_X };
 
+/* The swing's point (x, y) in its table, which it returns: table 1 in
+ * 1 / ext from EXT_MAX on, its tip_x over 1 + ext (both tend to finite
+ * limits as the beam vanishes under the block). */
+static int table_point(double phi, double ext, double *x, double *y)
+{
+    int far = ext > DVA_ELASTICA_EXT_MAX;
+    *x = 2 * phi * phi / (DVA_ELASTICA_PHI_MAX * DVA_ELASTICA_PHI_MAX) - 1;
+    *y = far ? 2 * DVA_ELASTICA_EXT_MAX / ext - 1
+             : 2 * ext / DVA_ELASTICA_EXT_MAX - 1;
+    return far;
+}
+
+dva_status dva_beam_elastica_error_slopes(const dva_beam_workspace *ws,
+                                          int slot, double phi, double ext,
+                                          double *d_phi, double *d_ext)
+{
+    double x, y;
+    int far = table_point(phi, ext, &x, &y);
+    const table_anchor *a = slot >= 0 && slot < DVA_ELASTICA_ANCHORS
+                          ? &ws->anchor[slot] : NULL;
+    if (!a || !a->valid || a->tab != far || a->x != x || a->y != y
+        || a->q0 > RATIO_ROTATION || a->q1 < RATIO_MOMENT
+        || !(phi > 0 && phi <= DVA_ELASTICA_PHI_MAX))
+        return DVA_EINPUT;
+    /* each error is 100 (ratio - 1); swing_errors keeps the larger */
+    int q = fabs(a->r[RATIO_MOMENT] - 1) > fabs(a->r[RATIO_ROTATION] - 1)
+          ? RATIO_MOMENT : RATIO_ROTATION;
+    double dx = 4 * phi / (DVA_ELASTICA_PHI_MAX * DVA_ELASTICA_PHI_MAX);
+    double dy = far ? -2 * DVA_ELASTICA_EXT_MAX / (ext * ext)
+                    : 2 / DVA_ELASTICA_EXT_MAX;
+    *d_phi = 100 * a->rx[q] * dx;
+    *d_ext = 100 * a->ry[q] * dy;
+    return DVA_OK;
+}
+
 /* dva_beam_elastica_swing's table route with ratios q0..q1 (the others
  * NaN). */
 static void table_swing(dva_beam_workspace *ws, double phi, double ext,
                         int q0, int q1, dva_elastica_swing *out)
 {
-    /* table 1 in 1 / ext from EXT_MAX on, its tip_x over 1 + ext: both
-     * tend to finite limits as the beam vanishes under the block */
-    int far = ext > DVA_ELASTICA_EXT_MAX;
-    double x = 2 * phi * phi / (DVA_ELASTICA_PHI_MAX * DVA_ELASTICA_PHI_MAX) - 1;
-    double y = far ? 2 * DVA_ELASTICA_EXT_MAX / ext - 1
-                   : 2 * ext / DVA_ELASTICA_EXT_MAX - 1;
-    double r[4] = {NAN, NAN, NAN, NAN};
+    double x, y, r[4] = {NAN, NAN, NAN, NAN};
+    int far = table_point(phi, ext, &x, &y);
     anchored_ratios(ws, far, x, y, q0, q1, r);
     if (far)
         r[RATIO_TIP_X] *= 1 + ext;

@@ -1,6 +1,7 @@
 #include "dva/objective.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -239,6 +240,31 @@ static void transient_wants(ws *w)
     }
 }
 
+/* Can absorber a's own constraints take their slopes in the design in
+ * closed form (chain_slopes)? A beam on a closed-form stiffness (an "fe"
+ * beam's mode is an eigenproblem's), without a clearance (the envelope's
+ * slope is not built), judged by a tone method whose stresses scale with
+ * the clamp stress (both of dva_strength's). */
+static int chain_closed(const dva_problem *p, int a)
+{
+    const dva_absorber *ab = &p->abs[a];
+    return ab->form == DVA_ABSORBER_BEAM && !dva_absorber_is_fe(ab)
+        && !(ab->clearance > 0) && !dva_problem_is_rainflow(p)
+        && (strcmp(p->fatigue_method, "fully-reversed") == 0
+            || strcmp(p->fatigue_method, "gebai2016") == 0);
+}
+
+/* Does a judgement read the swing's envelope minimum? Only a tone
+ * method's fatigue can (dva_strength_method.ignores_envmin); a random
+ * tremor's is its spectrum's. */
+static int envmin_read(const dva_problem *p)
+{
+    const dva_strength_method *m;
+    return dva_problem_is_rainflow(p)
+        || dva_strength_method_find(p->fatigue_method, &m) != 0
+        || !m->ignores_envmin;
+}
+
 ws *dva_objective_create(const dva_problem *p, dva_ctx *ctx)
 {
     ws *w = calloc(1, sizeof *w);
@@ -287,6 +313,9 @@ ws *dva_objective_create(const dva_problem *p, dva_ctx *ctx)
         w->top_hz = fmax(w->top_hz, w->sys->exc.omega[k] / (2 * M_PI));
     list_constraints(w);
     list_search(w);
+    for (int a = 0; a < p->n_abs; a++)
+        w->chain[a] = chain_closed(p, a);
+    w->envmin_read = envmin_read(p);
     /* the band measure's worst case over offsets, the random response's
      * modal closed form and gravity's sag (dva_eval_derivative holds no
      * gravity terms; the sag stress is a mean stress the swing partials
@@ -432,25 +461,26 @@ static void set_unit_design(ws *w, const double *u)
     ws_set_design(w, x);
 }
 
-/* Absorber a's equivalent pendulum at unit design u (the workspace's
- * design is left there): the per-absorber mapping alone, whatever the
- * stiffness model. */
-static dva_status pendulum_at(ws *w, int a, const double *u, dva_pendulum *out)
+/* Variable i of the workspace's design at unit value at, the others as
+ * they are (dva_objective_to_design's formula). */
+static void set_unit_field(ws *w, int i, double at)
 {
-    set_unit_design(w, u);
-    return dva_absorber_equivalent(&w->p.abs[a], w->p.mat, w->beam, out,
-                                   &w->ctx);
+    const dva_variable *v = &w->p.opt.var[i];
+    *w->field[i] = v->min + at * (v->max - v->min);
 }
 
-/* pendulum_at for a step of variable i of absorber a; a variable that
- * moves the damping alone (w->damping_only) gets the evaluated pendulum p0
- * with the damping at u (an "fe" beam is not solved again). */
-static dva_status side_pendulum(ws *w, int a, int i, const double *u,
+/* Absorber a's equivalent pendulum with its variable i at unit value at
+ * (left there): the per-absorber mapping alone, whatever the stiffness
+ * model; a variable that moves the damping alone (w->damping_only) gets
+ * the evaluated pendulum p0 with that damping (an "fe" beam is not solved
+ * again). */
+static dva_status side_pendulum(ws *w, int a, int i, double at,
                                 const dva_pendulum *p0, dva_pendulum *out)
 {
+    set_unit_field(w, i, at);
     if (!w->damping_only[i])
-        return pendulum_at(w, a, u, out);
-    set_unit_design(w, u);
+        return dva_absorber_equivalent(&w->p.abs[a], w->p.mat, w->beam, out,
+                                       &w->ctx);
     *out = *p0;
     out->damping = dva_absorber_damping(&w->p.abs[a], p0->stiffness);
     return DVA_OK;
@@ -560,7 +590,8 @@ static void judge_swing(ws *w, int b, double peak, double envmin, int bend,
  * swing's peak (pp) and envelope minimum (pe), at the current design, by
  * central differences (the strength formulas and the elastica, not a
  * solve). The envelope minimum bends the beam no further: its sides keep
- * the elastica's figures of the evaluated design. */
+ * the elastica's figures of the evaluated design; under a method that
+ * ignores it, pe is 0 without them. */
 static void swing_partials(ws *w, int b, double *pp, double *pe)
 {
     int dof = w->r.n_arm + b;
@@ -575,6 +606,8 @@ static void swing_partials(ws *w, int b, double *pp, double *pe)
             pp[k] = (cp[k] - cm[k]) / (2 * hp);
     w->ar[b].linearity_error_pct = lin;
     w->ar[b].envelope = env;
+    if (!w->envmin_read) /* every pe would be 0 / (2 he) */
+        he = 0.0;
     if (he > 0) {
         judge_swing(w, b, p0, e0 + he, 0, cp);
         judge_swing(w, b, p0, e0 - he, 0, cm);
@@ -652,20 +685,18 @@ static void transient_side(ws *w, double du, const step_slopes *sl,
     transient_at(w, tp, c);
 }
 
-/* One side of variable i's step, to unit value `at` from u_i (up holds the
- * rest of the design; left at `at`): absorber a's own constraints, the
+/* One side of variable i's step, to unit value `at` from u_i (the rest of
+ * the design at the evaluated one; left at `at`): absorber a's own constraints, the
  * added mass and the start-up limits into c, with a's pendulum pend and
  * every swing and start-up peak moved to first order along the step from
  * the evaluated design's (w->r, ar0). */
 static dva_status judge_side(ws *w, int a, int i, double u_i, double at,
-                             double *up, const dva_pendulum *pend,
-                             const step_slopes *sl,
+                             const dva_pendulum *pend, const step_slopes *sl,
                              const dva_absorber_result *ar0, double *c)
 {
     int dof = w->r.n_arm + a;
     double du = at - u_i;
-    up[i] = at;
-    set_unit_design(w, up);
+    set_unit_field(w, i, at);
     w->sys->pend[a] = *pend;
     dva_status st = judge_design(w, a, w->r.peak[dof] + du * sl->dpk[a],
                                  fmax(0.0, w->r.envmin[dof] + du * sl->den[a]),
@@ -686,6 +717,118 @@ static void damping_side(ws *w, double du, const step_slopes *sl,
 {
     memcpy(c, w->cc, sizeof(double) * w->n_con);
     transient_side(w, du, sl, ar0, c);
+}
+
+/* Variable i's step of its absorber's fields per unit u into d; 0 when it
+ * moves no field chain_slopes knows. */
+static int chain_step(const ws *w, int i, dva_absorber_step *d)
+{
+#define S(f) {offsetof(dva_absorber, f), offsetof(dva_absorber_step, f)}
+    static const struct {
+        size_t field, step;
+    } map[] = {S(position), S(beam_length), S(beam_width), S(beam_thickness),
+               S(tip_length), S(tip_width), S(tip_height), S(tip_mass),
+               S(mass_position)};
+#undef S
+    const dva_variable *v = &w->p.opt.var[i];
+    size_t at = (size_t)((const char *)w->field[i]
+                         - (const char *)&w->p.abs[v->absorber]);
+    memset(d, 0, sizeof *d);
+    for (size_t k = 0; k < sizeof map / sizeof *map; k++)
+        if (map[k].field == at) {
+            *(double *)((char *)d + map[k].step) = v->max - v->min;
+            return 1;
+        }
+    return 0;
+}
+
+/* The slope in u of the linearity error of absorber a at the evaluated
+ * design along d, from its elastica anchor (made by evaluate): its swing
+ * through the peak's partials, so here the extension ratio alone,
+ * ext = half / (mass_position - half). 0 when the anchor cannot give it
+ * (beyond the table, no anchor). */
+static int linearity_slope(const ws *w, int a, const dva_absorber_result *r,
+                           const dva_absorber_step *d, double *slope)
+{
+    const dva_absorber *ab = &w->p.abs[a];
+    double half = ab->tip_length / 2, flex = ab->mass_position - half;
+    double d_phi, d_ext;
+    if (!isfinite(r->linearity_error_pct) || !(flex > 0)
+        || dva_beam_elastica_error_slopes(w->beam, a, r->angle_peak,
+                                          half / flex, &d_phi, &d_ext))
+        return 0;
+    double dhalf = d->tip_length / 2;
+    *slope = d_ext * (dhalf * ab->mass_position - half * d->mass_position)
+           / (flex * flex);
+    return 1;
+}
+
+/* The slopes along direct variable i (of absorber a) of a's own
+ * constraints, the added mass and every start-up limit into dc, in closed
+ * form at the evaluated design (w->p there, w->cc its constraints, ar0 its
+ * figures): each constraint's swing through its partials pp, pe (the
+ * caller's), and at fixed swing its design. The clamp stress is
+ * 6 k theta / (w t^2) (eq. 43), so stresses move by d ln s = d ln k -
+ * d ln w - 2 d ln t; fatigue c + 1 = L (sa / Se + sm / Sut) (eq. 46) also
+ * by Se's size factor; yield c + 1 = L smax / Sy (eq. 47); the beam mode,
+ * the geometry and the mass by absorber.h's slopes. 0 when a's chain has
+ * no closed form here (the caller differences it). */
+static int chain_slopes(const ws *w, int a, int i, const dva_pendulum *dp,
+                        const step_slopes *sl, const dva_absorber_result *ar0,
+                        const double *pp, const double *pe, double *dc)
+{
+    const dva_limits *L = &w->p.opt.limits;
+    const dva_absorber *ab = &w->p.abs[a];
+    const dva_absorber_result *r = &ar0[a];
+    dva_absorber_step d;
+    double lin = 0.0, geo[3];
+    if (!w->chain[a] || !chain_step(w, i, &d)
+        || (w->as_built[a] && !linearity_slope(w, a, r, &d, &lin)))
+        return 0;
+    double dln_w = d.beam_width / ab->beam_width,
+           dln_t = d.beam_thickness / ab->beam_thickness;
+    double dln_s = dp->stiffness / w->sys->pend[a].stiffness - dln_w - 2 * dln_t;
+    double dln_se = dva_analysis_endurance_log_slope(&w->p, a, dln_t, dln_w);
+    dva_absorber_geometry_slope(ab, w->p.arm.seg[ab->segment].length, &d, geo);
+    for (int k = 0; k < w->n_con; k++) {
+        dva_con c = w->cons[k];
+        double ck = w->cc[k];
+        if (c.kind == DVA_CON_TRANSIENT_YIELD) {
+            double P = ar0[c.absorber].transient_peak;
+            dc[k] = P > 0 ? (ck + 1) * (sl->dtp[c.absorber] / P
+                                        + (c.absorber == a ? dln_s : 0.0))
+                          : 0.0;
+            continue;
+        }
+        if (c.kind == DVA_CON_MASS) {
+            dc[k] = dva_absorber_mass_slope(ab, w->p.mat, &d) / L->max_added_mass;
+            continue;
+        }
+        if (c.absorber != a)
+            continue;
+        double design = 0.0;
+        switch (c.kind) {
+        case DVA_CON_FATIGUE:
+            design = (ck + 1) * dln_s - L->fatigue_sf_min * r->stress_alt
+                                          / r->endurance_limit * dln_se;
+            break;
+        case DVA_CON_YIELD: design = (ck + 1) * dln_s; break;
+        case DVA_CON_BEAM_MODE:
+            design = -(ck + 1) * dva_absorber_beam_mode_log_slope(ab, &d);
+            break;
+        case DVA_CON_LINEARITY: {
+            double e = r->linearity_error_pct;
+            design = (e > 0 ? lin : e < 0 ? -lin : 0.0) / L->linearity_error_max_pct;
+            break;
+        }
+        case DVA_CON_BLOCK_IN:
+        case DVA_CON_BLOCK_OUT:
+        case DVA_CON_BEAM_HOST: design = geo[c.kind - DVA_CON_BLOCK_IN]; break;
+        default: break; /* the angle: its swing alone */
+        }
+        dc[k] = pp[k] * sl->dpk[a] + pe[k] * sl->den[a] + design;
+    }
+    return 1;
 }
 
 /* Gradients in u at u, whose response w->r holds. The receptance's
@@ -709,15 +852,15 @@ static void damping_side(ws *w, double du, const step_slopes *sl,
 static dva_status analytic_gradient(ws *w, const double *u)
 {
     int n = w->n, n_abs = w->p.n_abs, na = w->r.n_arm, j = w->p.opt.joint;
-    double up[DVA_MAX_VARIABLES];
-    double cp[DVA_MAX_CONSTRAINTS], cm[DVA_MAX_CONSTRAINTS];
+    double cp[DVA_MAX_CONSTRAINTS], cm[DVA_MAX_CONSTRAINTS], dc[DVA_MAX_CONSTRAINTS];
     double pp[DVA_MAX_CONSTRAINTS] = {0}, pe[DVA_MAX_CONSTRAINTS] = {0};
     double complex dXr[1 + DVA_MAX_ABSORBERS][DVA_MAX_FREQ];
     int rows[1 + DVA_MAX_ABSORBERS] = {j};
     dva_absorber_result ar0[DVA_MAX_ABSORBERS];
     dva_status st = DVA_OK;
     memcpy(ar0, w->ar, sizeof ar0[0] * n_abs);
-    memcpy(up, u, sizeof(double) * n);
+    /* each step moves one variable from the evaluated design (which
+     * evaluate left in w->p) and puts it back */
     _Static_assert(DVA_MAX_ABSORBERS <= DVA_ELASTICA_ANCHORS,
                    "an elastica anchor per absorber");
     for (int b = 0; b < n_abs; b++) {
@@ -738,11 +881,9 @@ static dva_status analytic_gradient(ws *w, const double *u)
         double dj, dje, djr;
         dva_pendulum p0 = w->sys->pend[a], pplus, pminus, dp;
         int direct = !w->damping_only[i];
-        up[i] = hi;
-        st = side_pendulum(w, a, i, up, &p0, &pplus);
-        up[i] = lo;
+        st = side_pendulum(w, a, i, hi, &p0, &pplus);
         if (!st)
-            st = side_pendulum(w, a, i, up, &p0, &pminus);
+            st = side_pendulum(w, a, i, lo, &p0, &pminus);
         if (st)
             break;
         pendulum_slope(&pplus, &pminus, hi - lo, &dp);
@@ -758,15 +899,21 @@ static dva_status analytic_gradient(ws *w, const double *u)
         if (w->td)
             transient_slopes(w, a, &pplus, &pminus, hi - lo, sl.dtp);
         dva_beam_elastica_anchor(w->beam, a, 0);
+        set_unit_field(w, i, u[i]); /* the evaluated design, for chain_slopes */
+        int closed = !st && direct
+                  && chain_slopes(w, a, i, &dp, &sl, ar0, pp, pe, dc);
         if (!st && !direct) {
             damping_side(w, hi - u[i], &sl, ar0, cp);
             damping_side(w, lo - u[i], &sl, ar0, cm);
-        } else if (!st) {
-            st = judge_side(w, a, i, u[i], hi, up, &pplus, &sl, ar0, cp);
+        } else if (!st && !closed) {
+            st = judge_side(w, a, i, u[i], hi, &pplus, &sl, ar0, cp);
             if (!st)
-                st = judge_side(w, a, i, u[i], lo, up, &pminus, &sl, ar0, cm);
+                st = judge_side(w, a, i, u[i], lo, &pminus, &sl, ar0, cm);
         }
-        up[i] = u[i];
+        if (!closed)
+            for (int k = 0; k < w->n_con; k++)
+                dc[k] = (cp[k] - cm[k]) / (hi - lo);
+        set_unit_field(w, i, u[i]);
         w->sys->pend[a] = p0;
         w->cg[i] = w->p.opt.measure == DVA_MEASURE_RMS
             ? (w->r.rms0[j] > 0 ? -100.0 * djr / w->r.rms0[j] : 0.0)
@@ -776,7 +923,7 @@ static dva_status analytic_gradient(ws *w, const double *u)
             int swing = b >= 0 && swing_constraint(w->cons[k])
                      && (b != a || !direct);
             w->ccg[k * n + i] = swing ? pp[k] * sl.dpk[b] + pe[k] * sl.den[b]
-                                      : (cp[k] - cm[k]) / (hi - lo);
+                                      : dc[k];
         }
     }
     memcpy(w->ar, ar0, sizeof ar0[0] * n_abs);

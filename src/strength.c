@@ -119,19 +119,43 @@ int dva_strength_equivalent_diameter(double h_m, double b_m, double *de_m)
     return DVA_STRENGTH_OK;
 }
 
-/* Shigley eq. (6-20), d in mm; no credit below 7.62 mm (0.3 in). */
+/* Shigley eq. (6-20), d in mm: k_b = c d^e up to `upto`; no credit below
+ * 7.62 mm (0.3 in). */
+static const struct {
+    double upto, c, e;
+} size_law[] = {{7.62, 1.0, 0.0}, {51.0, 1.24, -0.107}, {254.0, 1.51, -0.157}};
+
+/* The piece of eq. (6-20) for d_mm (<= 254). */
+static int size_piece(double d_mm)
+{
+    int k = 0;
+    while (d_mm > size_law[k].upto)
+        k++;
+    return k;
+}
+
 int dva_strength_size_factor(double d_m, double *kb)
 {
     double d_mm = d_m * 1.0e3;
     if (!positive(d_m) || d_mm > 254.0 || kb == NULL)
         return DVA_STRENGTH_BAD_INPUT;
-    if (d_mm <= 7.62)
-        *kb = 1.0;
-    else if (d_mm <= 51.0)
-        *kb = 1.24 * pow(d_mm, -0.107);
-    else
-        *kb = 1.51 * pow(d_mm, -0.157);
+    int k = size_piece(d_mm);
+    *kb = size_law[k].e == 0.0 ? size_law[k].c
+                               : size_law[k].c * pow(d_mm, size_law[k].e);
     return DVA_STRENGTH_OK;
+}
+
+double dva_strength_endurance_log_slope(const dva_strength_material *material,
+                                        double h_m, double b_m,
+                                        dva_strength_load load, double dln_h,
+                                        double dln_b)
+{
+    double de;
+    if (material->endurance_limit_pa > 0.0 || load == DVA_STRENGTH_LOAD_AXIAL
+        || dva_strength_equivalent_diameter(h_m, b_m, &de) || de * 1e3 > 254.0)
+        return 0.0;
+    /* only k_b moves: k_b ~ d_e^e, d_e ~ sqrt(h b) */
+    return size_law[size_piece(de * 1e3)].e * 0.5 * (dln_h + dln_b);
 }
 
 /* Shigley eq. (6-26). */
@@ -321,8 +345,8 @@ int dva_strength_add_static_mean(double static_pa,
 }
 
 static const dva_strength_method methods[] = {
-    {"fully-reversed", dva_strength_method_fully_reversed},
-    {"gebai2016", dva_strength_method_gebai2016},
+    {"fully-reversed", dva_strength_method_fully_reversed, 1},
+    {"gebai2016", dva_strength_method_gebai2016, 0},
 };
 #define N_METHODS (sizeof methods / sizeof methods[0])
 

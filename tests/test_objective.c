@@ -124,6 +124,13 @@ static void test_design_gradients_match_fd(void **state)
 {
     (void)state;
     dva_problem *p = tu_load_problem(DESIGN);
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    dva_objective *w = dva_objective_create(p, &ctx);
+    assert_non_null(w);
+    /* the closed-form chain, and fully reversed fatigue reads no minimum */
+    assert_true(w->chain[0] && w->chain[1] && !w->envmin_read);
+    dva_objective_destroy(w);
     compare_routes(p, 8);
     free(p);
 }
@@ -212,11 +219,57 @@ static void test_fe_linearity_clearance_gradients_match_fd(void **state)
     assert_true(seen & (1 << DVA_CON_LINEARITY));
     assert_true(seen & (1 << DVA_CON_CLEARANCE));
     assert_true(seen & (1 << DVA_CON_TRANSIENT_YIELD));
+    /* neither absorber's chain has a closed form: differences */
+    assert_false(w->chain[0] || w->chain[1]);
     dva_objective_destroy(w);
     compare_routes(p, 3);
     free(p);
     free(b);
     free(a);
+    free(text);
+}
+
+/* The closed-form chain's other branches: the gebai2016 fatigue method
+ * (its mean stress from the envelope minimum), an added-mass limit, the
+ * beam's thickness (3 mm: an equivalent diameter above 7.62 mm, where the
+ * size factor moves), the block's length and the clamp's position as
+ * variables; both absorbers take the closed form, without the linearity
+ * limit. */
+static void test_closed_chain_branches_match_fd(void **state)
+{
+    (void)state;
+    static const char *const edits[][2] = {
+        {"method = \"fully-reversed\"", "method = \"gebai2016\""},
+        {"beam_mode_ratio_min = 5.0;", "beam_mode_ratio_min = 5.0; max_added_mass = 0.35;"},
+        /* a 3 mm beam barely swings: its linearity error, 100 (ratio - 1)
+         * near 1e-4 %, is below what differences of whole evaluations
+         * resolve (test_design_gradients_match_fd holds that branch) */
+        {"linearity_error_max_pct = 5.0;", ""},
+        {"{ absorber = \"absorber1\"; key = \"beam.width\";    min = 0.002;  max = 0.04; }",
+         "{ absorber = \"absorber1\"; key = \"beam.thickness\"; min = 0.0025; max = 0.0035; }"},
+        {"length = 0.090; width = 0.024; thickness = 0.0003;",
+         "length = 0.090; width = 0.040; thickness = 0.003;"},
+        {"{ absorber = \"absorber2\"; key = \"beam.width\";    min = 0.002;  max = 0.04; }",
+         "{ absorber = \"absorber2\"; key = \"tip.length\"; min = 0.015; max = 0.03; }"},
+        {"{ absorber = \"absorber2\"; key = \"beta\";          min = 0.0002; max = 0.05; }",
+         "{ absorber = \"absorber2\"; key = \"position\"; min = 0.15; max = 0.2; }"},
+    };
+    long size;
+    char *text = tu_read_file(DESIGN, &size);
+    for (size_t e = 0; e < sizeof edits / sizeof *edits; e++) {
+        char *next = replaced(text, edits[e][0], edits[e][1]);
+        free(text);
+        text = next;
+    }
+    dva_problem *p = tu_parse_problem(text, "design-branches.cfg");
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    dva_objective *w = dva_objective_create(p, &ctx);
+    assert_non_null(w);
+    assert_true(w->chain[0] && w->chain[1] && w->envmin_read);
+    dva_objective_destroy(w);
+    compare_routes(p, 6);
+    free(p);
     free(text);
 }
 
@@ -379,6 +432,7 @@ int main(void)
         cmocka_unit_test(test_design_gradients_match_fd),
         cmocka_unit_test(test_startup_peaks_kept),
         cmocka_unit_test(test_fe_linearity_clearance_gradients_match_fd),
+        cmocka_unit_test(test_closed_chain_branches_match_fd),
         cmocka_unit_test(test_rigid_body_gradients_match_fd),
         cmocka_unit_test(test_band_falls_back_to_fd),
         cmocka_unit_test(test_gravity_falls_back_to_fd),

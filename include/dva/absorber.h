@@ -162,6 +162,25 @@ void dva_absorber_geometry(const dva_absorber *abs, double host_length,
 /* Tip block mass, kg (given, or density x volume). */
 double dva_absorber_tip_mass(const dva_absorber *abs, const dva_material *mats);
 
+/* A direction of a beam-form absorber's design fields: each field's
+ * derivative along it (SI units per unit step). */
+typedef struct {
+    double position, beam_length, beam_width, beam_thickness;
+    double tip_length, tip_width, tip_height, tip_mass, mass_position;
+} dva_absorber_step;
+
+/* The derivatives along d of dva_absorber_geometry's three values, of the
+ * tip and beam masses' sum, and (relative: d ln f) of the beam's own first
+ * mode of dva_absorber_beam_modes (eq. 22, f ~ t / L^2 with the beam's
+ * mass). Cannot fail. */
+void dva_absorber_geometry_slope(const dva_absorber *abs, double host_length,
+                                 const dva_absorber_step *d, double dc[3]);
+double dva_absorber_mass_slope(const dva_absorber *abs,
+                               const dva_material *mats,
+                               const dva_absorber_step *d);
+double dva_absorber_beam_mode_log_slope(const dva_absorber *abs,
+                                        const dva_absorber_step *d);
+
 /* Which frequency tuning puts on the target: the pendulum's own
  * sqrt(k_a/(m a^2)), or Dunkerley's combination with the beam mode
  * (eq. 21), the paper's way. */

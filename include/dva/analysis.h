@@ -102,6 +102,12 @@ void dva_analysis_absorber_swing(const dva_problem *p, int i,
                                  dva_beam_workspace *ws,
                                  dva_absorber_result *out);
 
+/* d ln Se of beam absorber i's endurance limit (the figures' own, eq. 44-45)
+ * along a step moving its beam's thickness and width by dln_t and dln_w
+ * (relative). Cannot fail. */
+double dva_analysis_endurance_log_slope(const dva_problem *p, int i,
+                                        double dln_t, double dln_w);
+
 /* The same figures (the beam as built included) at given angles (rad): the peak and the envelope
  * minimum of the swing, the frequency it swings at most (life) and the
  * highest excitation frequency (beam-mode warning). pend may point into

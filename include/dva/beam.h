@@ -192,6 +192,16 @@ dva_status dva_beam_elastica_swing_ode(dva_beam_workspace *ws, double phi,
 #define DVA_ELASTICA_ANCHORS 8
 void dva_beam_elastica_anchor(dva_beam_workspace *ws, int slot, int set);
 
+/* The slopes of the linearity error (percent) of the table's swing at
+ * (phi, ext) in phi and in ext, from anchor slot's partial derivatives
+ * (the Chebyshev series differentiated term by term), when that anchor is
+ * at exactly this swing and holds the bend; DVA_EINPUT otherwise (no
+ * anchor there, or beyond the table). The slope of whichever error the
+ * swing reports, the larger (a kink where they cross). */
+dva_status dva_beam_elastica_error_slopes(const dva_beam_workspace *ws,
+                                          int slot, double phi, double ext,
+                                          double *d_phi, double *d_ext);
+
 /* Linear theory of the same cantilever at load P L^2 / EI (closed form).
  * Cannot fail. */
 void dva_beam_elastica_linear(double load, double ext, dva_elastica *out);

@@ -70,6 +70,11 @@ typedef struct dva_objective {
     double complex *adj;
     dva_beam_workspace *beam; /* "fe", linearity and clearance (beam.h) */
     int as_built[DVA_MAX_ABSORBERS]; /* absorber needs the beam as built */
+    /* its own constraints' slopes in the design take closed forms (a beam
+     * on a closed-form stiffness, no clearance, a tone method), else
+     * central differences of the solve-free chain */
+    int chain[DVA_MAX_ABSORBERS];
+    int envmin_read; /* a judgement reads the swing's envelope minimum */
     int analytic;    /* gradients through the receptance, else central
                         differences of whole evaluations */
 } dva_objective;

@@ -66,6 +66,7 @@ typedef int (*dva_strength_method_fn)(double sigma_peak_pa,
 typedef struct {
     const char *name;
     dva_strength_method_fn fn;
+    int ignores_envmin; /* fn never reads sigma_envmin_pa (0: it may) */
 } dva_strength_method;
 
 /* Stiffness model: cantilever (E, I, length L, load point a) -> k in N/m;
@@ -119,6 +120,14 @@ int dva_strength_equivalent_diameter(double h_m, double b_m, double *de_m);
  * 1.24 d_mm^-0.107 up to 51 mm, 1.51 d_mm^-0.157 up to 254 mm. Bad input:
  * d <= 0, d > 254 mm, not finite. */
 int dva_strength_size_factor(double d_m, double *kb);
+
+/* d ln Se of dva_strength_endurance_limit along a step moving h and b by
+ * dln_h and dln_b (relative): the size factor's, 0 where k_b is flat, on an
+ * override or under axial load (one-sided at the pieces' joins). */
+double dva_strength_endurance_log_slope(const dva_strength_material *material,
+                                        double h_m, double b_m,
+                                        dva_strength_load load, double dln_h,
+                                        double dln_b);
 
 /* Load factor k_c: bending 1, axial 0.85, torsion 0.59. Bad input: unknown
  * enum value. */
