@@ -643,17 +643,25 @@ static double scan_step(const dva_timedomain *td, int first, int count,
  * maximum of |q|, until every DOF has settled; the step is set afresh
  * every SCAN_BLOCK steps (scan_step). The candidates' filter uses the
  * largest error so far: an interval it drops holds no maximum above the
- * best met. */
+ * best met. Returns 0, or 1 after SCAN_MAX_STEPS steps with a DOF still
+ * live: the steps grow with the slowest decay over the fastest motion,
+ * and the bundled problems and the tests take at most 7,513 (a forearm
+ * 450 m long, 6e7, and a fuzzer's arm with undamped muscles, 8e8: tens of
+ * seconds). */
 #define SCAN_BLOCK 64
-static void scan(const dva_timedomain *td, int first, int count,
-                 const double *scale, double *err, double t_max, cands *c)
+#define SCAN_MAX_STEPS 1000000L
+static int scan(const dva_timedomain *td, int first, int count,
+                const double *scale, double *err, double t_max, cands *c)
 {
     double prev[DVA_MAX_DOF][2], t_prev = 0.0;
     fast_walker f;
     const piece *last = &td->pc[td->n_piece - 1];
     int live = count, have_prev = 0;
+    long steps = 0;
     f.p = NULL;
     for (double t0 = 0.0; live > 0 && t0 <= t_max;) {
+        if (steps > SCAN_MAX_STEPS)
+            return 1;
         const piece *p = piece_at(td, t0);
         double h = scan_step(td, first, count, scale, c, t0, err);
         fast_start(&f, td, p, first, count, t0, h);
@@ -688,7 +696,9 @@ static void scan(const dva_timedomain *td, int first, int count,
                 fast_decay_next(td, &f);
         }
         t0 = t0 + i * h;
+        steps += i;
     }
+    return 0;
 }
 
 /* A start-up peak's DOF range, and a start-up that ends. */
@@ -726,7 +736,10 @@ dva_status dva_timedomain_transient_peak(const dva_timedomain *td, int first,
     double h = scan_step(td, first, count, scale, c, 0.0, err);
     if (t_max == 0.0) /* nothing moves */
         t_max = 1.0;
-    scan(td, first, count, scale, err, t_max + h, c);
+    if (scan(td, first, count, scale, err, t_max + h, c))
+        return dva_fail(ctx, DVA_ECOMPUTE, "time domain: the start-up "
+                        "decays too slowly to scan (time constant %.3g s); "
+                        "see dva simulate", td->mo->tau);
     for (int d = 0; d < count; d++)
         refine_candidates(td, first + d, &c[d], err[d], h, &peak[d], &time[d]);
     return DVA_OK;

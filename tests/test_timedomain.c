@@ -415,6 +415,32 @@ static void test_table3_dual_overshoot(void **state)
     unload(f);
 }
 
+/* A start-up too slow to scan is refused, not scanned for seconds: the
+ * dual with a 450 m forearm (its slowest mode's time constant 1.2e6 s, the
+ * fuzzers' kind of input) gives DVA_ECOMPUTE and says why; the bundled
+ * dual's (4 s) is scanned (test_table3_dual_overshoot). */
+static void test_slow_startup_refused(void **state)
+{
+    (void)state;
+    dva_problem *p = tu_load_problem_eb(DUAL);
+    p->arm.seg[dva_problem_segment(p, "forearm")].length = 450;
+    dva_system *sys = tu_problem_system(p);
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    dva_timedomain *td = dva_timedomain_create(sys->arm.n_segments + sys->n_abs,
+                                               &ctx);
+    assert_non_null(td);
+    double pk[2], tm[2];
+    assert_int_equal(dva_timedomain_absorber_peaks(td, sys, pk, tm, &ctx),
+                     DVA_ECOMPUTE);
+    tu_assert_contains(dva_ctx_message(&ctx), "decays too slowly to scan");
+    double tau = dva_timedomain_decay_time(td);
+    assert_true(isfinite(tau) && tau > 1e5);
+    dva_timedomain_destroy(td);
+    free(sys);
+    free(p);
+}
+
 /* The fast start-up peak against the maximum of a dense (10 kHz)
  * simulation, parabola-refined: 0.1 %, and the same time. */
 static void test_fast_peak_matches_dense_simulation(void **state)
@@ -813,6 +839,7 @@ int main(void)
         cmocka_unit_test(test_undamped_free_response_conserves_energy),
         cmocka_unit_test(test_single_dof_matches_textbook),
         cmocka_unit_test(test_table3_dual_overshoot),
+        cmocka_unit_test(test_slow_startup_refused),
         cmocka_unit_test(test_fast_peak_matches_dense_simulation),
         cmocka_unit_test(test_peak_time_is_stationary),
         cmocka_unit_test(test_peak_slopes_match_full_search),
