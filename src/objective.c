@@ -502,33 +502,53 @@ static void pendulum_slope(const dva_pendulum *hi, const dva_pendulum *lo,
     d->damping = (hi->damping - lo->damping) / h;
 }
 
+/* DOF j's amplitudes |X_k| and the summaries' parts that no step moves
+ * (summary_slopes), once a gradient: the sum, the largest (its first
+ * index, -1 when all are 0) and the rms. */
+typedef struct {
+    double a[DVA_MAX_FREQ], sum, mx, rms;
+    int kmax;
+} row_abs;
+
+static void row_abs_of(const dva_response *r, int j, row_abs *s)
+{
+    double sq = 0.0;
+    s->sum = s->mx = 0.0;
+    s->kmax = -1;
+    for (int k = 0; k < r->n_freq; k++) {
+        double a = zabs(r->X[k][j]);
+        s->a[k] = a;
+        s->sum += a;
+        sq += a * a;
+        if (a > s->mx) {
+            s->mx = a;
+            s->kmax = k;
+        }
+    }
+    s->rms = sqrt(sq / 2);
+}
+
 /* Slopes of DOF j's summaries (dva_response_summary) along dx (its
  * amplitudes' derivatives, one per frequency), from
  * d|X_k| = Re(conj(X_k) dX_k) / |X_k|: peak, envelope minimum (0 where
  * it is clipped at 0) and rms. A zero amplitude gets slope 0, the mean of
- * its one-sided slopes, as central differences give. */
-static void summary_slopes(const dva_response *r, int j,
+ * its one-sided slopes, as central differences give. s: row_abs_of(r, j). */
+static void summary_slopes(const dva_response *r, int j, const row_abs *s,
                            const double complex *dx, double *dpeak,
                            double *denv, double *drms)
 {
-    double sum = 0.0, dsum = 0.0, mx = 0.0, dmx = 0.0, sq = 0.0, dsq = 0.0;
+    double dsum = 0.0, dmx = 0.0, dsq = 0.0;
     for (int k = 0; k < r->n_freq; k++) {
-        double complex x = r->X[k][j];
-        double a = zabs(x);
-        double da = a > 0 ? creal(conj(x) * dx[k]) / a : 0.0;
-        sum += a;
+        double a = s->a[k];
+        double da = a > 0 ? creal(conj(r->X[k][j]) * dx[k]) / a : 0.0;
         dsum += da;
-        sq += a * a;
         dsq += 2 * a * da;
-        if (a > mx) {
-            mx = a;
+        if (k == s->kmax)
             dmx = da;
-        }
     }
-    double rms = sqrt(sq / 2);
     *dpeak = dsum;
-    *denv = 2 * mx - sum > 0 ? 2 * dmx - dsum : 0.0;
-    *drms = rms > 0 ? dsq / (4 * rms) : 0.0;
+    *denv = 2 * s->mx - s->sum > 0 ? 2 * dmx - dsum : 0.0;
+    *drms = s->rms > 0 ? dsq / (4 * s->rms) : 0.0;
 }
 
 /* Constraints read from the steady swing and the design alone (the
@@ -856,6 +876,7 @@ static dva_status analytic_gradient(ws *w, const double *u)
     double pp[DVA_MAX_CONSTRAINTS] = {0}, pe[DVA_MAX_CONSTRAINTS] = {0};
     double complex dXr[1 + DVA_MAX_ABSORBERS][DVA_MAX_FREQ];
     int rows[1 + DVA_MAX_ABSORBERS] = {j};
+    row_abs ra[1 + DVA_MAX_ABSORBERS];
     dva_absorber_result ar0[DVA_MAX_ABSORBERS];
     dva_status st = DVA_OK;
     memcpy(ar0, w->ar, sizeof ar0[0] * n_abs);
@@ -869,6 +890,8 @@ static dva_status analytic_gradient(ws *w, const double *u)
     }
     for (int b = 0; b < n_abs; b++)
         rows[1 + b] = na + b;
+    for (int q = 0; q < 1 + n_abs; q++)
+        row_abs_of(&w->r, rows[q], &ra[q]);
     if (!st)
         st = dva_eval_adjoint(w->ev, rows, 1 + n_abs, w->adj);
     if (!st && w->td)
@@ -889,11 +912,11 @@ static dva_status analytic_gradient(ws *w, const double *u)
         pendulum_slope(&pplus, &pminus, hi - lo, &dp);
         st = dva_eval_derivative_rows(w->ev, a, &dp, &w->r, w->adj,
                                       1 + n_abs, dXr);
-        summary_slopes(&w->r, j, dXr[0], &dj, &dje, &djr);
+        summary_slopes(&w->r, j, &ra[0], dXr[0], &dj, &dje, &djr);
         for (int b = 0; b < n_abs; b++) {
             double drms;
-            summary_slopes(&w->r, na + b, dXr[1 + b], &sl.dpk[b], &sl.den[b],
-                           &drms);
+            summary_slopes(&w->r, na + b, &ra[1 + b], dXr[1 + b], &sl.dpk[b],
+                           &sl.den[b], &drms);
         }
         /* the moved absorber's own constraints, the mass, the start-up */
         if (w->td)
