@@ -445,12 +445,18 @@ dva_status dva_objective_evaluate(ws *w, const double *x, double *f, double *c)
 }
 
 /* Unit-scaled u in [0, 1] to design x. */
+/* Variable v's value at unit value u: the design map of every route, so
+ * that a value set alone (set_unit_field) is the one the whole design's
+ * map gives, bit for bit. */
+static double unit_value(const dva_variable *v, double u)
+{
+    return v->min + u * (v->max - v->min);
+}
+
 void dva_objective_to_design(const dva_problem *p, const double *u, double *x)
 {
-    for (int i = 0; i < p->opt.n_var; i++) {
-        const dva_variable *v = &p->opt.var[i];
-        x[i] = v->min + u[i] * (v->max - v->min);
-    }
+    for (int i = 0; i < p->opt.n_var; i++)
+        x[i] = unit_value(&p->opt.var[i], u[i]);
 }
 
 /* The workspace's design at unit u. */
@@ -462,11 +468,10 @@ static void set_unit_design(ws *w, const double *u)
 }
 
 /* Variable i of the workspace's design at unit value at, the others as
- * they are (dva_objective_to_design's formula). */
+ * they are. */
 static void set_unit_field(ws *w, int i, double at)
 {
-    const dva_variable *v = &w->p.opt.var[i];
-    *w->field[i] = v->min + at * (v->max - v->min);
+    *w->field[i] = unit_value(&w->p.opt.var[i], at);
 }
 
 /* Absorber a's equivalent pendulum with its variable i at unit value at
@@ -932,11 +937,11 @@ static dva_status analytic_gradient(ws *w, const double *u)
             st = judge_side(w, a, i, u[i], hi, &pplus, &sl, ar0, cp);
             if (!st)
                 st = judge_side(w, a, i, u[i], lo, &pminus, &sl, ar0, cm);
+            set_unit_field(w, i, u[i]); /* judge_side left it at a side */
         }
         if (!closed)
             for (int k = 0; k < w->n_con; k++)
                 dc[k] = (cp[k] - cm[k]) / (hi - lo);
-        set_unit_field(w, i, u[i]);
         w->sys->pend[a] = p0;
         w->cg[i] = w->p.opt.measure == DVA_MEASURE_RMS
             ? (w->r.rms0[j] > 0 ? -100.0 * djr / w->r.rms0[j] : 0.0)
