@@ -98,6 +98,11 @@ endforeach
 libdva_exe_dep = declare_dependency(link_with : libdva.get_static_lib(),
   include_directories : inc,
   dependencies : [m_dep, nlopt_dep, cerf_dep, omp_dep] + exe_deps)
+# GCC's own libgomp.a, for dva alone (src/cli/meson.build): there a
+# constructor of dva's runs before libgomp's, which reads OMP_WAIT_POLICY
+# once, and so can choose the wait policy (src/cli/main.c).
+gomp_static = omp_dep.found() ? cc.find_library('gomp', static : true,
+                                                required : false) : omp_dep
 
 install_subdir('include/dva', install_dir : get_option('includedir'))
 install_data(files('LICENSE'), install_dir : get_option('datadir') / 'doc' / 'dva')

@@ -21,7 +21,8 @@ foreach t : test_modules
     dependencies : [libdva_dep, cmocka_dep],
     link_args : wrap_args,
     c_args : ['-DDVA_SOURCE_ROOT="' + meson.project_source_root() + '"',
-              '-DDVA_BUILD_ROOT="' + meson.project_build_root() + '"'])
+              '-DDVA_BUILD_ROOT="' + meson.project_build_root() + '"']
+      + (t == 'cli' and gomp_static.found() ? ['-DDVA_GOMP_STATIC'] : []))
   # cli runs the dva binary, and plot runs beside it (`meson test cli plot`):
   # both depend on dva, so that meson test rebuilds it before running them
   # rather than testing a stale binary.

@@ -783,6 +783,37 @@ static void test_help(void **state)
     assert_status(run("hbad3", "help", "problem", "--html", NULL), 2, "hbad3");
 }
 
+/* dva's own OpenMP wait is passive (main.c), a policy the user set is
+ * kept: libgomp's verbose display gives the spin count each implies (its
+ * manual: 0 under PASSIVE, 30 billion under ACTIVE, 300,000 unset). */
+static void test_wait_policy(void **state)
+{
+    (void)state;
+#ifndef DVA_GOMP_STATIC
+    skip(); /* libgomp shared: its constructor reads the environment first */
+#else
+    const char *was = getenv("OMP_WAIT_POLICY");
+    char *saved = was ? strdup(was) : NULL;
+    unsetenv("OMP_WAIT_POLICY");
+    setenv("OMP_DISPLAY_ENV", "verbose", 1);
+    assert_status(run("wpdef", "--version", NULL), 0, "wpdef");
+    setenv("OMP_WAIT_POLICY", "active", 1);
+    assert_status(run("wpact", "--version", NULL), 0, "wpact");
+    unsetenv("OMP_DISPLAY_ENV");
+    if (saved)
+        setenv("OMP_WAIT_POLICY", saved, 1);
+    else
+        unsetenv("OMP_WAIT_POLICY");
+    free(saved);
+    char *e = output("wpdef", "err");
+    tu_assert_contains(e, "GOMP_SPINCOUNT = '0'");
+    free(e);
+    e = output("wpact", "err");
+    tu_assert_contains(e, "GOMP_SPINCOUNT = '30000000000'");
+    free(e);
+#endif
+}
+
 /* Integer keys take --set values like the file's integer literals. */
 static void test_set_integer_key(void **state)
 {
@@ -2711,6 +2742,7 @@ int main(void)
         cmocka_unit_test(test_analyze_set),
         cmocka_unit_test(test_bad_input),
         cmocka_unit_test(test_help),
+        cmocka_unit_test(test_wait_policy),
         cmocka_unit_test(test_set_integer_key),
         cmocka_unit_test(test_stdout_full),
         cmocka_unit_test(test_frf),

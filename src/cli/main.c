@@ -5,6 +5,7 @@
 #endif
 #include <stdarg.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <time.h>
 #include <unistd.h>
@@ -16,6 +17,20 @@
 
 #ifndef DVA_VERSION
 #define DVA_VERSION "unknown"
+#endif
+
+#ifdef DVA_GOMP_STATIC
+/* dva's runs are short (a design optimize takes about 20 ms): with
+ * libgomp's default wait an idle thread spins 300,000 rounds before it
+ * sleeps, and `dva optimize` took 10 % longer end to end than with
+ * OMP_WAIT_POLICY=passive, never less (bench/README.md, "End to end").
+ * libgomp reads the policy once, in a constructor of its own; with
+ * libgomp.a linked in (meson.build), this one (priority 101) runs first.
+ * A policy the user set is kept. */
+__attribute__((constructor(101))) static void prefer_passive_wait(void)
+{
+    setenv("OMP_WAIT_POLICY", "passive", 0);
+}
 #endif
 
 int cli_quiet = 0;
@@ -280,6 +295,16 @@ void cli_help_main(FILE *out)
         "problem); dva spectrum takes a recording instead.\n\ncommands:\n");
     for (size_t i = 0; i < N_COMMANDS; i++)
         fprintf(out, "  %-10s %s\n", commands[i].name, commands[i].summary);
+    fprintf(out, "\nenvironment: OMP_NUM_THREADS caps the threads of "
+            "optimize, compare,\npareto and sweep (their --threads "
+            "overrides it)%s\n",
+#ifdef DVA_GOMP_STATIC
+            "; OMP_WAIT_POLICY is passive\nunless set (idle threads sleep: "
+            "dva's runs are short)"
+#else
+            ""
+#endif
+            );
     fprintf(out, "\nexit status: 0 success, 1 failure while computing, "
             "2 bad usage or input\n");
 }
