@@ -180,14 +180,14 @@ static int load_design(dva_problem *p)
 }
 
 /* `dva optimize` on a design problem (8 variables, 32 starts) with the
- * machine's threads: the multistart and the analysis of its best design;
- * name_seconds and name_wrist_reduction. */
-static int bench_optimize_file(const char *file, const char *name, int reps,
-                               int startup)
+ * machine's threads, reps times: the multistart and the analysis of its
+ * best design, each run's seconds in t, the best reduction in *best. */
+static int optimize_times(const char *file, int startup, int reps, double *t,
+                          double *best)
 {
     static dva_problem p, bp;
     static dva_analysis a;
-    double t[7], c[DVA_MAX_CONSTRAINTS], best = 0;
+    double c[DVA_MAX_CONSTRAINTS];
     dva_ctx ctx;
     dva_ctx_init(&ctx);
     if (load_problem(file, &p))
@@ -203,9 +203,19 @@ static int bench_optimize_file(const char *file, const char *name, int reps,
             return 1;
         }
         t[rep] = now() - t0;
-        best = r.starts[r.best].objective;
+        *best = r.starts[r.best].objective;
         dva_opt_result_clear(&r);
     }
+    return 0;
+}
+
+/* name_seconds (the median of reps runs) and name_wrist_reduction. */
+static int bench_optimize_file(const char *file, const char *name, int reps,
+                               int startup)
+{
+    double t[7], best = 0;
+    if (optimize_times(file, startup, reps, t, &best))
+        return 1;
     printf("%s_seconds %.4f s\n", name, median(t, reps));
     printf("%s_wrist_reduction %.10f %%\n", name, best);
     return 0;
@@ -219,6 +229,22 @@ static int bench_optimize(void)
                                "optimize_design_notransient", 7, 0)
         || bench_optimize_file(DVA_SOURCE_ROOT "/problems/gebai2016-random.cfg",
                                "optimize_random", 5, 1);
+}
+
+/* The design problem without the start-up limit (the SciPy peer's), its
+ * first and second runs in this process: run alone (DVA_BENCH=first) in a
+ * fresh process, the first is what `dva optimize` pays, with every page of
+ * its workspaces and code still to fault in, and the second the warm cost
+ * that optimize_design_notransient_seconds reports (bench/e2e.sh). */
+static int bench_first(void)
+{
+    double t[2], best;
+    if (optimize_times(DVA_SOURCE_ROOT "/problems/gebai2016-design.cfg", 0, 2,
+                       t, &best))
+        return 1;
+    printf("optimize_design_notransient_first_seconds %.4f s\n", t[0]);
+    printf("optimize_design_notransient_second_seconds %.4f s\n", t[1]);
+    return 0;
 }
 
 /* `dva pareto` on the design problem: the 21-level fatigue front, with
@@ -631,12 +657,15 @@ int main(void)
         {"transient_peak", bench_transient_peak}, {"beam", bench_beam},
         {"gradient", bench_gradient}, {"growth", bench_growth},
         {"optimize", bench_optimize}, {"pareto", bench_pareto},
+        {"first", bench_first}, /* only when named: see bench_first */
     };
     /* DVA_BENCH=name[,name...] runs those alone */
     const char *only = getenv("DVA_BENCH");
     gsl_set_error_handler_off();
     for (size_t i = 0; i < sizeof benches / sizeof *benches; i++)
-        if ((!only || listed(only, benches[i].name)) && benches[i].fn())
+        if ((only ? listed(only, benches[i].name)
+                  : benches[i].fn != bench_first)
+            && benches[i].fn())
             return 1;
     return 0;
 }
