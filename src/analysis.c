@@ -636,7 +636,7 @@ dva_status dva_analysis_run(const dva_problem *p, dva_analysis *out,
 {
     double M[DVA_MAX_DOF * DVA_MAX_DOF], K[DVA_MAX_DOF * DVA_MAX_DOF],
         C[DVA_MAX_DOF * DVA_MAX_DOF];
-    memset(out, 0, sizeof *out);
+    memset(out, 0, offsetof(dva_analysis, sys)); /* sys: dva_problem_system */
     dva_status st = dva_problem_system(p, &out->sys, ctx);
     if (st)
         return st;
@@ -669,7 +669,10 @@ dva_status dva_analysis_run(const dva_problem *p, dva_analysis *out,
 
 dva_analysis *dva_analysis_create(void)
 {
-    return calloc(1, sizeof(dva_analysis));
+    dva_analysis *a = malloc(sizeof *a);
+    if (a) /* the PSD tables of sys stay untouched: see analysis.h */
+        memset(a, 0, offsetof(dva_analysis, sys.exc.tables));
+    return a;
 }
 
 void dva_analysis_destroy(dva_analysis *a)

@@ -267,7 +267,7 @@ static int envmin_read(const dva_problem *p)
 
 ws *dva_objective_create(const dva_problem *p, dva_ctx *ctx)
 {
-    ws *w = calloc(1, sizeof *w);
+    ws *w = malloc(sizeof *w);
     dva_system *sys = malloc(sizeof *sys);
     if (!w || !sys) {
         free(sys);
@@ -275,8 +275,9 @@ ws *dva_objective_create(const dva_problem *p, dva_ctx *ctx)
         dva_fail(ctx, DVA_ENOMEM, "out of memory");
         return NULL;
     }
+    memset(w, 0, offsetof(ws, p));
     w->p0 = p;
-    w->p = *p;
+    dva_problem_copy(&w->p, p);
     w->n = p->opt.n_var;
     for (int i = 0; i < w->n; i++) {
         w->field[i] = dva_absorber_field(&w->p.abs[p->opt.var[i].absorber],

@@ -263,14 +263,14 @@ static dva_status make_starts(const dva_problem *p, const dva_opt_options *o,
                               int total, double *U, dva_ctx *ctx)
 {
     int n = p->opt.n_var, k = 0;
-    dva_problem tmp = *p;
     for (; k < o->n_warm && k < total; k++)
         clamp_unit(p, o->warm + k * n, U + k * n);
     if (k < total) {
         double x[DVA_MAX_VARIABLES];
-        for (int i = 0; i < n; i++)
-            x[i] = *dva_absorber_field(&tmp.abs[p->opt.var[i].absorber],
-                                       p->opt.var[i].key);
+        for (int i = 0; i < n; i++) {
+            dva_absorber a = p->abs[p->opt.var[i].absorber];
+            x[i] = *dva_absorber_field(&a, p->opt.var[i].key);
+        }
         clamp_unit(p, x, U + k++ * n);
     }
     gsl_qrng *q = gsl_qrng_alloc(gsl_qrng_sobol, (unsigned)n);
@@ -530,7 +530,7 @@ void dva_opt_result_clear(dva_opt_result *r)
 
 void dva_optimise_apply(const dva_problem *p, const double *x, dva_problem *out)
 {
-    *out = *p;
+    dva_problem_copy(out, p);
     set_design(out, x);
 }
 
@@ -538,7 +538,7 @@ void dva_optimise_subproblem(const dva_problem *p, const int *mask,
                              dva_problem *out)
 {
     int map[DVA_MAX_ABSORBERS], n = 0;
-    *out = *p;
+    dva_problem_copy(out, p);
     for (int i = 0; i < p->n_abs; i++) {
         map[i] = mask[i] ? n : -1;
         if (mask[i])

@@ -4,6 +4,7 @@
 #include <errno.h>
 #include <math.h>
 #include <stdarg.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -669,6 +670,7 @@ static dva_status parse_psd(parser *P, const node *g, const char *base,
         return fail_at(P, s, path, "expected at most %d measured spectra in one "
                        "problem, found another", DVA_MAX_PSD_TABLES);
     dva_psd_table *t = &P->p->psd[P->p->n_psd];
+    t->source[0] = '\0'; /* inline; parse_config leaves the tables as found */
     dva_status st = parse_psd_inline(P, s, path, t);
     if (!st)
         h->psd = same_psd(P->p, t);
@@ -1568,7 +1570,9 @@ static dva_status parse_config(config_t *cfg, const char *path,
                                dva_problem *out, dva_ctx *ctx)
 {
     parser P = {path, ctx, out};
-    memset(out, 0, sizeof *out);
+    /* the PSD tables are filled as read (n_psd of them): the rest of
+     * their 32 kB stays untouched (dva_problem_copy) */
+    memset(out, 0, offsetof(dva_problem, psd));
     snprintf(out->path, sizeof out->path, "%s", path);
     const node *root = config_root_setting(cfg);
     dva_status st = check_text(&P, root, "", 0);
@@ -2307,7 +2311,7 @@ static dva_status group_excitation(const dva_problem *p, const double *arm_hz,
                                    dva_excitation *e, dva_ctx *ctx)
 {
     double table_w[DVA_MAX_PSD_TABLES];
-    memset(e, 0, sizeof *e);
+    memset(e, 0, offsetof(dva_excitation, tables)); /* the tables: below */
     e->n_tables = p->n_psd;
     for (int i = 0; i < p->n_psd; i++)
         psd_shape(&p->psd[i], &e->tables[i], &table_w[i]);
@@ -2348,7 +2352,7 @@ dva_status dva_problem_system(const dva_problem *p, dva_system *sys,
     dva_status st = dva_problem_arm_frequencies(p, arm_hz, ctx);
     if (st)
         return st;
-    memset(sys, 0, sizeof *sys);
+    memset(sys, 0, offsetof(dva_system, exc)); /* group_excitation: exc */
     sys->arm = p->arm;
     sys->device = p->device;
     sys->n_abs = p->n_abs;
@@ -2357,9 +2361,20 @@ dva_status dva_problem_system(const dva_problem *p, dva_system *sys,
     return group_excitation(p, arm_hz, &sys->exc, ctx);
 }
 
+void dva_problem_copy(dva_problem *dst, const dva_problem *src)
+{
+    int n = src->n_psd < 0 ? 0 : src->n_psd;
+    memcpy(dst, src, offsetof(dva_problem, psd)
+                         + (size_t)(n < DVA_MAX_PSD_TABLES ? n : DVA_MAX_PSD_TABLES)
+                               * sizeof src->psd[0]);
+}
+
 dva_problem *dva_problem_create(void)
 {
-    return calloc(1, sizeof(dva_problem));
+    dva_problem *p = malloc(sizeof *p);
+    if (p) /* the PSD tables stay untouched: see problem.h */
+        memset(p, 0, offsetof(dva_problem, psd));
+    return p;
 }
 
 void dva_problem_destroy(dva_problem *p)

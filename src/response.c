@@ -1,6 +1,7 @@
 #include "dva/response.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -56,7 +57,6 @@ typedef struct {
 } schur;
 
 struct dva_eval {
-    dva_system sys;
     int n, nd;
     double M0[DVA_MAX_DOF * DVA_MAX_DOF], K0[DVA_MAX_DOF * DVA_MAX_DOF],
         C0[DVA_MAX_DOF * DVA_MAX_DOF];          /* arm + device, size nd */
@@ -84,6 +84,9 @@ struct dva_eval {
     double rest[DVA_MAX_ABSORBERS]; /* rad, the last assembly's */
     int assembled; /* M, K, C, rest are the current parameters' */
     int gravity;   /* gravity acts (the arm is fixed at creation) */
+    /* last: dva_eval_create clears what comes before and copies the
+     * system without the PSD tables it does not use (dva_system_copy) */
+    dva_system sys;
 };
 
 
@@ -362,6 +365,14 @@ static void geometry_setup(dva_eval *ev)
     }
 }
 
+void dva_system_copy(dva_system *dst, const dva_system *src)
+{
+    int n = src->exc.n_tables < 0 ? 0 : src->exc.n_tables;
+    memcpy(dst, src, offsetof(dva_system, exc.tables)
+                         + (size_t)(n < DVA_MAX_PSD_TABLES ? n : DVA_MAX_PSD_TABLES)
+                               * sizeof src->exc.tables[0]);
+}
+
 dva_eval *dva_eval_create(const dva_system *sys, dva_ctx *ctx)
 {
     if (dva_model_check(&sys->arm, &sys->device, sys->pend, sys->n_abs, ctx))
@@ -371,12 +382,13 @@ dva_eval *dva_eval_create(const dva_system *sys, dva_ctx *ctx)
                  "found %d", DVA_MAX_FREQ, sys->exc.n_freq);
         return NULL;
     }
-    dva_eval *ev = calloc(1, sizeof *ev);
+    dva_eval *ev = malloc(sizeof *ev);
     if (!ev) {
         dva_fail(ctx, DVA_ENOMEM, "out of memory");
         return NULL;
     }
-    ev->sys = *sys;
+    memset(ev, 0, offsetof(dva_eval, sys));
+    dva_system_copy(&ev->sys, sys);
     ev->n = sys->arm.n_segments;
     ev->nd = ev->n + sys->n_abs;
     ev->arm.n = ev->n;

@@ -31,7 +31,7 @@ void dva_pareto_level_problem(const dva_problem *p, double level,
                               dva_problem *out)
 {
     dva_limits *L = &out->opt.limits;
-    *out = *p;
+    dva_problem_copy(out, p);
     switch (p->pareto.limit) {
     case DVA_LIMIT_FATIGUE_SF:
         L->has_fatigue_sf_min = 1;

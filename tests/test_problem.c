@@ -25,6 +25,7 @@
 #include <gsl/gsl_errno.h>
 
 #include "dva/problem.h"
+#include "dva/response.h"
 
 #include "testutil.h"
 
@@ -1791,6 +1792,71 @@ static void test_edit_in_place(void **state)
 
 /* limits.small_angle_deg: read in degrees, kept in radians, written only
  * when not the default and read back the same; outside (0, 90] refused. */
+/* Bytes of a past its first `used`, all equal to fill. */
+static void assert_untouched(const void *a, size_t used, size_t size, int fill,
+                             const char *what)
+{
+    const unsigned char *b = a;
+    for (size_t i = used; i < size; i++)
+        if (b[i] != (unsigned char)fill)
+            fail_msg("%s: byte %zu of the unused PSD tables written", what, i);
+}
+
+/* dva_problem_copy and dva_problem_system stop at the PSD tables in use:
+ * the bytes past them in memory that held a pattern are the pattern
+ * still, and what is read is the same (a system from the copy, in other
+ * garbage, evaluates to the same bits as one from the original). */
+static void test_copy_leaves_unused_tables(void **state)
+{
+    (void)state;
+    dva_problem *p = tu_load_problem(DVA_SOURCE_ROOT
+                                     "/tests/data/keys-full-pendulum.cfg");
+    dva_problem *q = malloc(sizeof *q);
+    dva_system *sa = malloc(sizeof *sa), *sb = malloc(sizeof *sb);
+    assert_non_null(q);
+    assert_non_null(sa);
+    assert_non_null(sb);
+    assert_true(p->n_psd >= 1 && p->n_psd < DVA_MAX_PSD_TABLES);
+    size_t used = offsetof(dva_problem, psd) + p->n_psd * sizeof p->psd[0];
+    memset(q, 0xA5, sizeof *q);
+    dva_problem_copy(q, p);
+    assert_memory_equal(q, p, used);
+    assert_untouched(q, used, sizeof *q, 0xA5, "dva_problem_copy");
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    memset(sa, 0x5A, sizeof *sa);
+    memset(sb, 0xC3, sizeof *sb);
+    assert_int_equal(dva_problem_system(p, sa, &ctx), DVA_OK);
+    assert_int_equal(dva_problem_system(q, sb, &ctx), DVA_OK);
+    assert_int_equal(sa->exc.n_tables, p->n_psd);
+    size_t sused = offsetof(dva_system, exc.tables)
+                 + sa->exc.n_tables * sizeof sa->exc.tables[0];
+    assert_untouched(sa, sused, sizeof *sa, 0x5A, "dva_problem_system");
+    dva_system *sc = malloc(sizeof *sc);
+    assert_non_null(sc);
+    memset(sc, 0x3C, sizeof *sc);
+    dva_system_copy(sc, sb);
+    assert_untouched(sc, sused, sizeof *sc, 0x3C, "dva_system_copy");
+    dva_eval *ea = dva_eval_create(sa, &ctx), *ec = dva_eval_create(sc, &ctx);
+    assert_non_null(ea);
+    assert_non_null(ec);
+    dva_response *ra = calloc(2, sizeof *ra);
+    assert_non_null(ra);
+    assert_int_equal(dva_eval_run(ea, &ra[0], &ctx), DVA_OK);
+    assert_int_equal(dva_eval_run(ec, &ra[1], &ctx), DVA_OK);
+    assert_true(ra[0].peak[0] > 0);
+    assert_memory_equal(ra[0].peak, ra[1].peak, sizeof ra[0].peak);
+    assert_memory_equal(ra[0].rms, ra[1].rms, sizeof ra[0].rms);
+    dva_eval_destroy(ea);
+    dva_eval_destroy(ec);
+    free(ra);
+    free(sc);
+    free(sb);
+    free(sa);
+    free(q);
+    free(p);
+}
+
 static void test_limits_small_angle(void **state)
 {
     (void)state;
@@ -1849,6 +1915,8 @@ int main(void)
         {"values edited in place, comments kept", test_edit_in_place},
         {"limits.small_angle_deg read, written, refused outside (0, 90]",
          test_limits_small_angle},
+        {"copies and systems leave the unused PSD tables untouched",
+         test_copy_leaves_unused_tables},
     };
     size_t n_misc = sizeof misc / sizeof misc[0];
     size_t n = N_BAD + N_OK + n_misc;

@@ -53,7 +53,6 @@ typedef struct {
 } dva_absorber_result;
 
 typedef struct {
-    dva_system sys;
     dva_response resp;
     double arm_hz[DVA_MAX_SEGMENTS];  /* natural frequencies, arm alone */
     double ctl_hz[DVA_MAX_DOF];       /* with device and absorbers */
@@ -65,10 +64,14 @@ typedef struct {
      * dva_analysis_plausible (usually a unit slip) */
     int n_warn;
     char warn[DVA_MAX_WARNINGS][160];
+    /* last: dva_analysis_run leaves the PSD tables it does not use
+     * untouched (dva_system_copy) */
+    dva_system sys;
 } dva_analysis;
 
-/* A zeroed analysis on the heap (about 0.1 MB); NULL when out of memory.
- * dva_analysis_destroy accepts NULL. */
+/* A zeroed analysis on the heap (about 0.1 MB) but for sys's PSD tables,
+ * which its n_tables = 0 leaves unused (left untouched, they never fault
+ * in); NULL when out of memory. dva_analysis_destroy accepts NULL. */
 dva_analysis *dva_analysis_create(void);
 void dva_analysis_destroy(dva_analysis *a);
 

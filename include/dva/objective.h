@@ -24,7 +24,6 @@ typedef struct {
 /* One thread's workspace: a private problem copy and evaluator. */
 typedef struct dva_objective {
     const dva_problem *p0;
-    dva_problem p;
     dva_eval *ev;
     dva_system *sys;
     dva_response r;
@@ -77,6 +76,9 @@ typedef struct dva_objective {
     int envmin_read; /* a judgement reads the swing's envelope minimum */
     int analytic;    /* gradients through the receptance, else central
                         differences of whole evaluations */
+    /* last: created by clearing what comes before and dva_problem_copy,
+     * which leaves the PSD tables no one reads untouched */
+    dva_problem p;
 } dva_objective;
 
 /* A workspace for p (kept by pointer: p must outlive it): its evaluator,

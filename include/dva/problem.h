@@ -145,8 +145,6 @@ typedef struct {
     dva_arm arm;
     int n_exc;
     dva_harmonic exc[DVA_MAX_HARMONICS];
-    int n_psd;
-    dva_psd_table psd[DVA_MAX_PSD_TABLES];
     double random_duration; /* s: random.duration_s, expected maxima */
     dva_device device;
     int n_abs;
@@ -159,13 +157,23 @@ typedef struct {
     double small_angle; /* rad: limits.small_angle_deg, the model's range */
     dva_optimize_spec opt;
     dva_pareto_spec pareto;
+    int n_psd;
+    /* last: dva_problem_copy stops after the n_psd in use, 32 kB of a
+     * problem's 52 kB when there are none */
+    dva_psd_table psd[DVA_MAX_PSD_TABLES];
 } dva_problem;
 
-/* A zeroed problem on the heap (dva_problem is large: about 0.4 MB), to
- * fill with dva_problem_load*; NULL when out of memory. Free with
- * dva_problem_destroy, which accepts NULL. */
+/* A zeroed problem on the heap (dva_problem is large: about 50 kB) but
+ * for its PSD tables, which n_psd = 0 leaves unused (left untouched, they
+ * never fault in), to fill with dva_problem_load*; NULL when out of
+ * memory. Free with dva_problem_destroy, which accepts NULL. */
 dva_problem *dva_problem_create(void);
 void dva_problem_destroy(dva_problem *p);
+
+/* *dst = *src, except the PSD tables beyond src's n_psd, which dst keeps
+ * as they were (a copy into fresh memory then faults in only the pages a
+ * reader needs). */
+void dva_problem_copy(dva_problem *dst, const dva_problem *src);
 
 /* Parse and validate the problem file at path into *out. DVA_EINPUT with
  * "FILE:LINE: KEY: expected ..., found ..." on ctx for bad input, an

@@ -55,11 +55,13 @@ typedef struct {
     dva_shape shape[DVA_MAX_FREQ];
     double bandwidth[DVA_MAX_FREQ]; /* FWHM, rad/s */
     int table[DVA_MAX_FREQ];        /* DVA_SHAPE_TABLE: index into tables */
-    int n_tables;
-    dva_psd_shape tables[DVA_MAX_PSD_TABLES];
     int random;      /* 1 when some group is a band: figures are spectral */
     double duration; /* s: the expected maxima of random figures are over
                         this (random.duration_s) */
+    int n_tables;
+    /* last (and exc last in dva_system): dva_system_copy stops after the
+     * n_tables in use, 32 kB of a system's 41 kB when there are none */
+    dva_psd_shape tables[DVA_MAX_PSD_TABLES];
 } dva_excitation;
 
 /* Everything the evaluator needs: the arm, the device, the absorbers (their
@@ -69,8 +71,13 @@ typedef struct {
     dva_device device;
     int n_abs;
     dva_pendulum pend[DVA_MAX_ABSORBERS];
-    dva_excitation exc;
+    dva_excitation exc; /* last: see dva_system_copy */
 } dva_system;
+
+/* *dst = *src, except the excitation's PSD tables beyond src's n_tables,
+ * which dst keeps as they were: a copy that leaves untouched the pages no
+ * reader needs (each fresh page costs a fault; 10 us on a VM). */
+void dva_system_copy(dva_system *dst, const dva_system *src);
 
 /* Per-DOF summaries of a sum of harmonics with amplitudes A_k (rad):
  * peak = sum A_k (the supremum over time for incommensurate frequencies),
