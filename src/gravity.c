@@ -57,12 +57,17 @@ void dva_gravity_pendulum_potential(double k, double mga, double theta0,
 
 typedef struct {
     double k, mga, theta0;
+    double s0, c0; /* sin and cos of theta0 */
 } pendulum;
 
+/* dV/dpsi = k psi + mga sin(theta0 + psi), the sine expanded: theta0 +
+ * psi rounded would drop psi's low bits near theta0 = pi, where an
+ * inverted pendulum's residual is a small difference, and its rounding
+ * noise made false roots beside the upright. */
 static double residual(double psi, void *arg)
 {
     const pendulum *p = arg;
-    return p->k * psi + p->mga * sin(p->theta0 + psi);
+    return p->k * psi + p->mga * (p->s0 * cos(psi) + p->c0 * sin(psi));
 }
 
 /* Brent on [lo, hi], where residual changes sign. */
@@ -82,6 +87,36 @@ static int brent(gsl_root_fsolver *s, pendulum *p, double lo, double hi,
     return gs == GSL_SUCCESS && !done ? GSL_EMAXITER : gs;
 }
 
+/* The static deflection on the branch that grows from psi = 0 as gravity
+ * does: the residual's first root from 0 towards hanging. Between 0 and
+ * that root the residual keeps f0's sign, which more gravity only
+ * strengthens (its sine term has that sign there), so the root moves on
+ * continuously as gravity grows. With mga < k the residual is monotone
+ * and |k psi0| <= mga: one bracket [0, -sign(f0) mga/k]. An inverted
+ * pendulum heavier than its spring falls over, and the residual may have
+ * further roots, winding the spring past hanging: its first sign change
+ * is found on a grid of BRANCH_STEPS steps from 0 to hanging, where the
+ * residual is k times the angle to it, of f0's opposite sign. */
+#define BRANCH_STEPS 64
+static void bracket_branch(const pendulum *p, double f0, double *lo,
+                           double *hi)
+{
+    double end = -copysign(p->mga / p->k, f0), prev = 0;
+    if (p->mga >= p->k) {
+        end = -copysign(fabs(remainder(p->theta0, 2 * M_PI)), f0);
+        for (int j = 1; j < BRANCH_STEPS; j++) {
+            double psi = end * j / BRANCH_STEPS;
+            if ((residual(psi, (void *)p) > 0) != (f0 > 0)) {
+                end = psi;
+                break;
+            }
+            prev = psi;
+        }
+    }
+    *lo = fmin(prev, end);
+    *hi = fmax(prev, end);
+}
+
 dva_status dva_gravity_pendulum_equilibrium(dva_gravity_solver *s, double k,
                                             double mga, double theta0,
                                             double *psi0, double *k_lin,
@@ -92,15 +127,11 @@ dva_status dva_gravity_pendulum_equilibrium(dva_gravity_solver *s, double k,
         return dva_fail(ctx, DVA_EINPUT, "gravity: expected a stiffness > 0 "
                         "and a gravity moment >= 0, found %g N m/rad and %g "
                         "N m", k, mga);
-    pendulum p = {k, mga, theta0};
-    double f0 = residual(0, &p), psi = 0;
-    /* The gravity moment is at most mga, so |k psi0| <= mga: the root lies
-     * between 0 and -sign(f0) mga/k, where the residual has f0's opposite
-     * sign (k psi dominates there), and the branch Brent finds is the one
-     * nearest the unloaded beam when mga < k. */
+    pendulum p = {k, mga, theta0, sin(theta0), cos(theta0)};
+    double f0 = residual(0, &p), psi = 0, lo = 0, hi = 0;
     if (f0 != 0) {
-        double end = -copysign(mga / k, f0);
-        int gs = brent(s->brent, &p, fmin(0, end), fmax(0, end), &psi);
+        bracket_branch(&p, f0, &lo, &hi);
+        int gs = brent(s->brent, &p, lo, hi, &psi);
         if (gs != GSL_SUCCESS)
             return dva_fail(ctx, DVA_ECOMPUTE, "gravity: the static "
                             "deflection was not found (%s)", gsl_strerror(gs));

@@ -96,6 +96,86 @@ static void test_pendulum_hanging_inverted(void **state)
     dva_gravity_solver_free(s);
 }
 
+/* The first root of h on (a, b), where h changes sign once between a
+ * grid of n cells' first sign change: by bisection to the last bit. */
+static double first_root(double (*h)(double, const double *), const double *q,
+                         double a, double b, int n)
+{
+    double ha = h(a, q), lo = a, hi = b;
+    for (int j = 1; j <= n; j++) {
+        double x = a + (b - a) * j / n;
+        if ((h(x, q) > 0) != (ha > 0)) {
+            lo = a + (b - a) * (j - 1) / n;
+            hi = x;
+            break;
+        }
+    }
+    for (int it = 0; it < 200; it++) {
+        double m = 0.5 * (lo + hi);
+        if (m == lo || m == hi)
+            break;
+        if ((h(m, q) > 0) == (h(lo, q) > 0))
+            lo = m;
+        else
+            hi = m;
+    }
+    return 0.5 * (lo + hi);
+}
+
+/* q = {k, mga, theta0}: the residual k psi + mga sin(theta0 + psi) */
+static double sag_residual(double psi, const double *q)
+{
+    return q[0] * psi + q[1] * sin(q[2] + psi);
+}
+
+/* sin(x)/x - k/mga: the fallen-over angle of an upright pendulum */
+static double fallen(double x, const double *q)
+{
+    return sin(x) / x - q[0] / q[1];
+}
+
+/* Heavier than its spring (mga > k), an upright pendulum falls over to
+ * the first root of k x = mga sin x in (0, pi), and a leaning one to the
+ * first root from the unloaded beam towards hanging, never past hanging
+ * (the residual's further roots wind the spring round; a bracket of width
+ * mga/k once found one at -1949 deg), and is stable there. The references:
+ * bisection on a grid 2000 times finer than the solver's. Near mga = k the
+ * upright's residual is a small difference: its rounding noise once gave a
+ * false root beside psi = 0, "unstable". */
+static void test_pendulum_heavy_branch(void **state)
+{
+    (void)state;
+    dva_gravity_solver *s = dva_gravity_solver_alloc();
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    assert_non_null(s);
+    const double ratios[] = {1.00003, 1.25, 60.0};
+    for (size_t i = 0; i < sizeof ratios / sizeof ratios[0]; i++) {
+        double q[3] = {0.0648, 0.0648 * ratios[i], M_PI}, psi, klin;
+        assert_int_equal(dva_gravity_pendulum_equilibrium(s, q[0], q[1], M_PI,
+                                                          &psi, &klin, &ctx),
+                         DVA_OK);
+        double want = first_root(fallen, q, 1e-9, M_PI, 128000);
+        tu_assert_rel(fabs(psi), want, 1e-9, "upright, fallen over");
+        tu_assert_rel(klin, q[0] - q[1] * cos(want), 1e-6, "its stiffness");
+        assert_true(klin > 0);
+    }
+    /* leaning 0.01 rad off upright, 60 times too heavy; and held out
+     * horizontally, 5 times: between the unloaded beam and hanging */
+    const double lean[][3] = {{1.0, 60.0, M_PI - 0.01}, {1.0, 5.0, M_PI / 2}};
+    for (size_t i = 0; i < 2; i++) {
+        const double *q = lean[i];
+        double psi, klin;
+        assert_int_equal(dva_gravity_pendulum_equilibrium(s, q[0], q[1], q[2],
+                                                          &psi, &klin, &ctx),
+                         DVA_OK);
+        double want = first_root(sag_residual, q, 0.0, -q[2], 128000);
+        tu_assert_rel(psi, want, 1e-9, "leaning");
+        assert_true(psi < 0 && psi > -q[2] && klin > 0);
+    }
+    dva_gravity_solver_free(s);
+}
+
 /* Held out horizontally (theta0 = pi/2): the sag solves psi = -(mga/k)
  * cos psi, here by fixed-point iteration (a contraction for mga < k), and
  * the frequency is sqrt((k + mga sin|psi|)/(m a^2)): stiffer as it sags
@@ -522,6 +602,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_pendulum_hanging_inverted),
+        cmocka_unit_test(test_pendulum_heavy_branch),
         cmocka_unit_test(test_pendulum_horizontal_sag),
         cmocka_unit_test(test_static_energy_balance),
         cmocka_unit_test(test_chain_against_energy),

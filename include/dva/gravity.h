@@ -45,12 +45,14 @@ void dva_gravity_pendulum_potential(double k, double mga, double theta0,
 
 /* The static deflection psi0 (rad) of a pendulum of stiffness k (N m/rad)
  * and gravity moment mga at angle theta0 from hanging, on the branch that
- * grows from psi = 0 as gravity does (|psi0| <= mga / k, towards hanging),
- * by GSL's Brent solver to 1e-14 rad; and its linearised stiffness k_lin =
- * k + mga cos(theta0 + psi0). No heap allocation. DVA_ECOMPUTE when the
- * equilibrium is not stable (k_lin <= 0: gravity buckles it, an inverted
- * pendulum with mga >= k) or the solver fails; DVA_EINPUT for k <= 0 or
- * mga < 0 or non-finite input. */
+ * grows from psi = 0 as gravity does (towards hanging, never past it;
+ * |psi0| <= mga / k), by GSL's Brent solver to 1e-14 rad; and its
+ * linearised stiffness k_lin = k + mga cos(theta0 + psi0). An inverted
+ * pendulum heavier than its spring (mga > k) falls over on that branch,
+ * to the side its offset from upright (or rounding) gives. No heap
+ * allocation. DVA_ECOMPUTE when the equilibrium is not stable (k_lin <= 0)
+ * or the solver fails; DVA_EINPUT for k <= 0 or mga < 0 or non-finite
+ * input. */
 dva_status dva_gravity_pendulum_equilibrium(dva_gravity_solver *s, double k,
                                             double mga, double theta0,
                                             double *psi0, double *k_lin,
