@@ -530,6 +530,22 @@ static json_t *stop_reasons_json(const dva_opt_result *r, int *bad)
     return o;
 }
 
+/* The starts that failed (a design they could not evaluate), and why. */
+static json_t *start_errors_json(const dva_opt_result *r, int *bad)
+{
+    json_t *a = json_array();
+    for (int s = 0; s < r->n_starts; s++) {
+        const dva_start_result *x = &r->starts[s];
+        if (!x->error[0])
+            continue;
+        json_t *o = json_object();
+        dva_json_set(bad, o, "start", json_integer(x->start));
+        dva_json_set(bad, o, "error", json_string(x->error));
+        dva_json_append(bad, a, o);
+    }
+    return a;
+}
+
 json_t *dva_report_optimum_json(const dva_problem *p, const dva_opt_result *r,
                                 const dva_problem *bp, const dva_analysis *a,
                                 const double *c)
@@ -558,6 +574,7 @@ json_t *dva_report_optimum_json(const dva_problem *p, const dva_opt_result *r,
     dva_json_set(bad, doc, "evaluations", json_integer(r->evaluations));
     dva_json_set(bad, doc, "seconds", json_real(r->seconds));
     dva_json_set(bad, doc, "stop_reasons", stop_reasons_json(r, bad));
+    dva_json_set(bad, doc, "start_errors", start_errors_json(r, bad));
     return dva_json_finish(doc, ok);
 }
 

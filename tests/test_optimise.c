@@ -19,6 +19,7 @@
 #include <unistd.h>
 
 #include <gsl/gsl_errno.h>
+#include <jansson.h>
 
 #include "dva/analysis.h"
 #include "dva/optimise.h"
@@ -1135,6 +1136,46 @@ static void test_random_optimum(void **state)
 }
 
 /* A start-up limit needs tones: under bands the optimiser refuses it. */
+/* optimum.json lists the starts that failed and why (start_errors),
+ * which the stop reasons alone do not say: a run whose start 2 is marked
+ * failed as fail_start leaves it. */
+static void test_failed_starts_reported(void **state)
+{
+    (void)state;
+    dva_problem *p = tu_load_problem(DESIGN), *bp = malloc(sizeof *bp);
+    dva_analysis *a = malloc(sizeof *a);
+    double c[DVA_MAX_CONSTRAINTS];
+    dva_ctx ctx;
+    dva_ctx_init(&ctx);
+    assert_true(bp && a);
+    p->opt.limits.has_transient_yield_sf_min = 0;
+    p->opt.starts = 4;
+    dva_opt_result *r = run(p, 0);
+    assert_int_equal(dva_optimise_best(p, r, bp, a, c, &ctx), DVA_OK);
+    json_t *doc = dva_report_optimum_json(p, r, bp, a, c);
+    assert_int_equal(json_array_size(json_object_get(doc, "start_errors")), 0);
+    json_decref(doc);
+    dva_start_result *f = &r->starts[2];
+    f->objective = NAN;
+    f->violation = INFINITY;
+    f->worst = -1;
+    f->feasible = 0;
+    snprintf(f->error, sizeof f->error, "absorber 1: a design it could not "
+             "evaluate");
+    doc = dva_report_optimum_json(p, r, bp, a, c);
+    json_t *e = json_object_get(doc, "start_errors");
+    assert_int_equal(json_array_size(e), 1);
+    assert_int_equal(json_integer_value(json_object_get(json_array_get(e, 0),
+                                                        "start")), 2);
+    assert_string_equal(json_string_value(json_object_get(json_array_get(e, 0),
+                                                          "error")), f->error);
+    json_decref(doc);
+    result_free(r);
+    free(a);
+    free(bp);
+    free(p);
+}
+
 static void test_random_refuses_startup_limit(void **state)
 {
     (void)state;
@@ -1184,6 +1225,7 @@ int main(void)
         cmocka_unit_test(test_active_threshold),
         cmocka_unit_test(test_random_optimum),
         cmocka_unit_test(test_random_refuses_startup_limit),
+        cmocka_unit_test(test_failed_starts_reported),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -25,7 +25,7 @@ typedef struct {
     int feasible;
     int nlopt_result;            /* nlopt_result */
     long evaluations;
-    char error[160];             /* why the start failed, if it did: a
+    char error[256];             /* why the start failed, if it did: a
                                     design it could not evaluate */
 } dva_start_result;
 
@@ -55,7 +55,7 @@ typedef struct dva_opt_result {
     double seconds;
     int n_con;
     char con_name[DVA_MAX_CONSTRAINTS][96];
-    char least_violated[256]; /* when no start is feasible */
+    char least_violated[320]; /* when no start is feasible */
     /* the variables the best design leaves free (dva_optimise_free) */
     int has_free;
     dva_free_range free[DVA_MAX_VARIABLES];

@@ -277,6 +277,22 @@ static dva_status write_problem(FILE *f, void *arg, dva_ctx *ctx)
     return dva_problem_write(arg, f, ctx);
 }
 
+/* How many starts failed, and the first's reason (optimum.json's
+ * start_errors has each): otherwise only the stop reasons would say. */
+static void print_start_errors(const dva_opt_result *r)
+{
+    int n = 0, first = -1;
+    for (int s = 0; s < r->n_starts; s++)
+        if (r->starts[s].error[0]) {
+            first = first < 0 ? s : first;
+            n++;
+        }
+    if (n)
+        printf("%d start%s failed at a design that could not be evaluated; "
+               "the first, start %d: %s\n", n, n > 1 ? "s" : "",
+               r->starts[first].start, r->starts[first].error);
+}
+
 static void print_report(const dva_problem *p, const dva_opt_result *r,
                          const dva_problem *bp, const dva_analysis *a,
                          const double *c, json_t *doc)
@@ -353,6 +369,7 @@ static void print_report(const dva_problem *p, const dva_opt_result *r,
     json_object_foreach(json_object_get(doc, "stop_reasons"), why, count)
         printf(" %s %lld", why, (long long)json_integer_value(count));
     putchar('\n');
+    print_start_errors(r);
 }
 
 /* DIR/starts.csv, optimum.json and, when feasible, best.cfg; an infeasible
