@@ -386,7 +386,12 @@ static void beam_swing(const dva_problem *p, const dva_absorber *a,
         dva_absorber_large_deflection_bounded(a, p->mat, ws, bend, lim, &d);
     out->linearity_error_pct = d.linearity_error_pct;
     out->envelope = d.envelope;
-    if (!d.exact)
+    if (!d.exact && out->static_angle != 0)
+        warn(out, words, "the bend (a swing of %.4g deg on a static "
+             "deflection of %.4g deg) is beyond any dead-load elastica (about "
+             "55 deg): no beam model holds there",
+             out->angle_peak * 180 / M_PI, out->static_angle * 180 / M_PI);
+    else if (!d.exact)
         warn(out, words, "the swing (%.4g deg) is beyond what any dead-load "
              "elastica of this beam reaches (about %.3g deg): no beam model holds "
              "there", out->angle_peak * 180 / M_PI, 55.0);

@@ -23,6 +23,7 @@
 #include "dva/report.h"
 
 #include "dva/analysis.h"
+#include "dva/gravity.h"
 #include "dva/beam.h"
 #include "dva/problem.h"
 #include "dva/strength.h"
@@ -679,6 +680,32 @@ static int problem_warnings_with(const dva_analysis *a, const char *what)
     return warnings_in(a->warn, a->n_warn, what);
 }
 
+/* Upright absorbers on beams far too weak to hold their blocks fall over
+ * to near hanging, never past it (|sag| < 180 deg: the branch from the
+ * unloaded beam, gravity.c), and the elastica's warning names the bend
+ * as the swing on that sag. */
+static void test_fallen_sag_warning(void **state)
+{
+    (void)state;
+    dva_problem *p = tu_load_problem(PHYSICAL);
+    p->arm.gravity = (dva_gravity){1, -M_PI / 2, 9.81};
+    for (int i = 0; i < p->n_abs; i++) {
+        p->abs[i].beam_thickness = 1e-4;
+        p->abs[i].beam_width = 0.002;
+    }
+    dva_analysis *a = tu_analyse(p);
+    for (int i = 0; i < p->n_abs; i++) {
+        const dva_absorber_result *r = &a->abs[i];
+        double mga = r->pend.mass * 9.81 * r->pend.arm;
+        assert_true(mga > 10 * r->pend.stiffness); /* it cannot stand */
+        assert_true(fabs(r->static_angle) > M_PI / 2
+                    && fabs(r->static_angle) < M_PI);
+        assert_int_equal(warnings_with(r, "on a static deflection of"), 1);
+    }
+    free(a);
+    free(p);
+}
+
 /* A swing beyond limits.small_angle_deg warns, one just within does not;
  * the limit defaults to 10 deg, where sin theta / theta = 0.995 (0.5 %,
  * the linearisation's error the default stands for). */
@@ -785,6 +812,7 @@ int main(void)
         cmocka_unit_test(test_start_up_figures),
         cmocka_unit_test(test_swing_update_matches_judgement),
         cmocka_unit_test(test_small_angle_warning),
+        cmocka_unit_test(test_fallen_sag_warning),
         cmocka_unit_test(test_implausible_values),
     };
     return cmocka_run_group_tests_name("analysis", tests, NULL, NULL);
