@@ -158,9 +158,6 @@ static void beam_life(const dva_material *bm, double se,
         dva_strength_life_hours(r->life_cycles, r->dominant_hz, &r->life_hours);
 }
 
-/* Stresses (eq. 43), Se (eq. 44-45), Goodman (eq. 46), yield (eq. 47) and
- * life. A figure whose formula refuses its inputs stays NaN (reported as
- * null), never a reassuring infinity. */
 /* The beam material as the strength module takes it. */
 static dva_strength_material strength_material(const dva_material *bm)
 {
@@ -168,6 +165,10 @@ static dva_strength_material strength_material(const dva_material *bm)
                                    bm->reliability, bm->temperature_c,
                                    bm->endurance_limit};
 }
+
+/* Stresses (eq. 43), Se (eq. 44-45), Goodman (eq. 46), yield (eq. 47) and
+ * life. A figure whose formula refuses its inputs stays NaN (reported as
+ * null), never a reassuring infinity. */
 
 /* The beam's corrected endurance limit Se (eq. 44-45) in bending; NaN when
  * a Marin factor refuses its input. */

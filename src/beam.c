@@ -757,8 +757,6 @@ static int swing_bracket(dva_beam_workspace *ws, double ext, double target,
     return gs;
 }
 
-/* Linear theory at the swing's load and how far the elastica in out->exact
- * is from it. */
 /* The swing's errors against out->linear, linear theory at load lin. */
 static void swing_errors(double lin, dva_elastica_swing *out)
 {
@@ -772,6 +770,8 @@ static void swing_errors(double lin, dva_elastica_swing *out)
                              ? out->moment_error_pct : out->rotation_error_pct;
 }
 
+/* Linear theory at the swing's load and how far the elastica in out->exact
+ * is from it. */
 static void swing_compare(double lin, double ext, dva_elastica_swing *out)
 {
     dva_beam_elastica_linear(lin, ext, &out->linear);

@@ -243,15 +243,17 @@ static void transient_wants(ws *w)
 /* Can absorber a's own constraints take their slopes in the design in
  * closed form (chain_slopes)? A beam on a closed-form stiffness (an "fe"
  * beam's mode is an eigenproblem's), without a clearance (the envelope's
- * slope is not built), judged by a tone method whose stresses scale with
- * the clamp stress (both of dva_strength's). */
+ * slope is not built), judged by a tone method of dva_strength's, whose
+ * stresses all scale with the clamp stress (a method added there must
+ * too: test_closed_chain_branches_match_fd holds chain_slopes to
+ * differences). */
 static int chain_closed(const dva_problem *p, int a)
 {
     const dva_absorber *ab = &p->abs[a];
+    const dva_strength_method *m;
     return ab->form == DVA_ABSORBER_BEAM && !dva_absorber_is_fe(ab)
         && !(ab->clearance > 0) && !dva_problem_is_rainflow(p)
-        && (strcmp(p->fatigue_method, "fully-reversed") == 0
-            || strcmp(p->fatigue_method, "gebai2016") == 0);
+        && dva_strength_method_find(p->fatigue_method, &m) == 0;
 }
 
 /* Does a judgement read the swing's envelope minimum? Only a tone
@@ -445,7 +447,6 @@ dva_status dva_objective_evaluate(ws *w, const double *x, double *f, double *c)
     return evaluate(w, x, f, c, 0);
 }
 
-/* Unit-scaled u in [0, 1] to design x. */
 /* Variable v's value at unit value u: the design map of every route, so
  * that a value set alone (set_unit_field) is the one the whole design's
  * map gives, bit for bit. */
@@ -454,6 +455,7 @@ static double unit_value(const dva_variable *v, double u)
     return v->min + u * (v->max - v->min);
 }
 
+/* Unit-scaled u in [0, 1] to design x. */
 void dva_objective_to_design(const dva_problem *p, const double *u, double *x)
 {
     for (int i = 0; i < p->opt.n_var; i++)
